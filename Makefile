@@ -1,0 +1,30 @@
+# One-command set-up: every target creates or refreshes the project-local .venv from the pinned
+# requirement files, and reinstalls only when one of them (or the package metadata) changed.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+SETUP_FILES := requirements/runtime.txt requirements/test.txt requirements/constraints.txt \
+	setup.py setup.cfg package.xml
+
+.PHONY: test lint venv clean
+
+test: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+venv: $(STAMP)
+
+$(STAMP): $(SETUP_FILES)
+	@$(PYTHON) -c 'import sys; v = sys.version_info[:2]; sys.exit(None if (3, 10) <= v <= (3, 13) else "model_aided_nav needs Python 3.10-3.13; $(PYTHON) is %d.%d (set PYTHON=...)" % v)'
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check \
+		-r requirements/test.txt -c requirements/constraints.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	touch $@
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info

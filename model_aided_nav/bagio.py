@@ -1,0 +1,254 @@
+"""Reading and writing rosbag2 bags (MCAP or sqlite3) without a ROS install, via rosbags.
+
+Reading gives one stream of ``BagRecord(topic, t_recv_ns, t_stamp_ns, msg)`` in receive-time
+order (the order the messages were recorded), restricted to the topics asked for, each checked
+against the type expected of it. Only those connections are deserialized, with the ROS 2 Jazzy
+type store, so a log that also holds a vehicle's custom messages reads fine.
+
+Writing goes to a hidden sibling folder that is renamed to the requested path only when the
+writer closes without an error; a failed run leaves nothing that looks like a finished bag.
+
+Every failure is a ``BagError`` whose one-line message names the file and, where it applies,
+the topic and the types.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+import shutil
+import tempfile
+
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from model_aided_nav.topics import resolve
+
+WRITE_VERSION = 8
+"""rosbag2 metadata version written: 8 is read by Jazzy's rosbag2 and by rosbags."""
+
+
+class BagError(Exception):
+    """A bag cannot be read or written as asked; the message is one line naming the cause."""
+
+
+@dataclass(frozen=True, slots=True)
+class BagRecord:
+    """A message with its topic, receive (log) time and header stamp (None if no header), ns."""
+
+    topic: str
+    t_recv_ns: int
+    t_stamp_ns: int | None
+    msg: object
+
+
+@dataclass(frozen=True, slots=True)
+class TopicInfo:
+    """A topic in a bag: its message type and number of messages."""
+
+    msgtype: str
+    count: int
+
+
+def jazzy_typestore():
+    """Return a fresh ROS 2 Jazzy type store (the interface definitions the package uses)."""
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def _stamp_ns(msg):
+    header = getattr(msg, 'header', None)
+    if header is None:
+        return None
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+class BagReader:
+    """An open bag. Use as a context manager; ``BagError`` for anything that goes wrong.
+
+    Parameters
+    ----------
+    path : str or Path
+        A rosbag2 folder (with metadata.yaml), or a bare ``.mcap`` / ``.db3`` file.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.typestore = jazzy_typestore()
+        if not self.path.exists():
+            raise BagError(f'{self.path}: no such bag')
+        try:
+            self._reader = Reader(self.path)
+            self._reader.open()
+        except Exception as err:  # rosbags raises several unrelated types for bad files
+            raise BagError(
+                f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
+        self.topics = {}
+        self._connections = {}
+        for conn in self._reader.connections:
+            self._connections.setdefault(conn.topic, []).append(conn)
+        for topic, conns in self._connections.items():
+            types = {c.msgtype for c in conns}
+            if len(types) > 1:
+                raise BagError(f'{self.path}: topic {topic} has several types {sorted(types)}')
+            self.topics[topic] = TopicInfo(types.pop(), sum(c.msgcount for c in conns))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def close(self):
+        """Close the underlying reader (idempotent)."""
+        if self._reader.is_open:
+            self._reader.close()
+
+    @property
+    def start_ns(self):
+        """Receive time of the first message, ns."""
+        return self._reader.start_time
+
+    @property
+    def end_ns(self):
+        """Receive time just after the last message, ns."""
+        return self._reader.end_time
+
+    def check(self, expected, required=()):
+        """Check topic types against ``expected`` ({topic: msgtype}); return the missing ones.
+
+        Raises ``BagError`` for a present topic of another type, or a missing topic that is in
+        ``required``. Topic names may be relative.
+        """
+        missing = []
+        for name, msgtype in expected.items():
+            info = self.topics.get(resolve(name))
+            if info is None:
+                if name in required or resolve(name) in {resolve(r) for r in required}:
+                    raise BagError(f'{self.path}: required topic {resolve(name)} '
+                                   f'({msgtype}) is not in the bag')
+                missing.append(name)
+            elif msgtype is not None and info.msgtype != msgtype:
+                raise BagError(f'{self.path}: topic {resolve(name)} has type {info.msgtype}, '
+                               f'expected {msgtype}')
+        return missing
+
+    def _ensure_type(self, topic, conn):
+        if conn.msgtype in self.typestore.types:
+            return
+        try:
+            if conn.msgdef.data:
+                self.typestore.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+        except Exception:  # a malformed definition is reported as an unknown type below
+            pass
+        if conn.msgtype not in self.typestore.types:
+            raise BagError(f'{self.path}: topic {topic} has unknown message type '
+                           f'{conn.msgtype} (no definition in the bag or in ROS 2 Jazzy)')
+
+    def records(self, topics, start_ns=None, stop_ns=None):
+        """Yield ``BagRecord`` of ``topics`` in receive-time order.
+
+        Parameters
+        ----------
+        topics : mapping {topic: msgtype or None} or iterable of topics
+            Topics to read (relative names allowed); a type is checked first (``check``).
+            Topics not in the bag are skipped; call ``check`` to learn which.
+        start_ns, stop_ns : int, optional
+            Receive-time window [start, stop).
+        """
+        wanted = topics if isinstance(topics, dict) else dict.fromkeys(topics)
+        self.check(wanted)
+        conns = []
+        for name in wanted:
+            for conn in self._connections.get(resolve(name), ()):
+                self._ensure_type(conn.topic, conn)
+                conns.append(conn)
+        if not conns:
+            return
+        deserialize = self.typestore.deserialize_cdr
+        try:
+            for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
+                try:
+                    msg = deserialize(raw, conn.msgtype)
+                except Exception as err:
+                    raise BagError(f'{self.path}: topic {conn.topic}: message at {t_recv} ns '
+                                   f'does not deserialize as {conn.msgtype} '
+                                   f'({_one_line(err)})') from None
+                yield BagRecord(conn.topic, t_recv, _stamp_ns(msg), msg)
+        except BagError:
+            raise
+        except Exception as err:
+            raise BagError(
+                f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
+
+
+class BagWriter:
+    """Writes a new bag; the bag appears at ``path`` only when the writer closes cleanly.
+
+    Use as a context manager. Messages are rosbags messages (``msg_adapters.bag_kit()``);
+    a topic's connection is created on its first message, from the message's own type.
+    """
+
+    def __init__(self, path, storage='mcap', typestore=None):
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagError(f'{self.path}: already exists; not overwriting')
+        if not self.path.parent.is_dir():
+            raise BagError(f'{self.path}: parent folder does not exist')
+        plugins = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+        if storage not in plugins:
+            raise BagError(f'{self.path}: storage must be one of {sorted(plugins)}, '
+                           f'got {storage!r}')
+        self.typestore = typestore or jazzy_typestore()
+        self._tmpdir = Path(tempfile.mkdtemp(prefix=f'.{self.path.name}.', suffix='.partial',
+                                             dir=self.path.parent))
+        self._writer = Writer(self._tmpdir / self.path.name, version=WRITE_VERSION,
+                              storage_plugin=plugins[storage])
+        self._writer.open()
+        self._connections = {}
+        self.counts = {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+        return False
+
+    def add_topic(self, topic, msgtype):
+        """Declare a topic (so that it is in the bag even if no message is written to it)."""
+        topic = resolve(topic)
+        if topic not in self._connections:
+            self._connections[topic] = self._writer.add_connection(
+                topic, msgtype, typestore=self.typestore)
+            self.counts[topic] = 0
+        return self._connections[topic]
+
+    def write(self, topic, t_recv_ns, msg):
+        """Write ``msg`` on ``topic`` with receive (log) time ``t_recv_ns``."""
+        conn = self.add_topic(topic, msg.__msgtype__)
+        if conn.msgtype != msg.__msgtype__:
+            raise BagError(f'{self.path}: topic {conn.topic} is {conn.msgtype}, '
+                           f'got a {msg.__msgtype__}')
+        self._writer.write(conn, int(t_recv_ns), self.typestore.serialize_cdr(msg, conn.msgtype))
+        self.counts[conn.topic] += 1
+
+    def close(self):
+        """Finish the bag and move it to its final path."""
+        self._writer.close()
+        if self.path.exists():
+            self.abort()
+            raise BagError(f'{self.path}: appeared while writing; the new bag was discarded')
+        (self._tmpdir / self.path.name).rename(self.path)
+        shutil.rmtree(self._tmpdir, ignore_errors=True)
+
+    def abort(self):
+        """Discard everything written."""
+        self._writer.abort()
+        shutil.rmtree(self._tmpdir, ignore_errors=True)
+
+
+def _one_line(err):
+    text = ' '.join(str(err).split()) or type(err).__name__
+    return text if len(text) < 200 else text[:197] + '...'

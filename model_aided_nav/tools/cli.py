@@ -1,0 +1,43 @@
+"""The ``model-aided-nav`` command: one entry point, one sub-command per tool.
+
+Each tool module exposes ``add_parser(subparsers)`` (which sets ``func``) and raises
+``ToolError`` (or ``BagError``) for anything the user can fix; those print as one line,
+``model-aided-nav: error: ...``, and exit 1. Usage errors exit 2 (argparse).
+"""
+
+import argparse
+import sys
+
+from model_aided_nav.bagio import BagError
+from model_aided_nav.tools import inspect_bag
+from model_aided_nav.tools.errors import ToolError
+
+TOOLS = (inspect_bag,)
+
+
+def build_parser():
+    """Build the argument parser with every tool's sub-command."""
+    parser = argparse.ArgumentParser(
+        prog='model-aided-nav',
+        description='Model-aided inertial navigation for AUVs: offline tools.')
+    subparsers = parser.add_subparsers(dest='tool', required=True, metavar='TOOL')
+    for tool in TOOLS:
+        tool.add_parser(subparsers)
+    return parser
+
+
+def main(argv=None):
+    """Run a tool; return the process exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args) or 0
+    except (ToolError, BagError) as err:
+        print(f'model-aided-nav: error: {err}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print('model-aided-nav: interrupted', file=sys.stderr)
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

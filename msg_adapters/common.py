@@ -1,0 +1,97 @@
+"""Field readers shared by the adapters: stamps, vectors, covariances (REP-145 semantics)."""
+
+import numpy as np
+
+from model_aided_nav.core.frames import rotate_covariance
+from msg_adapters.errors import MessageError
+
+NS_PER_S = 1_000_000_000
+
+
+def stamp_to_ns(stamp):
+    """Integer nanoseconds of a ``builtin_interfaces/Time``."""
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def stamp_to_sec(stamp):
+    """Float seconds of a ``builtin_interfaces/Time``."""
+    return int(stamp.sec) + int(stamp.nanosec) * 1e-9
+
+
+def sec_to_ns(t):
+    """Integer nanoseconds of float seconds, rounded to the nearest nanosecond."""
+    return int(round(float(t) * NS_PER_S))
+
+
+def vector3(msg, field, finite=True):
+    """Read an x/y/z message as ndarray (3,); ``MessageError`` if non-finite and ``finite``."""
+    v = np.array([msg.x, msg.y, msg.z], dtype=float)
+    if finite and not np.all(np.isfinite(v)):
+        raise MessageError(field, f'non-finite value {v.tolist()}')
+    return v
+
+
+def quaternion(msg, field):
+    """Read a unit xyzw quaternion (4,); reject non-finite or far-from-unit values."""
+    q = np.array([msg.x, msg.y, msg.z, msg.w], dtype=float)
+    norm = np.linalg.norm(q)
+    if not np.all(np.isfinite(q)) or abs(norm - 1.0) > 1e-3:
+        raise MessageError(field, f'not a unit quaternion: {q.tolist()}')
+    return q / norm
+
+
+def covariance(values, n, field, block=0):
+    """Read the ``block``-th n×n diagonal block of a row-major covariance, or ``None``.
+
+    REP-145: ``-1`` in the first element of the array means "not provided"; an all-zero matrix
+    means "unknown" (sensor_msgs). Both give ``None``. A non-finite, asymmetric or negative-
+    variance matrix is an error naming ``field``.
+    """
+    flat = np.asarray(values, dtype=float).ravel()
+    size = int(round(np.sqrt(flat.size)))
+    if size * size != flat.size or size < n * (block + 1):
+        raise MessageError(field, f'expected a square covariance with an {n}x{n} block {block}, '
+                                  f'got {flat.size} elements')
+    if flat[0] == -1.0:
+        return None
+    full = flat.reshape(size, size)
+    s = slice(n * block, n * (block + 1))
+    P = full[s, s]
+    if not np.any(P):
+        return None
+    if not np.all(np.isfinite(P)):
+        raise MessageError(field, 'non-finite covariance')
+    if np.any(np.diag(P) < 0.0) or not np.allclose(P, P.T, rtol=1e-9, atol=1e-12):
+        raise MessageError(field, 'covariance is not symmetric with non-negative variances')
+    return P.copy()
+
+
+def covariance_field(P, size):
+    """Row-major float64 array (size²) of a (size, size) covariance; zeros ("unknown") if None."""
+    if P is None:
+        return np.zeros(size * size)
+    return np.ascontiguousarray(P, dtype=float).reshape(size * size)
+
+
+def not_provided(size):
+    """Covariance array of a field whose data is not provided (REP-145: -1 in element 0)."""
+    out = np.zeros(size * size)
+    out[0] = -1.0
+    return out
+
+
+def rotated(R, P):
+    """``R P Rᵀ``, or ``None`` for an unknown covariance."""
+    return None if P is None else rotate_covariance(R, P)
+
+
+def block_diag(*blocks):
+    """Block-diagonal matrix of square blocks; a ``None`` block leaves zeros (unknown)."""
+    sizes = [3 if b is None else np.shape(b)[0] for b in blocks]
+    out = np.zeros((sum(sizes), sum(sizes)))
+    start = 0
+    for b, n in zip(blocks, sizes, strict=True):
+        if b is not None:
+            out[start:start + n, start:start + n] = b
+        start += n
+    return out

@@ -1,0 +1,43 @@
+"""Frame conventions of ROS messages, and the flips between them and the core (NED/FRD).
+
+``enu`` is REP-103/REP-105: world frame ``map`` in ENU, body ``base_link`` in FLU. ``ned`` keeps
+the core's NED/FRD axes and names the frames ``map_ned`` and ``base_link_frd``. An input stream's
+body convention is given as ``flu`` or ``frd``, which select the same two conventions.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from model_aided_nav.core.frames import R_ENU_NED, R_FLU_FRD
+
+
+@dataclass(frozen=True)
+class Convention:
+    """World and body axes of a message, with the flips from the core's axes.
+
+    ``R_world`` maps NED vectors to the message's world axes and ``R_body`` maps FRD vectors to
+    its body axes; each is its own inverse.
+    """
+
+    name: str
+    world_frame: str
+    body_frame: str
+    R_world: np.ndarray
+    R_body: np.ndarray
+
+
+ENU = Convention('enu', 'map', 'base_link', R_ENU_NED, R_FLU_FRD)
+NED = Convention('ned', 'map_ned', 'base_link_frd', np.eye(3), np.eye(3))
+
+_BY_NAME = {'enu': ENU, 'flu': ENU, 'ned': NED, 'frd': NED}
+
+
+def get_convention(name, parameter='convention'):
+    """Convention of ``'enu'``/``'flu'`` or ``'ned'``/``'frd'``; ValueError names ``parameter``."""
+    if isinstance(name, Convention):
+        return name
+    try:
+        return _BY_NAME[str(name).lower()]
+    except KeyError:
+        raise ValueError(f'{parameter} must be one of enu, ned, flu, frd; got {name!r}') from None

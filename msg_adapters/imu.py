@@ -1,0 +1,114 @@
+"""sensor_msgs/Imu <-> core: rates and specific force (``imu/data_raw``), orientation.
+
+The same message type carries the raw IMU stream and the ``compass`` orientation.
+
+Input axes are declared by a convention (REP-145 default: FLU body, specific force +9.81 m/s² up
+at rest), and ``R_b_s`` rotates the sensor's FRD axes into the vehicle body FRD axes (the
+mounting rotation; identity when the IMU is aligned with the body).
+"""
+
+import numpy as np
+
+from model_aided_nav.core import frames
+from model_aided_nav.core.types import ImuSample, OrientationSample
+from msg_adapters.common import covariance, covariance_field, not_provided, quaternion, \
+    rotated, sec_to_ns, stamp_to_sec, vector3
+from msg_adapters.conventions import get_convention
+from msg_adapters.errors import MessageError
+from msg_adapters.kit import float_array
+
+_IDENTITY = np.eye(3)
+
+
+def imu_from_msg(msg, convention='flu', R_b_s=None):
+    """``ImuSample`` (FRD body, rad/s and m/s²) of a raw Imu message.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/Imu (rclpy or rosbags)
+    convention : {'flu', 'frd'}
+        Body axes of the message.
+    R_b_s : ndarray (3, 3), optional
+        Rotation from the sensor's FRD axes to the vehicle body FRD axes.
+
+    Raises
+    ------
+    MessageError
+        A non-finite rate or specific force, or an invalid covariance, naming the field.
+    """
+    R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
+    omega = vector3(msg.angular_velocity, 'angular_velocity')
+    f = vector3(msg.linear_acceleration, 'linear_acceleration')
+    return ImuSample(
+        t=stamp_to_sec(msg.header.stamp),
+        omega_ib_b=R @ omega,
+        f_ib_b=R @ f,
+        cov_omega=rotated(R, covariance(msg.angular_velocity_covariance, 3,
+                                        'angular_velocity_covariance')),
+        cov_f=rotated(R, covariance(msg.linear_acceleration_covariance, 3,
+                                    'linear_acceleration_covariance')),
+    )
+
+
+def orientation_from_msg(msg, convention='enu', R_b_s=None):
+    """``OrientationSample`` (``q_n_b``, NED rotation-vector covariance) of an Imu orientation.
+
+    The message orientation is the sensor attitude in the world axes of ``convention``;
+    ``R_b_s`` is the sensor mounting rotation as in ``imu_from_msg``.
+
+    Raises
+    ------
+    MessageError
+        Orientation flagged as not provided (covariance[0] == -1), or not a unit quaternion.
+    """
+    if float(msg.orientation_covariance[0]) == -1.0:
+        raise MessageError('orientation_covariance', 'orientation not provided (-1)')
+    conv = get_convention(convention)
+    R_w_s = frames.quat_to_rotmat(quaternion(msg.orientation, 'orientation'))
+    R_n_s = conv.R_world @ R_w_s @ conv.R_body
+    R_n_b = R_n_s if R_b_s is None else R_n_s @ np.asarray(R_b_s).T
+    return OrientationSample(
+        t=stamp_to_sec(msg.header.stamp),
+        q_n_b=frames.rotmat_to_quat(R_n_b),
+        cov_att_n=rotated(conv.R_world, covariance(msg.orientation_covariance, 3,
+                                                   'orientation_covariance')),
+    )
+
+
+def _imu_msg(kit, t, frame_id, q=None, cov_att=None, omega=None, cov_omega=None, f=None,
+             cov_f=None):
+    """Build an Imu message; a field given as None is written as not provided (REP-145)."""
+    def field(value, cov, identity):
+        if value is None:
+            return identity, not_provided(3)
+        return value, covariance_field(cov, 3)
+
+    q, cov_q = field(q, cov_att, [0.0, 0.0, 0.0, 1.0])
+    omega, cov_w = field(omega, cov_omega, np.zeros(3))
+    f, cov_f = field(f, cov_f, np.zeros(3))
+    return kit.new(
+        'sensor_msgs/msg/Imu',
+        header=kit.header(sec_to_ns(t), frame_id),
+        orientation=kit.quaternion(q),
+        orientation_covariance=float_array(cov_q),
+        angular_velocity=kit.vector3(omega),
+        angular_velocity_covariance=float_array(cov_w),
+        linear_acceleration=kit.vector3(f),
+        linear_acceleration_covariance=float_array(cov_f),
+    )
+
+
+def imu_to_msg(kit, sample, frame_id, convention='flu'):
+    """Raw Imu message (orientation flagged as not provided) of an ``ImuSample``."""
+    R = get_convention(convention).R_body
+    return _imu_msg(kit, sample.t, frame_id,
+                    omega=R @ sample.omega_ib_b, cov_omega=rotated(R, sample.cov_omega),
+                    f=R @ sample.f_ib_b, cov_f=rotated(R, sample.cov_f))
+
+
+def orientation_to_msg(kit, sample, frame_id, convention='enu'):
+    """Orientation-only Imu message (rates flagged as not provided) of an ``OrientationSample``."""
+    conv = get_convention(convention)
+    R_w_b = conv.R_world @ frames.quat_to_rotmat(sample.q_n_b) @ conv.R_body
+    return _imu_msg(kit, sample.t, frame_id, q=frames.rotmat_to_quat(R_w_b),
+                    cov_att=rotated(conv.R_world, sample.cov_att_n))

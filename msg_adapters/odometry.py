@@ -1,0 +1,76 @@
+"""nav_msgs/Odometry <-> ``NavSolution``, and geometry_msgs/Vector3Stamped <-> 3-vectors.
+
+Odometry pose (and its 6x6 covariance of position and rotation vector) is resolved in the world
+frame; twist (and its covariance) in the body (child) frame, per REP-105. The core's velocity
+is NED-resolved, so the twist block is rotated through the attitude; position-attitude cross
+covariances travel in the pose block, velocity-rate cross covariances are not represented.
+"""
+
+import numpy as np
+
+from model_aided_nav.core import frames
+from model_aided_nav.core.types import NavSolution
+from msg_adapters.common import block_diag, covariance, covariance_field, quaternion, \
+    rotated, sec_to_ns, stamp_to_sec, vector3
+from msg_adapters.conventions import get_convention
+from msg_adapters.kit import float_array
+
+
+def _pose_rotation(conv):
+    return block_diag(conv.R_world, conv.R_world)
+
+
+def nav_solution_to_odometry(kit, nav, convention='enu', world_frame=None, body_frame=None):
+    """Odometry of a ``NavSolution`` in ``convention`` (frame names default to its own)."""
+    conv = get_convention(convention, 'output_convention')
+    R_n_b = frames.quat_to_rotmat(nav.q_n_b)
+    R_w_b = conv.R_world @ R_n_b @ conv.R_body
+    R_mb_n = conv.R_body @ R_n_b.T
+    pose = kit.new('geometry_msgs/msg/Pose', position=kit.point(conv.R_world @ nav.p_n),
+                   orientation=kit.quaternion(frames.rotmat_to_quat(R_w_b)))
+    twist = kit.new('geometry_msgs/msg/Twist', linear=kit.vector3(R_mb_n @ nav.v_eb_n),
+                    angular=kit.vector3(conv.R_body @ nav.omega_eb_b))
+    twist_cov = block_diag(rotated(R_mb_n, nav.P_v_n), rotated(conv.R_body, nav.P_omega_b))
+    return kit.new(
+        'nav_msgs/msg/Odometry',
+        header=kit.header(sec_to_ns(nav.t), world_frame or conv.world_frame),
+        child_frame_id=body_frame or conv.body_frame,
+        pose=kit.new('geometry_msgs/msg/PoseWithCovariance', pose=pose,
+                     covariance=float_array(covariance_field(
+                         rotated(_pose_rotation(conv), nav.P_pose), 6))),
+        twist=kit.new('geometry_msgs/msg/TwistWithCovariance', twist=twist,
+                      covariance=float_array(covariance_field(twist_cov, 6))),
+    )
+
+
+def nav_solution_from_odometry(msg, convention='enu'):
+    """``NavSolution`` of an Odometry message in ``convention``; the inverse of the above."""
+    conv = get_convention(convention)
+    pose, twist = msg.pose, msg.twist
+    R_w_b = frames.quat_to_rotmat(quaternion(pose.pose.orientation, 'pose.pose.orientation'))
+    R_n_b = conv.R_world @ R_w_b @ conv.R_body
+    R_n_mb = R_n_b @ conv.R_body
+    P_pose = covariance(pose.covariance, 6, 'pose.covariance')
+    return NavSolution(
+        t=stamp_to_sec(msg.header.stamp),
+        p_n=conv.R_world @ vector3(pose.pose.position, 'pose.pose.position'),
+        v_eb_n=R_n_mb @ vector3(twist.twist.linear, 'twist.twist.linear'),
+        q_n_b=frames.rotmat_to_quat(R_n_b),
+        omega_eb_b=conv.R_body @ vector3(twist.twist.angular, 'twist.twist.angular'),
+        P_pose=rotated(_pose_rotation(conv), P_pose),
+        P_v_n=rotated(R_n_mb, covariance(twist.covariance, 3, 'twist.covariance')),
+        P_omega_b=rotated(conv.R_body, covariance(twist.covariance, 3, 'twist.covariance',
+                                                  block=1)),
+    )
+
+
+def vector_to_vector3_stamped(kit, t, v, frame_id, R=None):
+    """Vector3Stamped of a core vector ``v`` re-resolved by ``R`` (a convention flip)."""
+    return kit.new('geometry_msgs/msg/Vector3Stamped', header=kit.header(sec_to_ns(t), frame_id),
+                   vector=kit.vector3(v if R is None else np.asarray(R) @ v))
+
+
+def vector_from_vector3_stamped(msg, R=None):
+    """``(t, v)`` of a Vector3Stamped, ``v`` re-resolved by ``R`` into core axes."""
+    v = vector3(msg.vector, 'vector')
+    return stamp_to_sec(msg.header.stamp), v if R is None else np.asarray(R) @ v

@@ -1,0 +1,41 @@
+"""ament_python package setup: the same file serves `colcon build` and `pip install`."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'model_aided_nav'
+
+
+def share(*patterns):
+    """Return (install dir, files) pairs for data files under share/<package>/, by folder."""
+    by_dir = {}
+    for pattern in patterns:
+        for path in sorted(glob(pattern, recursive=True)):
+            if os.path.isfile(path):
+                by_dir.setdefault(os.path.dirname(path), []).append(path)
+    return [(os.path.join('share', PACKAGE, d), files) for d, files in sorted(by_dir.items())]
+
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(include=[PACKAGE, PACKAGE + '.*', 'msg_adapters', 'msg_adapters.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+    ] + share('config/**/*.yaml', 'launch/*.py'),
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='model_aided_nav developers',
+    maintainer_email='dev@model-aided-nav.local',
+    description='Model-aided inertial navigation for AUVs (ROS 2 Jazzy).',
+    license='Apache-2.0',
+    python_requires='>=3.10',
+    entry_points={
+        'console_scripts': [
+            'model-aided-nav = model_aided_nav.tools.cli:main',
+        ],
+    },
+)

@@ -1,0 +1,282 @@
+import numpy as np
+import pytest
+
+import msg_adapters as ad
+from model_aided_nav.core import frames
+from model_aided_nav.core.types import ActuatorSample, DepthSample, FixSample, HealthStatus, \
+    NavSolution, VelocitySample
+from msg_adapters.common import not_provided
+
+RNG = np.random.default_rng(42)
+
+
+def random_spd(n):
+    a = RNG.normal(size=(n, n))
+    return a @ a.T + n * np.eye(n)
+
+
+def level_of(status):
+    """Diagnostic level as an int for either library (rclpy holds bytes)."""
+    return status.level[0] if isinstance(status.level, bytes) else int(status.level)
+
+
+def raw_imu(kit, omega, f, cov_omega=None, cov_f=None, q=(0.0, 0.0, 0.0, 1.0), cov_q=None):
+    zeros = np.zeros(9)
+    return kit.new(
+        'sensor_msgs/msg/Imu', header=kit.header(1_500_000_000, 'imu_link'),
+        orientation=kit.quaternion(q),
+        orientation_covariance=not_provided(3) if cov_q is None else np.asarray(cov_q, float),
+        angular_velocity=kit.vector3(omega),
+        angular_velocity_covariance=zeros if cov_omega is None else np.ravel(cov_omega),
+        linear_acceleration=kit.vector3(f),
+        linear_acceleration_covariance=zeros if cov_f is None else np.ravel(cov_f))
+
+
+def serializes(kit, msg):
+    """Check that the message is well-formed for its library: it serializes."""
+    if type(msg).__module__.startswith('rosbags'):
+        from model_aided_nav.bagio import jazzy_typestore
+        return len(jazzy_typestore().serialize_cdr(msg, msg.__msgtype__)) > 0
+    from rclpy.serialization import serialize_message
+    return len(serialize_message(msg)) > 0
+
+
+def test_imu_in_flu_at_rest_is_minus_g_in_frd(kit):
+    sample = ad.imu_from_msg(raw_imu(kit, [0.0, 0.0, 0.0], [0.0, 0.0, 9.81]), 'flu')
+    np.testing.assert_allclose(sample.f_ib_b, [0.0, 0.0, -9.81])
+    assert sample.t == pytest.approx(1.5)
+    assert sample.cov_omega is None and sample.cov_f is None
+
+
+def test_imu_flu_axes_and_covariances_flip(kit):
+    P = np.diag([1e-6, 2e-6, 3e-6])
+    P[0, 1] = P[1, 0] = 5e-7
+    sample = ad.imu_from_msg(raw_imu(kit, [0.1, 0.2, 0.3], [1.0, 2.0, 3.0], cov_omega=P), 'flu')
+    np.testing.assert_allclose(sample.omega_ib_b, [0.1, -0.2, -0.3])
+    np.testing.assert_allclose(sample.f_ib_b, [1.0, -2.0, -3.0])
+    np.testing.assert_allclose(sample.cov_omega[0, 1], -5e-7)
+    frd = ad.imu_from_msg(raw_imu(kit, [0.1, 0.2, 0.3], [1.0, 2.0, 3.0]), 'frd')
+    np.testing.assert_allclose(frd.omega_ib_b, [0.1, 0.2, 0.3])
+
+
+def test_imu_mounting_rotation(kit):
+    # Sensor x points to the vehicle's starboard: R_b_s is a +90° yaw.
+    R_b_s = frames.euler_to_rotmat(0.0, 0.0, np.pi / 2)
+    sample = ad.imu_from_msg(raw_imu(kit, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0],
+                                     cov_f=np.diag([1.0, 2.0, 3.0])), 'frd', R_b_s)
+    np.testing.assert_allclose(sample.f_ib_b, [0.0, 1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(np.diag(sample.cov_f), [2.0, 1.0, 3.0], atol=1e-15)
+
+
+@pytest.mark.parametrize('field', ['angular_velocity', 'linear_acceleration'])
+def test_imu_non_finite_names_the_field(kit, field):
+    bad = [0.0, float('nan'), 0.0]
+    good = [0.0, 0.0, 0.0]
+    msg = raw_imu(kit, bad if field == 'angular_velocity' else good,
+                  bad if field == 'linear_acceleration' else good)
+    with pytest.raises(ad.MessageError) as err:
+        ad.imu_from_msg(msg)
+    assert err.value.field == field
+
+
+def test_imu_bad_covariance_is_rejected(kit):
+    msg = raw_imu(kit, [0.0] * 3, [0.0] * 3, cov_f=np.diag([1.0, -1.0, 1.0]))
+    with pytest.raises(ad.MessageError, match='linear_acceleration_covariance'):
+        ad.imu_from_msg(msg)
+
+
+def test_imu_round_trip_and_serializes(kit):
+    sample = ad.imu_from_msg(raw_imu(kit, [0.01, -0.02, 0.03], [0.1, 0.2, -9.8],
+                                     cov_omega=random_spd(3)))
+    msg = ad.imu_to_msg(kit, sample, 'imu_link', 'flu')
+    assert serializes(kit, msg)
+    assert msg.orientation_covariance[0] == -1.0
+    back = ad.imu_from_msg(msg)
+    np.testing.assert_allclose(back.omega_ib_b, sample.omega_ib_b, atol=1e-15)
+    np.testing.assert_allclose(back.cov_omega, sample.cov_omega, atol=1e-15)
+
+
+def test_compass_orientation_enu_to_ned(kit):
+    # ENU yaw 0 faces east; in NED that is yaw +90°.
+    q_enu = frames.euler_to_quat(0.0, 0.0, 0.0)
+    msg = raw_imu(kit, [0.0] * 3, [0.0] * 3, q=q_enu, cov_q=np.diag([1e-4, 1e-4, 4e-4]).ravel())
+    sample = ad.orientation_from_msg(msg, 'enu')
+    roll, pitch, yaw = frames.quat_to_euler(sample.q_n_b)
+    assert yaw == pytest.approx(np.pi / 2) and abs(roll) < 1e-12 and abs(pitch) < 1e-12
+    np.testing.assert_allclose(np.diag(sample.cov_att_n), [1e-4, 1e-4, 4e-4])
+    back = ad.orientation_from_msg(ad.orientation_to_msg(kit, sample, 'compass'), 'enu')
+    np.testing.assert_allclose(back.q_n_b, sample.q_n_b, atol=1e-15)
+
+
+def test_compass_without_orientation_is_rejected(kit):
+    with pytest.raises(ad.MessageError, match='orientation not provided'):
+        ad.orientation_from_msg(raw_imu(kit, [0.0] * 3, [0.0] * 3))
+
+
+def make_nav(yaw=0.7):
+    P_pose = random_spd(6) * 1e-2
+    return NavSolution(t=12.25, p_n=np.array([10.0, 20.0, 5.0]),
+                       v_eb_n=np.array([1.0, 0.2, -0.1]),
+                       q_n_b=frames.euler_to_quat(0.05, -0.1, yaw),
+                       omega_eb_b=np.array([0.01, 0.02, -0.03]), P_pose=P_pose,
+                       P_v_n=random_spd(3) * 1e-3, P_omega_b=random_spd(3) * 1e-6)
+
+
+@pytest.mark.parametrize('convention', ['enu', 'ned'])
+def test_odometry_round_trips_within_1e12(kit, convention):
+    nav = make_nav()
+    msg = ad.nav_solution_to_odometry(kit, nav, convention)
+    assert serializes(kit, msg)
+    back = ad.nav_solution_from_odometry(msg, convention)
+    for name in ('p_n', 'v_eb_n', 'q_n_b', 'omega_eb_b', 'P_pose', 'P_v_n', 'P_omega_b'):
+        np.testing.assert_allclose(getattr(back, name), getattr(nav, name), rtol=0, atol=1e-12,
+                                   err_msg=name)
+    assert back.t == nav.t
+
+
+def test_odometry_enu_values_are_rep103(kit):
+    # Heading north at 1 m/s, 5 m deep, 10 m north and 20 m east of the datum.
+    nav = NavSolution(t=0.0, p_n=np.array([10.0, 20.0, 5.0]), v_eb_n=np.array([1.0, 0.0, 0.0]),
+                      q_n_b=frames.euler_to_quat(0.0, 0.0, 0.0), omega_eb_b=np.array(
+                          [0.0, 0.0, 0.1]))
+    msg = ad.nav_solution_to_odometry(kit, nav, 'enu')
+    assert (msg.header.frame_id, msg.child_frame_id) == ('map', 'base_link')
+    p = msg.pose.pose.position
+    np.testing.assert_allclose([p.x, p.y, p.z], [20.0, 10.0, -5.0])
+    o = msg.pose.pose.orientation
+    _, _, yaw_enu = frames.quat_to_euler([o.x, o.y, o.z, o.w])
+    assert yaw_enu == pytest.approx(np.pi / 2)  # facing north is ENU yaw +90°
+    v, w = msg.twist.twist.linear, msg.twist.twist.angular
+    np.testing.assert_allclose([v.x, v.y, v.z], [1.0, 0.0, 0.0], atol=1e-15)
+    # A positive NED yaw rate (turning to starboard) is a negative FLU yaw rate.
+    assert w.z == pytest.approx(-0.1)
+    assert msg.pose.covariance[0] == 0.0  # unknown covariance is all zeros
+    ned = ad.nav_solution_to_odometry(kit, nav, 'ned')
+    assert (ned.header.frame_id, ned.child_frame_id) == ('map_ned', 'base_link_frd')
+    assert ned.pose.pose.position.x == 10.0
+
+
+def test_odometry_bad_convention_names_the_parameter(kit):
+    with pytest.raises(ValueError, match='output_convention'):
+        ad.nav_solution_to_odometry(kit, make_nav(), 'nwu')
+
+
+def test_dvl_twist_flu_to_frd_and_nan_passes(kit):
+    sample = VelocitySample(t=3.0, v=np.array([1.0, -0.1, 0.05]), cov_v=np.diag([1e-4] * 3))
+    msg = ad.velocity_to_twist(kit, sample, 'dvl_link', 'flu')
+    assert serializes(kit, msg)
+    assert (msg.twist.twist.linear.y, msg.twist.twist.linear.z) == (0.1, -0.05)
+    back = ad.velocity_from_twist(msg, 'flu')
+    np.testing.assert_allclose(back.v, sample.v)
+    np.testing.assert_allclose(back.cov_v, sample.cov_v)
+    assert back.cov_omega is None
+    no_lock = ad.velocity_from_twist(ad.velocity_to_twist(
+        kit, VelocitySample(t=4.0, v=np.full(3, np.nan)), 'dvl_link'))
+    assert np.all(np.isnan(no_lock.v)) and no_lock.cov_v is None
+
+
+def test_world_twist_enu_current_to_ned(kit):
+    # 0.1 m/s towards the east, published in map (ENU) as nav/current is.
+    msg = ad.velocity_to_twist_stamped(kit, VelocitySample(t=0.0, v=np.array([0.0, 0.1, 0.0])),
+                                       'map', 'enu', axes='world')
+    assert serializes(kit, msg)
+    assert msg.twist.linear.x == pytest.approx(0.1)
+    back = ad.velocity_from_twist_stamped(msg, 'enu', axes='world')
+    np.testing.assert_allclose(back.v, [0.0, 0.1, 0.0])
+    with pytest.raises(ValueError, match='axes'):
+        ad.velocity_from_twist_stamped(msg, 'enu', axes='map')
+
+
+def test_pressure_to_depth(kit):
+    sample = DepthSample(t=1.0, depth=10.0, var=0.01)
+    msg = ad.depth_to_pressure(kit, sample, 'pressure_link', density_kg_m3=1027.0)
+    assert serializes(kit, msg)
+    assert msg.fluid_pressure == pytest.approx(101325.0 + 1027.0 * 9.80665 * 10.0)
+    back = ad.depth_from_pressure(msg, density_kg_m3=1027.0)
+    assert back.depth == pytest.approx(10.0) and back.var == pytest.approx(0.01)
+    unknown = kit.new('sensor_msgs/msg/FluidPressure', header=kit.header(0, ''),
+                      fluid_pressure=101325.0, variance=0.0)
+    assert ad.depth_from_pressure(unknown).var is None
+    bad = kit.new('sensor_msgs/msg/FluidPressure', header=kit.header(0, ''),
+                  fluid_pressure=float('inf'), variance=0.0)
+    with pytest.raises(ad.MessageError, match='fluid_pressure'):
+        ad.depth_from_pressure(bad)
+
+
+def test_navsat_fix_covariance_enu_to_ned(kit):
+    fix = FixSample(t=5.0, lat=np.radians(63.4), lon=np.radians(10.4), h=-50.0,
+                    cov_ned=np.diag([4.0, 1.0, 9.0]))
+    msg = ad.fix_to_navsat(kit, fix, 'usbl')
+    assert serializes(kit, msg)
+    assert list(msg.position_covariance[[0, 4, 8]]) == [1.0, 4.0, 9.0]  # ENU: east first
+    back = ad.fix_from_navsat(msg)
+    np.testing.assert_allclose([back.lat, back.lon, back.h], [fix.lat, fix.lon, fix.h],
+                               atol=1e-15)
+    np.testing.assert_allclose(back.cov_ned, fix.cov_ned)
+    assert back.has_fix
+
+
+def test_navsat_status_and_bad_fields(kit):
+    def navsat(status, lat, cov_type=0):
+        return kit.new('sensor_msgs/msg/NavSatFix', header=kit.header(0, ''),
+                       status=kit.new('sensor_msgs/msg/NavSatStatus', status=status, service=1),
+                       latitude=lat, longitude=10.0, altitude=0.0,
+                       position_covariance=np.zeros(9), position_covariance_type=cov_type)
+    assert not ad.fix_from_navsat(navsat(-1, float('nan'))).has_fix
+    assert ad.fix_from_navsat(navsat(0, 60.0)).cov_ned is None
+    with pytest.raises(ad.MessageError, match='latitude'):
+        ad.fix_from_navsat(navsat(0, 95.0))
+
+
+def test_joint_state_mapping(kit):
+    joint_map = {'propeller': ad.JointSpec('thruster_0', 'velocity', scale=-0.5),
+                 'rudder': ad.JointSpec('fin_upper', 'position'),
+                 'stern_plane': ad.JointSpec('fin_port', 'position')}
+    sample = ActuatorSample(t=2.0, values={'propeller': 150.0, 'rudder': 0.1})
+    msg = ad.actuators_to_joint_state(kit, sample, joint_map)
+    assert serializes(kit, msg)
+    assert list(msg.name) == ['thruster_0', 'fin_upper']
+    assert msg.velocity[0] == pytest.approx(-300.0)
+    back = ad.actuators_from_joint_state(msg, joint_map)
+    assert back.values == pytest.approx({'propeller': 150.0, 'rudder': 0.1})
+    bad = kit.new('sensor_msgs/msg/JointState', header=kit.header(0, ''), name=['rudder'],
+                  position=np.array([]), velocity=np.array([]), effort=np.array([]))
+    with pytest.raises(ad.MessageError, match='position'):
+        ad.actuators_from_joint_state(bad)
+    with pytest.raises(ValueError, match="joint 'x': field"):
+        ad.JointSpec('x', 'effort')
+
+
+def test_range_validity(kit):
+    def reading(r):
+        return kit.new('sensor_msgs/msg/Range', header=kit.header(0, 'dvl'), radiation_type=0,
+                       field_of_view=0.1, min_range=0.5, max_range=80.0, range=r,
+                       variance=0.0)
+    assert ad.range_from_msg(reading(12.0)).range == 12.0
+    assert np.isnan(ad.range_from_msg(reading(float('inf'))).range)
+    assert np.isnan(ad.range_from_msg(reading(100.0)).range)
+
+
+def test_diagnostics_and_string(kit):
+    statuses = [HealthStatus('fusion: dvl', 1, 'rejected 3', {'rejected': 3, 'rate_hz': 4.9876}),
+                HealthStatus('fusion: imu', 0, 'ok')]
+    msg = ad.diagnostic_array(kit, 7.5, statuses)
+    assert serializes(kit, msg)
+    assert [level_of(s) for s in msg.status] == [1, 0]
+    assert [(kv.key, kv.value) for kv in msg.status[0].values] == [('rejected', '3'),
+                                                                  ('rate_hz', '4.9876')]
+    assert ad.string_msg(kit, 'dvl').data == 'dvl'
+
+
+def test_bias_vectors_flip_to_flu(kit):
+    msg = ad.vector_to_vector3_stamped(kit, 1.0, np.array([1.0, 2.0, 3.0]), 'base_link',
+                                       ad.ENU.R_body)
+    assert serializes(kit, msg)
+    t, v = ad.vector_from_vector3_stamped(msg, ad.ENU.R_body)
+    np.testing.assert_allclose(v, [1.0, 2.0, 3.0])
+    assert (msg.vector.y, msg.vector.z) == (-2.0, -3.0)
+
+
+def test_stamps_round_trip_negative_and_large(kit):
+    for ns in (0, 1, -1, 1_765_432_100_123_456_789):
+        assert ad.stamp_to_ns(kit.time(ns)) == ns
