@@ -1,0 +1,140 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msg_adapters as ad
+from model_aided_nav.bagio import BagError, BagReader, BagWriter, jazzy_typestore
+from model_aided_nav.core.types import DepthSample, ImuSample
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_types_from_msg
+
+KIT = ad.bag_kit()
+
+
+def imu(t):
+    return ad.imu_to_msg(KIT, ImuSample(t=t, omega_ib_b=np.zeros(3),
+                                        f_ib_b=np.array([0.0, 0.0, -9.81])), 'imu')
+
+
+def write_small_bag(path, storage='mcap', n=50):
+    """IMU at 10 Hz and pressure at 1 Hz, receive time 20 ms after the stamp."""
+    with BagWriter(path, storage=storage) as bag:
+        for i in range(n):
+            t = 100.0 + 0.1 * i
+            bag.write('imu/data_raw', ad.sec_to_ns(t + 0.02), imu(t))
+            if i % 10 == 0:
+                bag.write('/pressure', ad.sec_to_ns(t + 0.02), ad.depth_to_pressure(
+                    KIT, DepthSample(t=t, depth=5.0), 'pressure'))
+    return path
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_round_trip_in_receive_order(tmp_path, storage):
+    path = write_small_bag(tmp_path / 'small', storage)
+    with BagReader(path) as bag:
+        assert bag.topics['/imu/data_raw'].count == 50
+        assert bag.topics['/pressure'].msgtype == 'sensor_msgs/msg/FluidPressure'
+        records = list(bag.records({'imu/data_raw': 'sensor_msgs/msg/Imu', 'pressure': None}))
+    assert len(records) == 55
+    recv = [r.t_recv_ns for r in records]
+    assert recv == sorted(recv)
+    assert all(r.t_recv_ns - r.t_stamp_ns == 20_000_000 for r in records)
+    sample = ad.imu_from_msg(records[0].msg)
+    np.testing.assert_allclose(sample.f_ib_b, [0.0, 0.0, -9.81])
+
+
+def test_bare_storage_file_and_time_window(tmp_path):
+    path = write_small_bag(tmp_path / 'small')
+    mcap = next(path.glob('*.mcap'))
+    with BagReader(mcap) as bag:
+        records = list(bag.records(['imu/data_raw'], start_ns=ad.sec_to_ns(101.0),
+                                   stop_ns=ad.sec_to_ns(102.0)))
+    assert len(records) == 10
+
+
+def test_missing_file_is_one_line(tmp_path):
+    with pytest.raises(BagError, match=r'nothere: no such bag$'):
+        BagReader(tmp_path / 'nothere')
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_truncated_bag_is_one_line_error(tmp_path, storage):
+    path = write_small_bag(tmp_path / 'cut', storage, n=2000)
+    data_file = next(p for p in path.iterdir() if p.suffix in ('.mcap', '.db3'))
+    data = data_file.read_bytes()
+    data_file.write_bytes(data[:len(data) // 2])
+    with pytest.raises(BagError) as err:
+        with BagReader(path) as bag:
+            list(bag.records(['imu/data_raw']))
+    message = str(err.value)
+    assert '\n' not in message and str(path) in message and 'truncated' in message
+
+
+def test_wrong_type_is_named(tmp_path):
+    path = tmp_path / 'wrong'
+    with BagWriter(path) as bag:
+        bag.write('imu/data_raw', 1, ad.depth_to_pressure(KIT, DepthSample(t=0.0, depth=1.0), ''))
+    with BagReader(path) as bag:
+        with pytest.raises(BagError, match=r'topic /imu/data_raw has type '
+                                           r'sensor_msgs/msg/FluidPressure, expected '
+                                           r'sensor_msgs/msg/Imu'):
+            bag.check({'imu/data_raw': 'sensor_msgs/msg/Imu'})
+        with pytest.raises(BagError, match='required topic /fix'):
+            bag.check({'fix': 'sensor_msgs/msg/NavSatFix'}, required={'fix'})
+        assert bag.check({'fix': 'sensor_msgs/msg/NavSatFix'}) == ['fix']
+
+
+def test_custom_types_elsewhere_in_the_log_do_not_matter(tmp_path):
+    """A vehicle log holds its own messages too; only the requested topics are decoded."""
+    path = tmp_path / 'custom'
+    store = jazzy_typestore()
+    store.register(get_types_from_msg('float64 battery_v\n', 'vehicle_msgs/msg/Power'))
+    power = store.types['vehicle_msgs/msg/Power']
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        c_imu = w.add_connection('/imu/data_raw', 'sensor_msgs/msg/Imu', typestore=store)
+        c_pow = w.add_connection('/power', 'vehicle_msgs/msg/Power', typestore=store)
+        c_bad = w.add_connection('/opaque', 'vehicle_msgs/msg/Opaque', msgdef='',
+                                 rihs01='RIHS01_' + '0' * 64)
+        w.write(c_imu, 1, store.serialize_cdr(imu(0.0), 'sensor_msgs/msg/Imu'))
+        w.write(c_pow, 2, store.serialize_cdr(power(battery_v=24.5), 'vehicle_msgs/msg/Power'))
+        w.write(c_bad, 3, b'\x00\x01\x00\x00')
+    with BagReader(path) as bag:
+        assert len(list(bag.records(['imu/data_raw']))) == 1
+        (record,) = bag.records(['/power'])
+        assert record.msg.battery_v == 24.5 and record.t_stamp_ns is None
+        with pytest.raises(BagError, match='topic /opaque has unknown message type '
+                                           'vehicle_msgs/msg/Opaque'):
+            list(bag.records(['/opaque']))
+
+
+def test_writer_leaves_nothing_on_error(tmp_path):
+    path = tmp_path / 'out'
+    with pytest.raises(RuntimeError):
+        with BagWriter(path) as bag:
+            bag.write('imu/data_raw', 1, imu(0.0))
+            raise RuntimeError('the run failed half way')
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_writer_refuses_to_overwrite_and_checks_types(tmp_path):
+    path = write_small_bag(tmp_path / 'exists')
+    with pytest.raises(BagError, match='already exists'):
+        BagWriter(path)
+    with pytest.raises(BagError, match='parent folder'):
+        BagWriter(tmp_path / 'no' / 'such' / 'dir')
+    with pytest.raises(BagError, match='topic /imu/data_raw is sensor_msgs/msg/Imu'):
+        with BagWriter(tmp_path / 'mixed') as bag:
+            bag.write('imu/data_raw', 1, imu(0.0))
+            bag.write('imu/data_raw', 2, ad.string_msg(KIT, 'x'))
+    assert not (tmp_path / 'mixed').exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['exists']
+
+
+def test_declared_topic_without_messages_is_in_the_bag(tmp_path):
+    path = tmp_path / 'declared'
+    with BagWriter(path) as bag:
+        bag.add_topic('nav/fix', 'sensor_msgs/msg/NavSatFix')
+        bag.write('imu/data_raw', 1, imu(0.0))
+    with BagReader(Path(path)) as bag:
+        assert bag.topics['/nav/fix'].count == 0

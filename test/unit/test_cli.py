@@ -1,0 +1,74 @@
+"""The installed ``model-aided-nav`` command, as a user runs it."""
+
+import json
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import msg_adapters as ad
+from model_aided_nav.bagio import BagWriter
+from model_aided_nav.core.types import DepthSample, FixSample, ImuSample
+
+KIT = ad.bag_kit()
+EXE = Path(sys.executable).with_name('model-aided-nav')
+
+
+def run(*args):
+    return subprocess.run([str(EXE), *map(str, args)], capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.fixture
+def mission(tmp_path):
+    """IMU at 50 Hz for 4 s, fixes delayed 2 s, one duplicated fix stamp."""
+    path = tmp_path / 'mission'
+    with BagWriter(path) as bag:
+        for i in range(200):
+            t = 10.0 + 0.02 * i
+            bag.write('imu/data_raw', ad.sec_to_ns(t), ad.imu_to_msg(
+                KIT, ImuSample(t=t, omega_ib_b=np.zeros(3), f_ib_b=np.zeros(3)), 'imu'))
+        for t in (10.0, 11.0, 11.0, 12.0):
+            bag.write('fix', ad.sec_to_ns(t + 2.0), ad.fix_to_navsat(
+                KIT, FixSample(t=t, lat=1.0, lon=0.2, h=-10.0), 'usbl'))
+    return path
+
+
+def test_inspect_reports_rates_latency_and_duplicates(mission, tmp_path):
+    result = run('inspect', mission, '--json', tmp_path / 'report.json')
+    assert result.returncode == 0, result.stderr
+    assert '/imu/data_raw' in result.stdout and 'missing inputs:' in result.stdout
+    report = json.loads((tmp_path / 'report.json').read_text())
+    fix = report['topics']['/fix']
+    assert fix['latency_s']['median'] == pytest.approx(2.0)
+    assert fix['duplicate_stamps'] == 1 and fix['backward_stamps'] == 0
+    assert report['topics']['/imu/data_raw']['count'] == 200
+    assert '/pressure' in report['missing_inputs']
+
+
+def test_truncated_bag_exits_nonzero_with_one_line(mission):
+    data_file = next(mission.glob('*.mcap'))
+    data_file.write_bytes(data_file.read_bytes()[:3000])
+    result = run('inspect', mission)
+    assert result.returncode == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('model-aided-nav: error: ')
+    assert 'truncated' in lines[0] and str(mission) in lines[0]
+
+
+def test_wrong_imu_type_exits_nonzero_with_one_line(tmp_path):
+    path = tmp_path / 'wrong'
+    with BagWriter(path) as bag:
+        bag.write('imu/data_raw', 1, ad.depth_to_pressure(KIT, DepthSample(t=0.0, depth=1.0), ''))
+    result = run('inspect', path)
+    assert result.returncode == 1
+    assert result.stderr.strip().splitlines() == [
+        f'model-aided-nav: error: {path}: topic /imu/data_raw has type '
+        'sensor_msgs/msg/FluidPressure, expected sensor_msgs/msg/Imu']
+
+
+def test_usage_errors_exit_2():
+    assert run().returncode == 2
+    assert run('inspect').returncode == 2
