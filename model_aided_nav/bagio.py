@@ -17,7 +17,7 @@ from pathlib import Path
 import shutil
 import tempfile
 
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from model_aided_nav.topics import resolve
@@ -103,6 +103,12 @@ class BagReader:
             self._reader.close()
 
     @property
+    def custom_data(self):
+        """The bag's ``custom_data`` metadata (a rosbag2 folder's metadata.yaml), or {}."""
+        metadata = getattr(self._reader.storage, 'metadata', None)
+        return dict(getattr(metadata, 'custom', None) or {})
+
+    @property
     def start_ns(self):
         """Receive time of the first message, ns."""
         return self._reader.start_time
@@ -185,9 +191,11 @@ class BagWriter:
 
     Use as a context manager. Messages are rosbags messages (``msg_adapters.bag_kit()``);
     a topic's connection is created on its first message, from the message's own type.
+    ``custom_data`` (str -> str) goes into the bag's metadata; ``compress`` turns on zstd
+    chunk compression (MCAP only), which ``ros2 bag`` reads as well.
     """
 
-    def __init__(self, path, storage='mcap', typestore=None):
+    def __init__(self, path, storage='mcap', typestore=None, custom_data=None, compress=False):
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'{self.path}: already exists; not overwriting')
@@ -202,6 +210,12 @@ class BagWriter:
                                              dir=self.path.parent))
         self._writer = Writer(self._tmpdir / self.path.name, version=WRITE_VERSION,
                               storage_plugin=plugins[storage])
+        if compress:
+            if storage != 'mcap':
+                raise BagError(f'{self.path}: compression needs mcap storage')
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        for key, value in (custom_data or {}).items():
+            self._writer.set_custom_data(str(key), str(value))
         self._writer.open()
         self._connections = {}
         self.counts = {}

@@ -35,6 +35,14 @@ M_GRAVITY = OMEGA_IE ** 2 * A ** 2 * B / GM
 """ω²a²b/GM (0.00344978650684), for the height correction of normal gravity."""
 
 
+def _vector(a, b, c):
+    """Stack three equally shaped components on a last axis (fast for scalars)."""
+    if np.ndim(a) == 0 and np.ndim(b) == 0 and np.ndim(c) == 0:
+        return np.array([a, b, c], dtype=float)
+    a, b, c = np.broadcast_arrays(a, b, c)
+    return np.stack([a, b, c], axis=-1)
+
+
 @dataclass(frozen=True)
 class Datum:
     """Origin of a local NED frame: geodetic lat/lon (rad) and ellipsoidal height (m)."""
@@ -84,15 +92,12 @@ def gravity_n(lat, h=0.0):
     The deflection of the normal-gravity vector from the ellipsoid normal (below 1e-6 rad at
     any submarine depth) is neglected.
     """
-    g = normal_gravity(lat, h)
-    zeros = np.zeros_like(g)
-    return np.stack([zeros, zeros, g], axis=-1)
+    return _vector(0.0, 0.0, normal_gravity(lat, h))
 
 
 def earth_rate_n(lat):
     """Earth rotation rate resolved in NED, ``ω_ie^n = ω_ie [cos L, 0, -sin L]`` rad/s."""
-    lat = np.asarray(lat, dtype=float)
-    return OMEGA_IE * np.stack([np.cos(lat), np.zeros_like(lat), -np.sin(lat)], axis=-1)
+    return OMEGA_IE * _vector(np.cos(lat), 0.0, -np.sin(lat))
 
 
 def transport_rate_n(lat, h, v_eb_n):
@@ -104,8 +109,7 @@ def transport_rate_n(lat, h, v_eb_n):
     v_eb_n = np.asarray(v_eb_n, dtype=float)
     R_N, R_E = radii_of_curvature(lat)
     v_N, v_E = v_eb_n[..., 0], v_eb_n[..., 1]
-    return np.stack([v_E / (R_E + h), -v_N / (R_N + h), -v_E * np.tan(lat) / (R_E + h)],
-                    axis=-1)
+    return _vector(v_E / (R_E + h), -v_N / (R_N + h), -v_E * np.tan(lat) / (R_E + h))
 
 
 def geodetic_rates(lat, h, v_eb_n):
@@ -119,12 +123,10 @@ def geodetic_rates(lat, h, v_eb_n):
 
 def geodetic_to_ecef(lat, lon, h):
     """ECEF position (m), shape (..., 3), of geodetic coordinates (rad, rad, m)."""
-    lat, lon, h = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (lat, lon, h)))
     _, R_E = radii_of_curvature(lat)
     cl = np.cos(lat)
-    return np.stack([(R_E + h) * cl * np.cos(lon),
-                     (R_E + h) * cl * np.sin(lon),
-                     (R_E * (1.0 - E2) + h) * np.sin(lat)], axis=-1)
+    return _vector((R_E + h) * cl * np.cos(lon), (R_E + h) * cl * np.sin(lon),
+                   (R_E * (1.0 - E2) + h) * np.sin(lat))
 
 
 def ecef_to_geodetic(r_e):
@@ -151,14 +153,10 @@ def ecef_to_geodetic(r_e):
 
 def rotmat_n_e(lat, lon):
     """``R_n_e``: maps ECEF-resolved vectors into the NED frame at (lat, lon), (..., 3, 3)."""
-    lat, lon = np.broadcast_arrays(np.asarray(lat, dtype=float), np.asarray(lon, dtype=float))
     sL, cL = np.sin(lat), np.cos(lat)
     sl, cl = np.sin(lon), np.cos(lon)
-    R = np.empty(lat.shape + (3, 3))
-    R[..., 0, :] = np.stack([-sL * cl, -sL * sl, cL], axis=-1)
-    R[..., 1, :] = np.stack([-sl, cl, np.zeros_like(lat)], axis=-1)
-    R[..., 2, :] = np.stack([-cL * cl, -cL * sl, -sL], axis=-1)
-    return R
+    return np.stack([_vector(-sL * cl, -sL * sl, cL), _vector(-sl, cl, 0.0 * lat),
+                     _vector(-cL * cl, -cL * sl, -sL)], axis=-2)
 
 
 def geodetic_to_ned(lat, lon, h, datum):

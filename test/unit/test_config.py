@@ -1,0 +1,78 @@
+from dataclasses import dataclass
+from typing import Literal, Optional
+
+import pytest
+
+from model_aided_nav.core.config import ConfigError, from_mapping, load, merge, override, \
+    param, to_mapping
+
+
+@dataclass(frozen=True, kw_only=True)
+class Inner:
+    rate_hz: float = param(1.0, unit='Hz', lo=0.1, hi=20.0)
+    lever_m: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m')
+
+
+@dataclass(frozen=True, kw_only=True)
+class Outer:
+    name: str = param()
+    mode: Literal['dvl', 'model'] = param('dvl')
+    inner: Inner = param(Inner())
+    items: tuple[Inner, ...] = param(())
+    limit: Optional[float] = param(None, unit='m', lo=0.0)
+    count: int = param(3, lo=1)
+    flag: bool = param(False)
+
+
+def test_defaults_nesting_and_conversion():
+    config = from_mapping(Outer, {'name': 'x', 'inner': {'rate_hz': 2},
+                                  'items': [{'lever_m': [1, 2, 3]}], 'limit': 4})
+    assert config.inner.rate_hz == 2.0 and isinstance(config.inner.rate_hz, float)
+    assert config.items[0].lever_m == (1.0, 2.0, 3.0)
+    assert config.limit == 4.0 and config.mode == 'dvl'
+
+
+@pytest.mark.parametrize('data, message', [
+    ({}, 'name: required key is missing'),
+    ({'name': 'x', 'inner': {'rate_hzz': 1}}, 'inner.rate_hzz: unknown key (known: lever_m'),
+    ({'name': 'x', 'inner': {'rate_hz': 50}}, 'inner.rate_hz: 50.0 Hz is outside [0.1, 20.0]'),
+    ({'name': 'x', 'inner': {'rate_hz': 'fast'}}, "inner.rate_hz: expected a number, got 'fast'"),
+    ({'name': 'x', 'inner': {'rate_hz': float('nan')}}, 'inner.rate_hz: must be finite'),
+    ({'name': 'x', 'inner': {'lever_m': [1, 2]}}, 'inner.lever_m: expected 3 values, got 2'),
+    ({'name': 'x', 'items': [{}, {'rate_hz': 0}]}, 'items[1].rate_hz: 0.0 Hz is outside'),
+    ({'name': 'x', 'mode': 'both'}, "mode: must be one of ['dvl', 'model'], got 'both'"),
+    ({'name': 'x', 'limit': -1}, 'limit: -1.0 m is outside [0.0, inf]'),
+    ({'name': 'x', 'count': 2.5}, 'count: expected an integer, got 2.5'),
+    ({'name': 'x', 'flag': 'yes'}, "flag: expected true or false, got 'yes'"),
+    ({'name': 'x', 'inner': 3}, 'inner: expected a mapping, got 3'),
+])
+def test_errors_name_the_key(data, message):
+    with pytest.raises(ConfigError) as err:
+        from_mapping(Outer, data)
+    assert message in str(err.value)
+
+
+def test_override_and_round_trip():
+    config = from_mapping(Outer, {'name': 'x'})
+    changed = override(config, {'inner': {'rate_hz': 5.0}})
+    assert changed.inner.rate_hz == 5.0 and changed.name == 'x'
+    assert from_mapping(Outer, to_mapping(changed)) == changed
+    with pytest.raises(ConfigError, match='inner.rate_hz'):
+        override(config, {'inner': {'rate_hz': 99.0}})
+    assert merge({'a': {'b': 1, 'c': 2}}, {'a': {'c': 3}}) == {'a': {'b': 1, 'c': 3}}
+
+
+def test_files_name_themselves(tmp_path):
+    good = tmp_path / 'good.yaml'
+    good.write_text('outer:\n  name: y  # a unit comment\n')
+    assert load(Outer, good, section='outer').name == 'y'
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('outer:\n  name: [unclosed\n')
+    with pytest.raises(ConfigError, match=r'bad.yaml: line \d+ invalid YAML'):
+        load(Outer, bad, section='outer')
+    with pytest.raises(ConfigError, match='missing.yaml: cannot read'):
+        load(Outer, tmp_path / 'missing.yaml')
+    wrong = tmp_path / 'wrong.yaml'
+    wrong.write_text('outer:\n  name: 1\n')
+    with pytest.raises(ConfigError, match=r'wrong.yaml: outer.name: expected a string'):
+        load(Outer, wrong, section='outer')
