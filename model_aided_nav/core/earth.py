@@ -10,6 +10,7 @@ constants γ_e, k, m.
 """
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -33,6 +34,11 @@ K_SOMIGLIANA = 0.00193185265241
 """Somigliana constant k = b γ_p / (a γ_e) - 1, as published (TR8350.2 Table 3.4)."""
 M_GRAVITY = OMEGA_IE ** 2 * A ** 2 * B / GM
 """ω²a²b/GM (0.00344978650684), for the height correction of normal gravity."""
+
+
+def _lib(*values):
+    """``math`` for scalar arguments (the IMU-rate hot paths), else ``numpy``."""
+    return math if all(isinstance(v, float) for v in values) else np
 
 
 def _vector(a, b, c):
@@ -64,11 +70,10 @@ def radii_of_curvature(lat):
     ``R_N`` relates north displacement to latitude change, ``R_E`` east displacement to
     longitude change (times cos lat).
     """
-    s2 = np.sin(lat) ** 2
-    denom = 1.0 - E2 * s2
-    R_E = A / np.sqrt(denom)
-    R_N = A * (1.0 - E2) / denom ** 1.5
-    return R_N, R_E
+    m = _lib(lat)
+    denom = 1.0 - E2 * m.sin(lat) ** 2
+    R_E = A / m.sqrt(denom)
+    return R_E * (1.0 - E2) / denom, R_E
 
 
 def normal_gravity(lat, h=0.0):
@@ -79,9 +84,11 @@ def normal_gravity(lat, h=0.0):
     (eq. 4-3), ``γ_h = γ [1 - 2/a (1 + f + m - 2 f sin²L) h + 3 h²/a²]``; valid to a few km
     above or below the ellipsoid, which covers every depth a vehicle dives to.
     """
-    s2 = np.sin(lat) ** 2
-    gamma = GAMMA_E * (1.0 + K_SOMIGLIANA * s2) / np.sqrt(1.0 - E2 * s2)
-    h = np.asarray(h, dtype=float)
+    m = _lib(lat, h)
+    s2 = m.sin(lat) ** 2
+    gamma = GAMMA_E * (1.0 + K_SOMIGLIANA * s2) / m.sqrt(1.0 - E2 * s2)
+    if m is np:
+        h = np.asarray(h, dtype=float)
     return gamma * (1.0 - 2.0 / A * (1.0 + F + M_GRAVITY - 2.0 * F * s2) * h
                     + 3.0 * h ** 2 / A ** 2)
 

@@ -259,11 +259,8 @@ def rotation_list(x, y, z, w):
 
 
 def geodetic_rates(lat, h, v_n):
-    """``core.earth.geodetic_rates`` in scalar arithmetic."""
-    s2 = math.sin(lat) ** 2
-    denom = 1.0 - earth.E2 * s2
-    R_E = earth.A / math.sqrt(denom)
-    R_N = R_E * (1.0 - earth.E2) / denom
+    """``core.earth.geodetic_rates`` for floats (the simulator's inner loop)."""
+    R_N, R_E = earth.radii_of_curvature(lat)
     return v_n[0] / (R_N + h), v_n[1] / ((R_E + h) * math.cos(lat)), -v_n[2]
 
 

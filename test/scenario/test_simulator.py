@@ -8,10 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import independent_ins
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader
-from model_aided_nav.core import earth
+from model_aided_nav.core import earth, strapdown
 
 ONLY_IMU = {'dvl': {'enabled': False}, 'pressure': {'enabled': False},
             'usbl': {'enabled': False}, 'gps': {'enabled': False},
@@ -47,9 +46,16 @@ def test_noise_free_imu_reproduces_the_truth_for_an_hour(simulated):
     first = min(fixes)
     fix0, nav0 = fixes[first], odometry[first]
     assert abs(fix0.t - t[0]) < 1e-6
-    states = independent_ins.integrate(t, np.array([s.omega_ib_b for s in imu]),
-                                       np.array([s.f_ib_b for s in imu]), fix0.lat, fix0.lon,
-                                       fix0.h, nav0.v_eb_n, nav0.q_n_b)
+    omega, f = np.array([s.omega_ib_b for s in imu]), np.array([s.f_ib_b for s in imu])
+    samples = np.hstack([omega, f]).tolist()
+    state = strapdown.NavState.from_arrays(fix0.lat, fix0.lon, fix0.h, nav0.v_eb_n, nav0.q_n_b)
+    states = [state]
+    for k in range(len(t) - 1):
+        previous = samples[k - 1] if k else None
+        a, b = samples[k], samples[k + 1]
+        state = strapdown.step(state, a, strapdown.midpoint(previous, a, b), b, t[k + 1] - t[k])
+        states.append(state)
+    states = np.array(states)
     stamps = np.array(sorted(fixes))
     index = np.searchsorted(t, stamps * 1e-9 - 1e-6)
     datum = earth.Datum(fix0.lat, fix0.lon, 0.0)
