@@ -93,6 +93,23 @@ def normal_gravity(lat, h=0.0):
                     + 3.0 * h ** 2 / A ** 2)
 
 
+def normal_gravity_gradient(lat, h=0.0):
+    """Partial derivatives ``(∂γ/∂L, ∂γ/∂h)`` of ``normal_gravity`` (m/s² per rad, 1/s²)."""
+    m = _lib(lat, h)
+    sl, cl = m.sin(lat), m.cos(lat)
+    s2 = sl * sl
+    root = 1.0 - E2 * s2
+    gamma0 = GAMMA_E * (1.0 + K_SOMIGLIANA * s2) / m.sqrt(root)
+    dgamma0_ds2 = GAMMA_E * (K_SOMIGLIANA * root + 0.5 * E2 * (1.0 + K_SOMIGLIANA * s2)) \
+        / root ** 1.5
+    c1 = 2.0 / A * (1.0 + F + M_GRAVITY - 2.0 * F * s2)
+    c2 = 3.0 / A ** 2
+    height = 1.0 - c1 * h + c2 * h * h
+    dc1_dlat = -8.0 * F * sl * cl / A
+    return (dgamma0_ds2 * 2.0 * sl * cl * height - gamma0 * dc1_dlat * h,
+            gamma0 * (-c1 + 2.0 * c2 * h))
+
+
 def gravity_n(lat, h=0.0):
     """Return the normal gravity vector in NED, ``[0, 0, γ(L, h)]`` m/s², shape (..., 3).
 

@@ -112,3 +112,13 @@ def test_geodetic_rates_match_small_displacements():
 def test_bad_datum_names_the_field():
     with pytest.raises(ValueError, match='datum lat'):
         earth.Datum(2.0, 0.0)
+
+
+def test_gravity_gradient_matches_finite_differences():
+    for lat, h in ((0.3, 0.0), (1.04, -40.0), (-0.9, 2000.0)):
+        d_lat, d_h = earth.normal_gravity_gradient(lat, h)
+        fd_lat = (earth.normal_gravity(lat + 1e-6, h) - earth.normal_gravity(lat - 1e-6, h)) / 2e-6
+        fd_h = (earth.normal_gravity(lat, h + 1.0) - earth.normal_gravity(lat, h - 1.0)) / 2.0
+        assert d_lat == pytest.approx(fd_lat, rel=1e-6)
+        assert d_h == pytest.approx(fd_h, rel=1e-6)
+        assert d_h == pytest.approx(-2 * 9.8 / 6.37e6, rel=0.01)

@@ -1,0 +1,133 @@
+"""Measurement models: one function per aiding source, returning a ``Measurement`` or None.
+
+Each takes the nominal state (``eskf.Nominal``) and a sample in core types and gives the
+innovation ``y = z - h(x̂)``, the Jacobian ``H`` (∂h/∂δx over ``eskf.LAYOUT``) and the noise
+``R``; None when the sample carries nothing usable (a DVL without bottom lock, a fix without a
+fix). Notation as in Hegrenæs et al. (2008) §III-C.
+"""
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from model_aided_nav.core import earth, frames
+from model_aided_nav.core.eskf import LAYOUT
+
+
+class Measurement(NamedTuple):
+    """An innovation with its Jacobian and noise; ``name`` selects gating and statistics."""
+
+    name: str
+    y: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+
+
+def _H(rows):
+    return np.zeros((rows, LAYOUT.size))
+
+
+def _noise(cov, sigma, n=3):
+    """Return the sample's own covariance if it has one, else the configured 1σ squared."""
+    if cov is not None:
+        return np.asarray(cov, dtype=float)
+    return np.diag(np.broadcast_to(np.asarray(sigma, dtype=float) ** 2, (n,))).astype(float)
+
+
+def omega_in_n(nav):
+    """Rotation rate of the navigation frame, ``ω_ie^n + ω_en^n`` (rad/s)."""
+    return earth.earth_rate_n(nav.lat) + earth.transport_rate_n(nav.lat, nav.h, nav.v_eb_n)
+
+
+def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, sigma):
+    """Bottom-track velocity in the DVL frame (paper eq. 9, with lever arm and alignment).
+
+    ``z = R_dvl_b (R_b_n v_eb^n + ω_nb^b × r_b_dvl)``; ``omega_ib_b`` is the bias-corrected
+    gyro rate. None without bottom lock (NaN velocity).
+    """
+    if not np.all(np.isfinite(sample.v)):
+        return None
+    nav = nominal.nav
+    R_b_n = nav.R_n_b.T
+    w_in = omega_in_n(nav)
+    w_nb = omega_ib_b - R_b_n @ w_in
+    v_n = nav.v_eb_n
+    predicted = R_dvl_b @ (R_b_n @ v_n + np.cross(w_nb, r_b_dvl))
+    S_r = frames.skew(r_b_dvl)
+    H = _H(3)
+    H[:, LAYOUT.v] = R_dvl_b @ R_b_n
+    # Attitude moves both v_b and the frame rate removed from the gyro (R_b_n ω_in^n).
+    H[:, LAYOUT.att] = R_dvl_b @ (R_b_n @ frames.skew(v_n) + S_r @ R_b_n @ frames.skew(w_in))
+    H[:, LAYOUT.bg] = R_dvl_b @ S_r
+    return Measurement('dvl', sample.v - predicted, H, _noise(sample.cov_v, sigma))
+
+
+def water_velocity(nominal, sample, sigma, name='model'):
+    """Water-relative body velocity from the vehicle model or the network (paper eqs. 10-14).
+
+    ``z = v_wb^b`` (heave output 0), predicted ``R_b_n (v_eb^n - v_ew^n) - Δv_wb^b``. The paper
+    writes the innovation in n (eq. 14, ``δv - S(v)φ - R δv_wb - δv_ew``); this is the same
+    relation resolved in b, so the heave row stays the model's own (its Markov state estimates
+    the heave velocity, as in the paper).
+    """
+    if not np.all(np.isfinite(sample.v)):
+        return None
+    nav = nominal.nav
+    R_b_n = nav.R_n_b.T
+    relative_n = nav.v_eb_n - nominal.c
+    predicted = R_b_n @ relative_n - nominal.m
+    H = _H(3)
+    H[:, LAYOUT.v] = R_b_n
+    H[:, LAYOUT.att] = R_b_n @ frames.skew(relative_n)
+    H[:, LAYOUT.c] = -R_b_n
+    H[:, LAYOUT.m] = -np.eye(3)
+    return Measurement(name, sample.v - predicted, H, _noise(sample.cov_v, sigma))
+
+
+def depth(nominal, sample, r_b_p, sigma):
+    """Depth of the pressure port: ``z = -h + (R_n_b r_b_p)_D`` (m)."""
+    nav = nominal.nav
+    lever_n = nav.R_n_b @ r_b_p
+    predicted = -nav.h + lever_n[2]
+    H = _H(1)
+    H[0, LAYOUT.p.start + 2] = 1.0
+    H[0, LAYOUT.att] = -frames.skew(lever_n)[2]
+    R = np.array([[sample.var if sample.var is not None else sigma ** 2]])
+    return Measurement('depth', np.array([sample.depth - predicted]), H, R)
+
+
+def position(nominal, sample, r_b_fix, sigma, name='fix'):
+    """Position fix of an antenna or transponder at lever arm ``r_b_fix`` (NED metres).
+
+    The innovation is the geodetic difference mapped to local NED metres at the nominal
+    position, minus the lever arm in n. None when the source reported no fix.
+    """
+    if not sample.has_fix:
+        return None
+    nav = nominal.nav
+    R_N, R_E = earth.radii_of_curvature(nav.lat)
+    lever_n = nav.R_n_b @ r_b_fix
+    y = np.array([(sample.lat - nav.lat) * (R_N + nav.h),
+                  (sample.lon - nav.lon) * (R_E + nav.h) * math.cos(nav.lat),
+                  -(sample.h - nav.h)]) - lever_n
+    H = _H(3)
+    H[:, LAYOUT.p] = np.eye(3)
+    H[:, LAYOUT.att] = -frames.skew(lever_n)
+    return Measurement(name, y, H, _noise(sample.cov_ned, sigma))
+
+
+def heading(nominal, sample, sigma, offset_rad=0.0):
+    """Heading from a compass: ``z = ψ`` (rad, wrapped innovation).
+
+    ``offset_rad`` is added to the measurement (declination, a known mounting yaw).
+    """
+    R = nominal.nav.R_n_b
+    psi = math.atan2(R[1, 0], R[0, 0])
+    measured = frames.quat_to_euler(sample.q_n_b)[2] + offset_rad
+    y = math.atan2(math.sin(measured - psi), math.cos(measured - psi))
+    horizontal = R[0, 0] ** 2 + R[1, 0] ** 2
+    H = _H(1)
+    H[0, LAYOUT.att] = [-R[0, 0] * R[2, 0] / horizontal, -R[1, 0] * R[2, 0] / horizontal, 1.0]
+    var = sample.cov_att_n[2, 2] if sample.cov_att_n is not None else sigma ** 2
+    return Measurement('heading', np.array([y]), H, np.array([[var]]))

@@ -1,0 +1,234 @@
+"""Error-state Kalman filter: the error layout, process model, and predict/correct primitives.
+
+Nominal state (``Nominal``): the strapdown ``NavState`` plus gyro and accelerometer biases,
+the vehicle model's output error ``m`` (Δv_wb^b, body, m/s) and the sea current ``c``
+(v_ew^n, NED, m/s). Error state, 21 entries in named slices (``LAYOUT``):
+
+======  =====  ===================================================================
+slice   size   meaning
+======  =====  ===================================================================
+``p``   3      position error, NED metres (true minus nominal)
+``v``   3      velocity error, NED m/s
+``att`` 3      attitude error φ, NED rad: ``R_true = Exp(φ) R_nominal``
+``bg``  3      gyro bias error, rad/s
+``ba``  3      accelerometer bias error, m/s²
+``m``   3      model output error Δv_wb^b, m/s (first-order Markov, paper eqs. 15, 17)
+``c``   3      current v_ew^n, m/s (first-order Markov, paper eqs. 16, 18)
+======  =====  ===================================================================
+
+Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude perturbation):
+``δṗ = δv + F_pp δp`` (``F_pp``: the v/R terms of metres on a moving, curved frame);
+``δv̇ = -S(f^n) φ - (2ω_ie + ω_en) × δv - R δb_a + δg^n(δp)`` (about ``2g/R δp_D`` down);
+``φ̇ = -ω_in × φ - δω_in(δp, δv) - R δb_g``; biases and the colored states decay with their
+correlation times. Sensor noise enters ``δv̇`` and ``φ̇`` as white noise.
+
+``predict`` and ``correct`` are small and stateless, as in pyins: ``correct(x, P, y, H, R)``
+returns the Joseph-form update and the normalized innovation squared.
+"""
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from model_aided_nav.core import earth, frames, strapdown
+
+
+class Layout:
+    """Named slices of the error state; adding a state is one line here."""
+
+    def __init__(self, blocks):
+        self.slices = {}
+        start = 0
+        for name, size in blocks:
+            self.slices[name] = slice(start, start + size)
+            start += size
+        self.size = start
+
+    def __getattr__(self, name):
+        try:
+            return self.slices[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3)])
+
+
+class Nominal(NamedTuple):
+    """Nominal (full) state: strapdown state and the slowly varying estimates."""
+
+    nav: strapdown.NavState
+    b_g: np.ndarray
+    b_a: np.ndarray
+    m: np.ndarray
+    c: np.ndarray
+
+
+@dataclass(frozen=True)
+class ProcessNoise:
+    """Continuous-time noise and correlation times of the error model (SI units).
+
+    A finite ``*_tau_s`` makes a state first-order Gauss-Markov with steady-state standard
+    deviation ``*_sigma``; ``inf`` makes it a random walk whose 1σ growth over one hour is
+    ``*_sigma``.
+    """
+
+    accel_vrw: float       # m/s²/√Hz
+    gyro_arw: float        # rad/s/√Hz
+    gyro_bias_sigma: float  # rad/s
+    gyro_bias_tau_s: float
+    accel_bias_sigma: float  # m/s²
+    accel_bias_tau_s: float
+    model_sigma: tuple     # m/s per body axis (surge, sway, heave)
+    model_tau_s: tuple     # s per body axis
+    current_sigma: tuple   # m/s per NED axis
+    current_tau_s: tuple   # s per NED axis
+
+
+def _markov(sigma, tau):
+    """(decay rate, driving PSD) of a Gauss-Markov state, or a random walk for ``tau = inf``."""
+    if math.isinf(tau):
+        return 0.0, sigma ** 2 / 3600.0
+    return 1.0 / tau, 2.0 * sigma ** 2 / tau
+
+
+def transport_rate_jacobian(lat, h, R_N, R_E):
+    """``∂ω_en^n / ∂v_eb^n`` (3, 3)."""
+    return np.array([[0.0, 1.0 / (R_E + h), 0.0],
+                     [-1.0 / (R_N + h), 0.0, 0.0],
+                     [0.0, -math.tan(lat) / (R_E + h), 0.0]])
+
+
+def position_position(nav, R_N, R_E):
+    """``F_pp``: rate of the NED-metre position error due to itself (order v/R, 1/s).
+
+    With ``δp = M δ(L, λ, h)``, ``M = diag(R_N + h, (R_E + h) cos L, -1)`` and the geodetic
+    rates ``g(L, h, v)``: ``F_pp = Ṁ M⁻¹ + M (∂g/∂(L, λ, h)) M⁻¹``.
+    """
+    sl, cl = math.sin(nav.lat), math.cos(nav.lat)
+    a, b = R_N + nav.h, (R_E + nav.h) * cl
+    dR_E = R_E * earth.E2 * sl * cl / (1.0 - earth.E2 * sl * sl)
+    slope = dR_E * cl - (R_E + nav.h) * sl   # d((R_E + h) cos L)/dL
+    return np.array([
+        [-nav.vd / a, 0.0, nav.vn / a],
+        [-nav.ve * slope / (a * b), slope * nav.vn / (a * b) - nav.vd / (R_E + nav.h),
+         nav.ve / (R_E + nav.h)],
+        [0.0, 0.0, 0.0]])
+
+
+def process_model(nominal, f_ib_b, noise):
+    """Continuous error dynamics ``F`` (21, 21) and white-noise PSD ``Qc`` (21, 21).
+
+    Parameters
+    ----------
+    nominal : Nominal
+    f_ib_b : ndarray (3,)
+        Bias-corrected specific force, m/s².
+    noise : ProcessNoise
+    """
+    L = LAYOUT
+    nav = nominal.nav
+    R_n_b = nav.R_n_b
+    w_ie, w_en, R_N, R_E = strapdown.frame_rates(nav.lat, nav.h, nav.vn, nav.ve)
+    w_ie, w_en = np.array(w_ie), np.array(w_en)
+    f_n = R_n_b @ f_ib_b
+    dg_dlat, dg_dh = earth.normal_gravity_gradient(nav.lat, nav.h)
+    F = np.zeros((L.size, L.size))
+    F[L.p, L.v] = np.eye(3)
+    F[L.p, L.p] = position_position(nav, R_N, R_E)
+    F[L.v, L.att] = -frames.skew(f_n)
+    J_en = transport_rate_jacobian(nav.lat, nav.h, R_N, R_E)
+    # Coriolis and transport: δ[(2ω_ie + ω_en) × v] = (2ω_ie + ω_en) × δv + (J_en δv) × v.
+    F[L.v, L.v] = -frames.skew(2.0 * w_ie + w_en) + frames.skew(nav.v_eb_n) @ J_en
+    F[L.v, L.ba] = -R_n_b
+    # Gravity varies with position: δg_D = ∂γ/∂L δL + ∂γ/∂h δh, δL = δp_N/(R_N+h), δh = -δp_D.
+    F[L.v.start + 2, L.p.start] = dg_dlat / (R_N + nav.h)
+    F[L.v.start + 2, L.p.start + 2] = -dg_dh
+    F[L.att, L.att] = -frames.skew(w_ie + w_en)
+    F[L.att, L.v] = -J_en
+    sl, cl = math.sin(nav.lat), math.cos(nav.lat)
+    F[L.att, L.p.start] = -earth.OMEGA_IE * np.array([-sl, 0.0, -cl]) / (R_N + nav.h)
+    F[L.att, L.bg] = -R_n_b
+    Qc = np.zeros((L.size, L.size))
+    Qc[L.v, L.v] = np.eye(3) * noise.accel_vrw ** 2
+    Qc[L.att, L.att] = np.eye(3) * noise.gyro_arw ** 2
+    for block, sigma, tau in ((L.bg, noise.gyro_bias_sigma, noise.gyro_bias_tau_s),
+                              (L.ba, noise.accel_bias_sigma, noise.accel_bias_tau_s)):
+        decay, q = _markov(sigma, tau)
+        F[block, block] = -decay * np.eye(3)
+        Qc[block, block] = q * np.eye(3)
+    for block, sigmas, taus in ((L.m, noise.model_sigma, noise.model_tau_s),
+                                (L.c, noise.current_sigma, noise.current_tau_s)):
+        for i, (sigma, tau) in enumerate(zip(sigmas, taus, strict=True)):
+            decay, q = _markov(sigma, tau)
+            F[block.start + i, block.start + i] = -decay
+            Qc[block.start + i, block.start + i] = q
+    return F, Qc
+
+
+def discretize(F, Qc, dt):
+    """Transition ``Φ = exp(F dt)`` (second order) and ``Qd`` (trapezoid, Van Loan first order)."""
+    Fdt = F * dt
+    Phi = np.eye(F.shape[0]) + Fdt + 0.5 * Fdt @ Fdt
+    Qd = 0.5 * (Phi @ Qc @ Phi.T + Qc) * dt
+    return Phi, Qd
+
+
+def predict(P, Phi, Qd):
+    """``Φ P Φᵀ + Qd``, symmetrized."""
+    P = Phi @ P @ Phi.T + Qd
+    return 0.5 * (P + P.T)
+
+
+class Update(NamedTuple):
+    """A correction: error-state estimate, new covariance, normalized innovation squared."""
+
+    dx: np.ndarray
+    P: np.ndarray
+    nis: float
+
+
+def innovation_covariance(P, H, R):
+    """``S = H P Hᵀ + R``."""
+    return H @ P @ H.T + R
+
+
+def correct(P, y, H, R):
+    """Joseph-form Kalman correction of the error state (zero before the update).
+
+    Parameters
+    ----------
+    P : ndarray (n, n)
+    y : ndarray (k,)
+        Innovation, measured minus predicted.
+    H : ndarray (k, n)
+    R : ndarray (k, k)
+
+    Returns
+    -------
+    Update
+        ``dx = K y``, ``P = (I - K H) P (I - K H)ᵀ + K R Kᵀ`` (symmetrized) and ``yᵀ S⁻¹ y``.
+    """
+    S = innovation_covariance(P, H, R)
+    S_inv_y = np.linalg.solve(S, y)
+    K = np.linalg.solve(S, H @ P).T  # P Hᵀ S⁻¹, S symmetric
+    I_KH = np.eye(P.shape[0]) - K @ H
+    P = I_KH @ P @ I_KH.T + K @ R @ K.T
+    return Update(K @ y, 0.5 * (P + P.T), float(y @ S_inv_y))
+
+
+def inject(nominal, dx):
+    """Nominal state with the error-state estimate ``dx`` folded in (the ESKF reset)."""
+    L = LAYOUT
+    nav = nominal.nav
+    R_N, R_E = earth.radii_of_curvature(nav.lat)
+    dp, dv, phi = dx[L.p], dx[L.v], dx[L.att]
+    q = frames.quat_multiply(frames.rotvec_to_quat(phi), nav.q_n_b)
+    new_nav = strapdown.NavState.from_arrays(
+        nav.lat + dp[0] / (R_N + nav.h),
+        nav.lon + dp[1] / ((R_E + nav.h) * math.cos(nav.lat)),
+        nav.h - dp[2], nav.v_eb_n + dv, q)
+    return Nominal(new_nav, nominal.b_g + dx[L.bg], nominal.b_a + dx[L.ba],
+                   nominal.m + dx[L.m], nominal.c + dx[L.c])
