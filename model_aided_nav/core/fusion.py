@@ -1,0 +1,568 @@
+"""The fusion core: strapdown + ESKF + aiding, with a timeline for late and bad measurements.
+
+One object owns the estimate (DESIGN §5). It is fed samples in core types in the order they
+arrive; it never raises on bad data: it rejects, counts, and reports in ``health()``.
+
+Timeline. Every IMU step stores its state (before that step's measurements) in a bounded
+history. A measurement is applied at the IMU step at or before its stamp. One that arrives
+after later IMU samples (a USBL fix stamped seconds before it arrives, a DVL sample 50 ms
+late) is inserted at its own step and the history after it is re-propagated, re-applying the
+measurements that were applied there; one older than the history is rejected and counted.
+
+Robustness. Non-finite or structurally bad samples are rejected by the adapters or here and
+counted. IMU samples that repeat or go back in time are rejected; a gap longer than
+``imu_gap_s`` is bridged by sub-steps holding the last sample, and reported. χ² gating per
+sensor: after ``reacquire_after`` consecutive rejections the next sample is accepted with its
+noise inflated to the gate, so a filter that drifted re-acquires instead of ignoring a sensor
+forever.
+"""
+
+from collections import deque
+from dataclasses import dataclass, field
+import math
+from typing import Optional
+
+import numpy as np
+from scipy.stats import chi2
+
+from model_aided_nav.core import aiding, earth, eskf, frames, strapdown
+from model_aided_nav.core.config import param
+from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
+
+L = eskf.LAYOUT
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImuNoise:
+    """The filter's IMU error model (navigation-grade FOG defaults)."""
+
+    gyro_arw_deg_rt_h: float = param(0.003, unit='deg/sqrt(h)', lo=0.0)
+    accel_vrw_m_s_rt_h: float = param(0.001, unit='m/s/sqrt(h)', lo=0.0)
+    gyro_bias_deg_h: float = param(0.005, unit='deg/h', lo=0.0, doc='initial 1σ and GM σ')
+    gyro_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
+    accel_bias_ug: float = param(30.0, unit='ug', lo=0.0, doc='initial 1σ and GM σ')
+    accel_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
+    rate_hz: float = param(100.0, unit='Hz', lo=1.0, doc='nominal sample rate')
+    gap_s: float = param(0.5, unit='s', lo=0.0, doc='longer gaps are bridged and reported')
+
+
+@dataclass(frozen=True, kw_only=True)
+class Gate:
+    """χ² innovation gate of one sensor."""
+
+    probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0,
+                               doc='probability that a good sample passes')
+    reacquire_after: int = param(10, lo=1, doc='consecutive rejections before re-acquiring')
+
+
+@dataclass(frozen=True, kw_only=True)
+class DvlAiding:
+    """DVL mounting and noise."""
+
+    lever_arm_m: tuple[float, float, float] = param((-0.3, 0.0, 0.08), unit='m')
+    alignment_rpy_deg: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='deg',
+                                                          doc='R_dvl_b as roll, pitch, yaw')
+    sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, doc='when the message has none')
+    max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, doc='faster samples are rejected')
+    gate: Gate = param(Gate())
+
+
+@dataclass(frozen=True, kw_only=True)
+class DepthAiding:
+    """Pressure-derived depth."""
+
+    lever_arm_m: tuple[float, float, float] = param((0.1, 0.0, -0.05), unit='m')
+    sigma_m: float = param(0.05, unit='m', lo=1e-4)
+    gate: Gate = param(Gate())
+
+
+@dataclass(frozen=True, kw_only=True)
+class FixAiding:
+    """Position fixes (USBL transponder or GNSS antenna)."""
+
+    lever_arm_m: tuple[float, float, float] = param((0.3, 0.0, -0.1), unit='m')
+    sigma_m: float = param(2.0, unit='m', lo=1e-3, doc='when the message has none')
+    gate: Gate = param(Gate(probability=0.999, reacquire_after=5))
+
+
+@dataclass(frozen=True, kw_only=True)
+class HeadingAiding:
+    """Compass heading."""
+
+    enabled: bool = param(True)
+    sigma_deg: float = param(2.0, unit='deg', lo=1e-3, doc='when the message has none')
+    offset_deg: float = param(0.0, unit='deg', doc='declination / mounting yaw to add')
+    gate: Gate = param(Gate())
+
+
+@dataclass(frozen=True, kw_only=True)
+class ColoredStates:
+    """Markov models of the model output error (body) and the current (NED), paper eqs. 15-18."""
+
+    model_sigma_m_s: tuple[float, float, float] = param((0.05, 0.05, 0.1), unit='m/s', lo=0.0)
+    model_tau_s: tuple[float, float, float] = param((600.0, 600.0, 300.0), unit='s', lo=1.0)
+    current_sigma_m_s: tuple[float, float, float] = param((0.2, 0.2, 0.005), unit='m/s',
+                                                          lo=0.0)
+    current_tau_s: tuple[float, float, float] = param((10800.0, 10800.0, 3600.0), unit='s',
+                                                      lo=1.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class InitialSigma:
+    """Initial 1σ uncertainty."""
+
+    position_m: float = param(5.0, unit='m', lo=1e-3)
+    velocity_m_s: float = param(0.5, unit='m/s', lo=1e-4)
+    tilt_deg: float = param(0.5, unit='deg', lo=1e-4)
+    heading_deg: float = param(2.0, unit='deg', lo=1e-4)
+
+
+@dataclass(frozen=True, kw_only=True)
+class FusionConfig:
+    """Everything the fusion core needs (one YAML section)."""
+
+    imu: ImuNoise = param(ImuNoise())
+    dvl: DvlAiding = param(DvlAiding())
+    depth: DepthAiding = param(DepthAiding())
+    fix: FixAiding = param(FixAiding())
+    heading: HeadingAiding = param(HeadingAiding())
+    colored: ColoredStates = param(ColoredStates())
+    initial: InitialSigma = param(InitialSigma())
+    history_s: float = param(20.0, unit='s', lo=0.1, doc='oldest measurement that is applied')
+
+    def process_noise(self):
+        """Return the ``eskf.ProcessNoise`` of this configuration (SI)."""
+        i, c = self.imu, self.colored
+        return eskf.ProcessNoise(
+            accel_vrw=i.accel_vrw_m_s_rt_h / 60.0, gyro_arw=i.gyro_arw_deg_rt_h * DEG / 60.0,
+            gyro_bias_sigma=i.gyro_bias_deg_h * DEG / 3600.0, gyro_bias_tau_s=i.gyro_bias_tau_s,
+            accel_bias_sigma=i.accel_bias_ug * 9.80665e-6, accel_bias_tau_s=i.accel_bias_tau_s,
+            model_sigma=c.model_sigma_m_s, model_tau_s=c.model_tau_s,
+            current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s)
+
+    def initial_covariance(self):
+        """Diagonal initial P of the error state."""
+        s, i, c = self.initial, self.imu, self.colored
+        sigma = np.r_[[s.position_m] * 3, [s.velocity_m_s] * 3,
+                      [s.tilt_deg * DEG] * 2, [s.heading_deg * DEG],
+                      [i.gyro_bias_deg_h * DEG / 3600.0] * 3, [i.accel_bias_ug * 9.80665e-6] * 3,
+                      c.model_sigma_m_s, c.current_sigma_m_s]
+        return np.diag(sigma ** 2)
+
+
+@dataclass
+class SensorStats:
+    """Counters of one input, for diagnostics."""
+
+    received: int = 0
+    applied: int = 0
+    rejected_invalid: int = 0
+    rejected_gate: int = 0
+    rejected_stale: int = 0
+    consecutive_rejections: int = 0
+    last_stamp: Optional[float] = None
+    last_nis: float = float('nan')
+    notes: dict = field(default_factory=dict)
+
+
+class _Step:
+    """One IMU step of the history: the state after the step, before its measurements."""
+
+    __slots__ = ('t', 'imu', 'nominal', 'P', 'measurements')
+
+    def __init__(self, t, imu, nominal, P):
+        self.t, self.imu, self.nominal, self.P = t, imu, nominal, P
+        self.measurements = []
+
+
+class Fusion:
+    """The navigation filter.
+
+    Feed it ``imu``, ``dvl``, ``depth``, ``fix``, ``heading`` and ``water_velocity`` samples;
+    read ``solution()``, ``current()``, ``biases()``, ``health()``.
+    """
+
+    SENSORS = ('imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl')
+
+    def __init__(self, config):
+        self.config = config
+        self.noise = config.process_noise()
+        self.stats = {name: SensorStats() for name in self.SENSORS}
+        self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
+        self.nominal = None
+        self.P = None
+        self.t = None
+        self._previous_imu = None
+        self._last_imu = None
+        self.seeded_from_truth = False
+        self.gap_bridges = 0
+        self.pending = []
+        self.R_dvl_b = frames.euler_to_rotmat(*(a * DEG for a in config.dvl.alignment_rpy_deg))
+        self._thresholds = {}
+
+    # -- initialization -------------------------------------------------------------------
+
+    @property
+    def initialized(self):
+        """True once a state exists."""
+        return self.nominal is not None
+
+    def initialize(self, t, nav, P=None, b_g=None, b_a=None):
+        """Start from a ``NavState`` at time ``t`` (and optionally P and biases)."""
+        zeros = np.zeros(3)
+        self.nominal = eskf.Nominal(nav, zeros if b_g is None else np.asarray(b_g, float),
+                                    zeros if b_a is None else np.asarray(b_a, float),
+                                    zeros.copy(), zeros.copy())
+        self.P = self.config.initial_covariance() if P is None else np.array(P, dtype=float)
+        self.t = float(t)
+        self.history.clear()
+        self.pending = []
+        self._previous_imu = None
+        self._last_imu = None
+
+    # -- IMU ------------------------------------------------------------------------------
+
+    def imu(self, sample):
+        """Advance with one IMU sample (``ImuSample``); reject bad or out-of-order ones."""
+        stats = self.stats['imu']
+        stats.received += 1
+        values = tuple(sample.omega_ib_b) + tuple(sample.f_ib_b)
+        if not all(math.isfinite(v) for v in values) or not math.isfinite(sample.t):
+            stats.rejected_invalid += 1
+            return
+        if not self.initialized:
+            self._last_imu = (sample.t, values)
+            return
+        if self._last_imu is None:
+            self._last_imu = (self.t, values)
+        t_last, last = self._last_imu
+        dt = sample.t - t_last
+        if dt <= 0.0:
+            stats.rejected_stale += 1
+            return
+        stats.applied += 1
+        stats.last_stamp = sample.t
+        # A gap is crossed in steps of the nominal period holding the last sample; each is a
+        # history step, so measurements stamped inside the gap land at their own time.
+        n = 1
+        if dt > self.config.imu.gap_s:
+            self.gap_bridges += 1
+            stats.notes['last_gap_s'] = round(dt, 3)
+            n = int(math.ceil(dt * self.config.imu.rate_hz))
+        for i in range(1, n + 1):
+            end = values if i == n else last
+            self._advance(self._previous_imu, last, end, dt / n)
+            self._previous_imu = last
+            self.t = t_last + dt * i / n
+            self.history.append(_Step(self.t, end, self.nominal, self.P))
+        self._last_imu = (sample.t, values)
+        self.t = sample.t
+        self._release_pending()
+
+    def _release_pending(self):
+        """Insert the measurements that were stamped ahead of the IMU, now that it caught up."""
+        due = [m for m in self.pending if m[1].t <= self.t]
+        if not due:
+            return
+        self.pending = [m for m in self.pending if m[1].t > self.t]
+        first = None
+        for measurement in due:
+            index = self._index_at(measurement[1].t)
+            self.history[index].measurements.append(measurement)
+            first = index if first is None else min(first, index)
+        self._replay(first, due)
+
+    def _corrected(self, values):
+        b_g, b_a = self.nominal.b_g, self.nominal.b_a
+        return (values[0] - b_g[0], values[1] - b_g[1], values[2] - b_g[2],
+                values[3] - b_a[0], values[4] - b_a[1], values[5] - b_a[2])
+
+    def _advance(self, previous_raw, a_raw, b_raw, dt):
+        a, b = self._corrected(a_raw), self._corrected(b_raw)
+        previous = None if previous_raw is None else self._corrected(previous_raw)
+        nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
+        F, Qc = eskf.process_model(self.nominal, np.array(b[3:]), self.noise)
+        Phi, Qd = eskf.discretize(F, Qc, dt)
+        self.P = eskf.predict(self.P, Phi, Qd)
+        self.nominal = self._decay(nav, dt)
+
+    def _decay(self, nav, dt):
+        """Nominal of the colored states follows their Markov means over ``dt``."""
+        n, c = self.noise, self.nominal
+        return eskf.Nominal(
+            nav, c.b_g * math.exp(-dt / n.gyro_bias_tau_s),
+            c.b_a * math.exp(-dt / n.accel_bias_tau_s),
+            c.m * np.exp(-dt / np.asarray(n.model_tau_s)),
+            c.c * np.exp(-dt / np.asarray(n.current_tau_s)))
+
+    # -- measurements -----------------------------------------------------------------------
+
+    def dvl(self, sample):
+        """Bottom-track velocity (``VelocitySample`` in the DVL frame, FRD)."""
+        c = self.config.dvl
+        if np.all(np.isfinite(sample.v)) and np.linalg.norm(sample.v) > c.max_speed_m_s:
+            self.stats['dvl'].received += 1
+            self.stats['dvl'].rejected_invalid += 1
+            return
+        self._measure('dvl', sample, c.gate)
+
+    def depth(self, sample):
+        """Depth of the pressure port (``DepthSample``)."""
+        self._measure('depth', sample, self.config.depth.gate)
+
+    def fix(self, sample):
+        """Position fix (``FixSample``)."""
+        self._measure('fix', sample, self.config.fix.gate)
+
+    def heading(self, sample):
+        """Compass attitude (``OrientationSample``); its heading is used."""
+        if self.config.heading.enabled:
+            self._measure('heading', sample, self.config.heading.gate)
+
+    def water_velocity(self, sample, source='model', sigma=(0.03, 0.03, 0.1), gate=Gate()):
+        """Model or network water-relative body velocity (``VelocitySample``)."""
+        self._measure(source, sample, gate, sigma)
+
+    def _model(self, name, nominal, sample, extra):
+        c = self.config
+        if name == 'dvl':
+            omega = np.array(self._corrected(self._imu_at(sample.t))[:3], dtype=float)
+            return aiding.dvl(nominal, sample, omega, self.R_dvl_b,
+                              np.asarray(c.dvl.lever_arm_m), c.dvl.sigma_m_s)
+        if name == 'depth':
+            return aiding.depth(nominal, sample, np.asarray(c.depth.lever_arm_m), c.depth.sigma_m)
+        if name == 'fix':
+            return aiding.position(nominal, sample, np.asarray(c.fix.lever_arm_m), c.fix.sigma_m)
+        if name == 'heading':
+            return aiding.heading(nominal, sample, c.heading.sigma_deg * DEG,
+                                  c.heading.offset_deg * DEG)
+        return aiding.water_velocity(nominal, sample, extra, name)
+
+    def _imu_at(self, t):
+        for step in reversed(self.history):
+            if step.t <= t:
+                return step.imu
+        return self._last_imu[1]
+
+    def _finite(self, sample):
+        for value in (getattr(sample, a, None) for a in ('v', 'depth', 'lat', 'lon', 'h',
+                                                          'q_n_b')):
+            if value is not None and not np.all(np.isfinite(value)):
+                return False
+        return math.isfinite(sample.t)
+
+    def _measure(self, name, sample, gate, extra=None):
+        stats = self.stats[name]
+        stats.received += 1
+        if not self.initialized or not self.history:
+            stats.rejected_stale += 1
+            return
+        if name not in ('dvl', 'model', 'dl') and not self._finite(sample):
+            stats.rejected_invalid += 1
+            return
+        if sample.t < self.history[0].t:
+            stats.rejected_stale += 1
+            return
+        stats.last_stamp = sample.t
+        measurement = (name, sample, gate, extra)
+        if sample.t > self.t + 1.5 / self.config.imu.rate_hz:
+            if len(self.pending) >= self.history.maxlen:
+                stats.rejected_stale += 1  # the IMU stopped: do not hoard
+                return
+            self.pending.append(measurement)
+            return
+        index = self._index_at(sample.t)
+        self.history[index].measurements.append(measurement)
+        self._replay(index, [measurement])
+
+    def _index_at(self, t):
+        """Index of the last history step at or before ``t`` (bisection)."""
+        lo, hi = 0, len(self.history) - 1
+        if self.history[hi].t <= t:
+            return hi
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if self.history[mid].t <= t:
+                lo = mid
+            else:
+                hi = mid - 1
+        return lo
+
+    def _replay(self, index, due):
+        """Re-run the history from step ``index``.
+
+        The measurements in ``due`` are new (their outcome is counted); the others were
+        counted when first applied.
+        """
+        due_ids = {id(m) for m in due}
+        step = self.history[index]
+        self.nominal, self.P = step.nominal, step.P
+        for i in range(index, len(self.history)):
+            step = self.history[i]
+            if i > index:
+                previous = self.history[i - 2].imu if i >= 2 else None
+                self._advance(previous, self.history[i - 1].imu, step.imu,
+                              step.t - self.history[i - 1].t)
+                step.nominal, step.P = self.nominal, self.P
+            for measurement in sorted(step.measurements, key=lambda m: m[1].t):
+                self._apply(*measurement, count=id(measurement) in due_ids)
+
+    def _threshold(self, gate, dim):
+        key = (gate.probability, dim)
+        if key not in self._thresholds:
+            self._thresholds[key] = float(chi2.ppf(gate.probability, dim))
+        return self._thresholds[key]
+
+    def _apply(self, name, sample, gate, extra, count):
+        stats = self.stats[name]
+        m = self._model(name, self.nominal, sample, extra)
+        if m is None:
+            if count:  # NaN velocity (no bottom lock) or a fix without a fix: nothing to use
+                stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
+            return
+        S = eskf.innovation_covariance(self.P, m.H, m.R)
+        nis = float(m.y @ np.linalg.solve(S, m.y))
+        threshold = self._threshold(gate, len(m.y))
+        R = m.R
+        if nis > threshold:
+            if stats.consecutive_rejections + 1 < gate.reacquire_after:
+                if count:
+                    stats.rejected_gate += 1
+                    stats.consecutive_rejections += 1
+                    stats.last_nis = nis
+                return
+            # Re-acquire: accept with the noise inflated so that the innovation sits at the gate.
+            R = R + (nis / threshold - 1.0) * S
+            if count:
+                stats.notes['reacquired'] = stats.notes.get('reacquired', 0) + 1
+        update = eskf.correct(self.P, m.y, m.H, R)
+        self.nominal = eskf.inject(self.nominal, update.dx)
+        self.P = update.P
+        if count:
+            stats.applied += 1
+            stats.consecutive_rejections = 0
+            stats.last_nis = nis
+
+    # -- outputs ----------------------------------------------------------------------------
+
+    def solution(self, datum):
+        """``NavSolution`` in the map frame of ``datum`` (position relative to it)."""
+        nav = self.nominal.nav
+        p_n = earth.geodetic_to_ned(nav.lat, nav.lon, nav.h, datum)
+        omega = np.zeros(3)
+        if self._last_imu is not None:
+            omega = np.array(self._corrected(self._last_imu[1])[:3]) - nav.R_n_b.T @ \
+                aiding.omega_in_n(nav)
+        P = self.P
+        pose = np.zeros((6, 6))
+        pose[:3, :3], pose[3:, 3:] = P[L.p, L.p], P[L.att, L.att]
+        pose[:3, 3:], pose[3:, :3] = P[L.p, L.att], P[L.att, L.p]
+        return NavSolution(t=self.t, p_n=p_n, v_eb_n=nav.v_eb_n, q_n_b=nav.q_n_b,
+                           omega_eb_b=omega, P_pose=pose, P_v_n=P[L.v, L.v].copy(),
+                           P_omega_b=np.eye(3) * self.noise.gyro_arw ** 2
+                           * self.config.imu.rate_hz)
+
+    def current(self):
+        """Return the current estimate (NED m/s) and its covariance."""
+        return self.nominal.c.copy(), self.P[L.c, L.c].copy()
+
+    def biases(self):
+        """Gyro (rad/s) and accelerometer (m/s²) bias estimates, body FRD."""
+        return self.nominal.b_g.copy(), self.nominal.b_a.copy()
+
+    def health(self, now):
+        """``HealthStatus`` per input and for the filter, at time ``now`` (s)."""
+        out = []
+        for name, s in self.stats.items():
+            if s.received == 0:
+                continue
+            age = None if s.last_stamp is None else now - s.last_stamp
+            rejected = s.rejected_invalid + s.rejected_gate + s.rejected_stale
+            level = WARN if s.consecutive_rejections or (rejected and s.applied == 0) else OK
+            message = 'ok' if level == OK else f'{s.consecutive_rejections} rejected in a row'
+            values = {'received': s.received, 'applied': s.applied,
+                      'rejected_invalid': s.rejected_invalid, 'rejected_gate': s.rejected_gate,
+                      'rejected_stale': s.rejected_stale, 'last_nis': s.last_nis,
+                      'age_s': float('nan') if age is None else age, **s.notes}
+            out.append(HealthStatus(f'fusion: {name}', level, message, values))
+        if self.initialized:
+            eig = float(np.linalg.eigvalsh(self.P).min())
+            finite = bool(np.all(np.isfinite(self.P)))
+            level = OK if finite and eig > 0.0 else ERROR
+            sigma_h = math.sqrt(self.P[0, 0] + self.P[1, 1])
+            out.append(HealthStatus('fusion: filter', level, 'ok' if level == OK else
+                                    'covariance not positive definite',
+                                    {'min_eigenvalue': eig, 'horizontal_sigma_m': sigma_h,
+                                     'imu_gaps_bridged': self.gap_bridges,
+                                     'seeded_from_truth': self.seeded_from_truth}))
+        else:
+            out.append(HealthStatus('fusion: filter', WARN, 'waiting for initialization', {}))
+        return out
+
+
+@dataclass(frozen=True, kw_only=True)
+class InitConfig:
+    """Start-up from sensors: first fix, accelerometer leveling, compass heading."""
+
+    leveling_s: float = param(1.0, unit='s', lo=0.01, doc='specific force averaged over')
+    velocity_sigma_m_s: float = param(2.0, unit='m/s', lo=0.01,
+                                      doc='without a DVL sample to start from')
+
+
+class Initializer:
+    """Collects the first fix, heading, DVL velocity and a second of IMU; then starts ``fusion``.
+
+    Leveling from the mean specific force ``f`` (FRD): roll ``atan2(-f_y, -f_z)``, pitch
+    ``atan2(f_x, hypot(f_y, f_z))``, exact at rest or at constant velocity.
+    """
+
+    def __init__(self, fusion, config=InitConfig()):
+        self.fusion = fusion
+        self.config = config
+        self.forces = deque()
+        self.fix = None
+        self.orientation = None
+        self.dvl_v = None
+
+    def imu(self, sample):
+        """Collect an IMU sample; initialize once everything is there. True when started."""
+        self.forces.append((sample.t, np.asarray(sample.f_ib_b, dtype=float)))
+        while self.forces and sample.t - self.forces[0][0] > self.config.leveling_s:
+            self.forces.popleft()
+        span = self.forces[-1][0] - self.forces[0][0]
+        if self.fix is None or self.orientation is None or span < 0.9 * self.config.leveling_s:
+            return False
+        f = np.mean([v for _, v in self.forces], axis=0)
+        roll, pitch = math.atan2(-f[1], -f[2]), math.atan2(f[0], math.hypot(f[1], f[2]))
+        yaw = frames.quat_to_euler(self.orientation.q_n_b)[2] + \
+            self.fusion.config.heading.offset_deg * DEG
+        R_n_b = frames.euler_to_rotmat(roll, pitch, yaw)
+        c = self.fusion.config
+        lever_n = R_n_b @ np.asarray(c.fix.lever_arm_m)
+        p = earth.ned_to_geodetic(-lever_n, earth.Datum(self.fix.lat, self.fix.lon, self.fix.h))
+        P = c.initial_covariance()
+        if self.dvl_v is not None:
+            v_n = R_n_b @ (self.fusion.R_dvl_b.T @ self.dvl_v)
+        else:
+            v_n = np.zeros(3)
+            P[L.v, L.v] = np.eye(3) * self.config.velocity_sigma_m_s ** 2
+        # The fix is older than now (acoustic delay): carry it forward with the velocity.
+        age = sample.t - self.fix.t
+        p = earth.ned_to_geodetic(v_n * age, earth.Datum(*p))
+        if self.fix.cov_ned is not None:
+            P[L.p, L.p] = self.fix.cov_ned
+        P[L.p, L.p] += P[L.v, L.v] * age ** 2
+        nav = strapdown.NavState.from_arrays(*p, v_n, frames.rotmat_to_quat(R_n_b))
+        self.fusion.initialize(sample.t, nav, P)
+        self.fusion.imu(sample)
+        return True
+
+    def measurement(self, kind, sample):
+        """Remember the latest usable fix, compass attitude or DVL velocity."""
+        if kind == 'fix' and sample.has_fix and math.isfinite(sample.lat):
+            self.fix = sample
+        elif kind == 'heading':
+            self.orientation = sample
+        elif kind == 'dvl' and np.all(np.isfinite(sample.v)):
+            self.dvl_v = np.asarray(sample.v, dtype=float)

@@ -1,0 +1,65 @@
+"""From input messages to the fusion core: the one place both fusion_node and ``run`` use.
+
+``Ingest.handle(topic, msg)`` converts a message with ``msg_adapters`` and hands it to the
+fusion core (or, before start-up, to the initializer). A message that cannot be converted is
+counted as invalid for its sensor; nothing raises.
+"""
+
+import math
+
+import msg_adapters as ad
+from model_aided_nav.core import frames
+from model_aided_nav.core.fusion import Initializer
+
+DEG = math.pi / 180.0
+
+SENSOR_OF_TOPIC = {
+    'imu/data_raw': 'imu', 'dvl/twist': 'dvl', 'pressure': 'depth', 'fix': 'fix',
+    'compass': 'heading', 'model/velocity': 'model', 'dl/velocity': 'dl',
+}
+ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
+
+
+class Ingest:
+    """Routes converted samples into a ``Fusion`` (through its ``Initializer`` at start)."""
+
+    def __init__(self, fusion, config, use=ALL_SENSORS):
+        self.fusion = fusion
+        self.interfaces = i = config.interfaces
+        self.use = set(use)
+        self.initializer = None if fusion.initialized else Initializer(fusion, config.init)
+        self.R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in i.imu_mounting_rpy_deg))
+        self.convert = {
+            'imu': lambda m: ad.imu_from_msg(m, i.imu_convention, self.R_b_imu),
+            'dvl': lambda m: ad.velocity_from_twist(m, i.dvl_convention),
+            'depth': lambda m: ad.depth_from_pressure(m, i.water_density_kg_m3,
+                                                      i.atmosphere_pa, i.gravity_m_s2),
+            'fix': ad.fix_from_navsat,
+            'heading': lambda m: ad.orientation_from_msg(m, i.compass_convention),
+            'model': lambda m: ad.velocity_from_twist(m, 'flu'),
+            'dl': lambda m: ad.velocity_from_twist(m, 'flu'),
+        }
+
+    def handle(self, topic, msg):
+        """Convert and apply one message of a contract input topic (relative name)."""
+        sensor = SENSOR_OF_TOPIC.get(topic.lstrip('/'))
+        if sensor is None or sensor not in self.use:
+            return
+        try:
+            sample = self.convert[sensor](msg)
+        except (ad.MessageError, ValueError, AttributeError, TypeError):
+            stats = self.fusion.stats[sensor]
+            stats.received += 1
+            stats.rejected_invalid += 1
+            return
+        if self.initializer is not None:
+            if sensor == 'imu':
+                if self.initializer.imu(sample):
+                    self.initializer = None
+            else:
+                self.initializer.measurement(sensor, sample)
+            return
+        f = self.fusion
+        {'imu': f.imu, 'dvl': f.dvl, 'depth': f.depth, 'fix': f.fix, 'heading': f.heading,
+         'model': lambda s: f.water_velocity(s, 'model'),
+         'dl': lambda s: f.water_velocity(s, 'dl')}[sensor](sample)

@@ -1,0 +1,196 @@
+"""The offline pipeline: a bag's inputs through the same core objects the nodes use.
+
+Messages are fed in receive order (as a vehicle would have seen them) to ``Ingest`` and the
+fusion core; the outputs of the node graph are written at their rates, stamped with the IMU
+time that produced them. Deterministic: the same bag, config and options give the same bag.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+import msg_adapters as ad
+from model_aided_nav import topics
+from model_aided_nav.bagio import BagReader, BagWriter
+from model_aided_nav.core import earth, frames, strapdown
+from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.types import FixSample, VelocitySample
+from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
+
+AIDING_SENSORS = {
+    'dvl': {'imu', 'dvl', 'depth', 'fix', 'heading'},
+    'none': {'imu', 'depth', 'fix', 'heading'},
+}
+OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl'}
+
+
+@dataclass(frozen=True)
+class Outage:
+    """Drop ``sensor``'s messages stamped in [start_s, end_s) from the bag start."""
+
+    sensor: str
+    start_s: float
+    end_s: float
+
+    @classmethod
+    def parse(cls, text):
+        """``SENSOR:T0:T1`` (seconds from the bag start); ValueError names what is wrong."""
+        parts = text.split(':')
+        if len(parts) != 3:
+            raise ValueError(f'--outage {text!r}: expected SENSOR:T0:T1')
+        sensor, start, end = parts[0], float(parts[1]), float(parts[2])
+        if sensor not in OUTAGE_SENSORS:
+            raise ValueError(f'--outage {text!r}: sensor must be one of '
+                             f'{sorted(OUTAGE_SENSORS)}')
+        if not end > start:
+            raise ValueError(f'--outage {text!r}: T1 must be after T0')
+        return cls(sensor, start, end)
+
+
+def bag_datum(bag, interfaces):
+    """Map datum: the config's, else the one a simulated bag records, else None (first fix)."""
+    if interfaces.datum_deg_m is not None:
+        lat, lon, h = interfaces.datum_deg_m
+        return earth.Datum(math.radians(lat), math.radians(lon), h)
+    text = bag.custom_data.get('model_aided_nav.datum')
+    if text:
+        lat, lon, h = (float(v) for v in text.split(','))
+        return earth.Datum(math.radians(lat), math.radians(lon), h)
+    return None
+
+
+def truth_start(bag, t_ns):
+    """Read the truth (odometry and fix) at the first truth stamp at or after ``t_ns``."""
+    odometry = fix = None
+    for record in bag.records({'sim/ground_truth': None, 'sim/ground_truth_fix': None},
+                              start_ns=t_ns):
+        if record.t_stamp_ns < t_ns:
+            continue
+        if record.topic == '/sim/ground_truth' and odometry is None:
+            odometry = ad.nav_solution_from_odometry(record.msg)
+        elif record.topic == '/sim/ground_truth_fix' and fix is None:
+            fix = ad.fix_from_navsat(record.msg)
+        if odometry is not None and fix is not None and odometry.t == fix.t:
+            return odometry, fix
+    raise ValueError(f'{bag.path}: --init-from-truth needs sim/ground_truth and '
+                     'sim/ground_truth_fix, which the bag does not have')
+
+
+def draw_initial_error(rng, sigmas):
+    """Draw initial errors from 1σ values: vel (m/s), att_deg, ba_mg, bg_deg_h."""
+    return {'vel': rng.normal(0.0, sigmas.get('vel', 0.0), 3),
+            'att': rng.normal(0.0, math.radians(sigmas.get('att_deg', 0.0)), 3),
+            'ba': rng.normal(0.0, sigmas.get('ba_mg', 0.0) * 9.80665e-3, 3),
+            'bg': rng.normal(0.0, math.radians(sigmas.get('bg_deg_h', 0.0)) / 3600.0, 3)}
+
+
+class OutputWriter:
+    """Writes the fusion core's outputs at the node graph's rates."""
+
+    def __init__(self, bag, fusion, datum, interfaces, rates=(10.0, 1.0)):
+        self.bag, self.fusion, self.datum = bag, fusion, datum
+        self.kit = ad.bag_kit(bag.typestore)
+        self.convention = ad.get_convention(interfaces.output_convention)
+        self.periods = (1.0 / rates[0], 1.0 / rates[1])
+        self.next = [None, None]
+        for topic in ('nav/odometry', 'nav/fix', 'nav/current', 'nav/imu_bias/gyro',
+                      'nav/imu_bias/accel', 'diagnostics', 'aiding/source'):
+            bag.add_topic(topic, topics.OUTPUTS[topic])
+
+    def __call__(self, t):
+        """Write what is due at fusion time ``t`` (s)."""
+        kit, f, conv = self.kit, self.fusion, self.convention
+        t_ns = ad.sec_to_ns(t)
+        if self.next[0] is None or t >= self.next[0]:
+            self.next[0] = (self.next[0] or t) + self.periods[0]
+            nav = f.solution(self.datum)
+            self.bag.write('nav/odometry', t_ns, ad.nav_solution_to_odometry(kit, nav, conv))
+            s = f.nominal.nav
+            cov = f.P[0:3, 0:3]
+            self.bag.write('nav/fix', t_ns, ad.fix_to_navsat(
+                kit, FixSample(t=t, lat=s.lat, lon=s.lon, h=s.h, cov_ned=cov), 'base_link'))
+        if self.next[1] is None or t >= self.next[1]:
+            self.next[1] = (self.next[1] or t) + self.periods[1]
+            c, P_c = f.current()
+            self.bag.write('nav/current', t_ns, ad.velocity_to_twist(
+                kit, VelocitySample(t=t, v=c, cov_v=P_c), conv.world_frame, conv.name,
+                axes='world'))
+            b_g, b_a = f.biases()
+            for topic, value in (('nav/imu_bias/gyro', b_g), ('nav/imu_bias/accel', b_a)):
+                self.bag.write(topic, t_ns, ad.vector_to_vector3_stamped(
+                    kit, t, value, conv.body_frame, conv.R_body))
+            self.bag.write('diagnostics', t_ns, ad.diagnostic_array(kit, t, f.health(t)))
+
+
+def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_truth=False,
+                init_error=None, seed=0, progress=None):
+    """Run the fusion on a bag; write the node graph's outputs (and the bag's truth) to a bag.
+
+    Returns a summary dict (message counts, rejections, whether the start was seeded).
+    """
+    if aiding not in AIDING_SENSORS:
+        raise ValueError(f'--aiding must be one of {sorted(AIDING_SENSORS)} for now, '
+                         f'got {aiding!r}')
+    fusion = Fusion(config.fusion)
+    inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
+    truth_topics = {t: m for t, m in topics.TRUTH.items()}
+    with BagReader(bag_path) as bag:
+        missing = bag.check(inputs, required={'imu/data_raw'})
+        bag.check(truth_topics)
+        start_ns = bag.start_ns
+        datum = bag_datum(bag, config.interfaces)
+        if init_from_truth:
+            first_imu = next(bag.records({'imu/data_raw': topics.INPUTS['imu/data_raw']}))
+            odometry, fix = truth_start(bag, first_imu.t_stamp_ns)
+            nav = strapdown.NavState.from_arrays(fix.lat, fix.lon, fix.h, odometry.v_eb_n,
+                                                 odometry.q_n_b)
+            b_g = b_a = None
+            if init_error:
+                e = draw_initial_error(np.random.default_rng(seed), init_error)
+                q = frames.quat_multiply(frames.rotvec_to_quat(e['att']), nav.q_n_b)
+                nav = strapdown.NavState.from_arrays(nav.lat, nav.lon, nav.h,
+                                                     nav.v_eb_n + e['vel'], q)
+                b_g, b_a = -e['bg'], -e['ba']
+            fusion.initialize(odometry.t, nav, b_g=b_g, b_a=b_a)
+            fusion.seeded_from_truth = True
+        ingest = Ingest(fusion, config, use=AIDING_SENSORS[aiding])
+        custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': aiding,
+                  'model_aided_nav.seeded_from_truth': str(bool(init_from_truth)).lower(),
+                  'model_aided_nav.outages': ';'.join(f'{o.sensor}:{o.start_s}:{o.end_s}'
+                                                      for o in outages)}
+        for key in ('model_aided_nav.datum', 'model_aided_nav.scenario'):
+            if key in bag.custom_data:
+                custom[key] = bag.custom_data[key]
+        total = sum(bag.topics[topics.resolve(t)].count for t in {**inputs, **truth_topics}
+                    if topics.resolve(t) in bag.topics)
+        with BagWriter(out_path, custom_data=custom) as out:
+            writer = None
+            for i, record in enumerate(bag.records({**inputs, **truth_topics})):
+                topic = record.topic.lstrip('/')
+                if topic in truth_topics:
+                    out.write(topic, record.t_recv_ns, record.msg)
+                    continue
+                sensor = SENSOR_OF_TOPIC[topic]
+                stamp_s = ((record.t_stamp_ns or record.t_recv_ns) - start_ns) * 1e-9
+                if any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s for o in outages):
+                    continue
+                ingest.handle(topic, record.msg)
+                if fusion.initialized and sensor == 'imu':
+                    if datum is None:
+                        s = fusion.nominal.nav
+                        datum = earth.Datum(s.lat, s.lon, s.h)
+                    if writer is None:
+                        writer = OutputWriter(out, fusion, datum, config.interfaces)
+                        out.write('aiding/source', ad.sec_to_ns(fusion.t),
+                                  ad.string_msg(writer.kit, aiding))
+                    writer(fusion.t)
+                if progress is not None and i % 2000 == 0:
+                    progress(i / max(total, 1))
+            if not fusion.initialized:
+                raise ValueError(f'{bag_path}: the filter never initialized (it needs a fix, '
+                                 'a compass and a second of IMU, or --init-from-truth)')
+            counts = dict(out.counts)
+    return {'counts': counts, 'missing_inputs': missing,
+            'seeded_from_truth': bool(init_from_truth),
+            'stats': {k: vars(v) for k, v in fusion.stats.items() if v.received}}

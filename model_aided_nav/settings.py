@@ -1,0 +1,51 @@
+"""The navigation configuration a vehicle describes once: interfaces and the fusion core.
+
+The same YAML feeds the nodes (as parameters) and every bag tool (``--config``). Sections:
+``interfaces`` (message conventions, mounting, water properties, map datum) and ``fusion``
+(``core.fusion.FusionConfig``).
+"""
+
+from dataclasses import dataclass
+from typing import Literal, Optional
+
+from model_aided_nav.core.config import ConfigError, from_mapping, param, read_yaml
+from model_aided_nav.core.fusion import FusionConfig, InitConfig
+
+
+@dataclass(frozen=True, kw_only=True)
+class Interfaces:
+    """How the vehicle's messages are to be read and written."""
+
+    imu_convention: Literal['flu', 'frd'] = param('flu', doc='REP-145 FLU by default')
+    imu_mounting_rpy_deg: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0), unit='deg', doc='R_b_imu as roll, pitch, yaw')
+    dvl_convention: Literal['flu', 'frd'] = param('flu')
+    compass_convention: Literal['enu', 'ned'] = param('enu')
+    output_convention: Literal['enu', 'ned'] = param('enu')
+    water_density_kg_m3: float = param(1025.0, unit='kg/m3', lo=990.0, hi=1050.0)
+    atmosphere_pa: float = param(101325.0, unit='Pa', lo=8e4, hi=1.1e5)
+    gravity_m_s2: float = param(9.80665, unit='m/s2', lo=9.7, hi=9.9,
+                                doc='for pressure to depth')
+    datum_deg_m: Optional[tuple[float, float, float]] = param(
+        None, doc="map origin lat (deg), lon (deg), h (m); default: the bag's, or the first fix")
+
+
+@dataclass(frozen=True, kw_only=True)
+class NavConfig:
+    """A navigation YAML file."""
+
+    interfaces: Interfaces = param(Interfaces())
+    init: InitConfig = param(InitConfig())
+    fusion: FusionConfig = param(FusionConfig())
+
+
+def load_nav_config(path=None):
+    """Load a navigation YAML (defaults without a path); ``ConfigError`` names file and key."""
+    if path is None:
+        return NavConfig()
+    try:
+        return from_mapping(NavConfig, read_yaml(path))
+    except ConfigError as err:
+        message = str(err)
+        raise ConfigError(message if message.startswith(str(path)) else f'{path}: {message}') \
+            from None

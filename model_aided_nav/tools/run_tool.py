@@ -1,0 +1,67 @@
+"""``model-aided-nav run BAG --out OUT_BAG``: the offline pipeline (no DDS), deterministic."""
+
+from model_aided_nav.core.config import ConfigError
+from model_aided_nav.pipeline import AIDING_SENSORS, Outage, run_offline
+from model_aided_nav.settings import load_nav_config
+from model_aided_nav.tools.errors import ToolError
+from model_aided_nav.tools.progress import Progress
+
+
+def parse_init_error(text):
+    """``vel=0.1,att_deg=2.5,ba_mg=15,bg_deg_h=15`` to a dict of floats."""
+    out = {}
+    for item in text.split(','):
+        key, _, value = item.partition('=')
+        if key not in ('vel', 'att_deg', 'ba_mg', 'bg_deg_h') or not value:
+            raise ToolError(f'--init-error {text!r}: items are vel=, att_deg=, ba_mg=, bg_deg_h=')
+        out[key] = float(value)
+    return out
+
+
+def add_parser(subparsers):
+    """Register the sub-command."""
+    parser = subparsers.add_parser('run', help='run the navigation filter on a bag',
+                                   description=__doc__)
+    parser.add_argument('bag', help='input bag (rosbag2 folder, .mcap or .db3)')
+    parser.add_argument('--out', required=True, help='output bag folder (must not exist)')
+    parser.add_argument('--config', help='navigation YAML (default: built-in defaults)')
+    parser.add_argument('--aiding', default='dvl', choices=sorted(AIDING_SENSORS),
+                        help='velocity aiding: dvl (traditional aided INS) or none')
+    parser.add_argument('--outage', action='append', default=[], metavar='SENSOR:T0:T1',
+                        help='drop a sensor in a window (s from the bag start); repeatable')
+    parser.add_argument('--init-from-truth', action='store_true',
+                        help='seed the initial state from the simulator truth (evaluation only)')
+    parser.add_argument('--init-error', metavar='vel=..,att_deg=..,ba_mg=..,bg_deg_h=..',
+                        help='with --init-from-truth: draw the initial error from these 1σ')
+    parser.add_argument('--seed', type=int, default=0, help='for --init-error draws')
+    parser.set_defaults(func=run)
+
+
+def run(args):
+    """Run and summarize."""
+    try:
+        config = load_nav_config(args.config)
+        outages = [Outage.parse(text) for text in args.outage]
+    except (ConfigError, ValueError) as err:
+        raise ToolError(str(err)) from None
+    if args.init_error and not args.init_from_truth:
+        raise ToolError('--init-error needs --init-from-truth')
+    init_error = parse_init_error(args.init_error) if args.init_error else None
+    progress = Progress('run', 1.0)
+    try:
+        summary = run_offline(args.bag, args.out, config, aiding=args.aiding, outages=outages,
+                              init_from_truth=args.init_from_truth, init_error=init_error,
+                              seed=args.seed, progress=progress.update)
+    except ValueError as err:
+        raise ToolError(str(err)) from None
+    finally:
+        progress.close()
+    seeded = ' (initial state seeded from truth)' if summary['seeded_from_truth'] else ''
+    print(f'{args.out}: aiding {args.aiding}{seeded}')
+    for sensor, s in summary['stats'].items():
+        print(f"  {sensor:8} received {s['received']:7d} applied {s['applied']:7d} "
+              f"invalid {s['rejected_invalid']:5d} gated {s['rejected_gate']:5d} "
+              f"stale {s['rejected_stale']:5d}")
+    if summary['missing_inputs']:
+        print('  missing inputs: ' + ', '.join(summary['missing_inputs']))
+    return 0
