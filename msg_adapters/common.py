@@ -61,7 +61,8 @@ def covariance(values, n, field, block=0):
         return None
     if not np.all(np.isfinite(P)):
         raise MessageError(field, 'non-finite covariance')
-    if np.any(np.diag(P) < 0.0) or not np.allclose(P, P.T, rtol=1e-9, atol=1e-12):
+    asymmetry = np.abs(P - P.T).max()
+    if np.any(np.diag(P) < 0.0) or asymmetry > 1e-9 * np.abs(P).max() + 1e-12:
         raise MessageError(field, 'covariance is not symmetric with non-negative variances')
     return P.copy()
 

@@ -43,8 +43,9 @@ def omega_in_n(nav):
 def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, sigma):
     """Bottom-track velocity in the DVL frame (paper eq. 9, with lever arm and alignment).
 
-    ``z = R_dvl_b (R_b_n v_eb^n + ω_nb^b × r_b_dvl)``; ``omega_ib_b`` is the bias-corrected
-    gyro rate. None without bottom lock (NaN velocity).
+    ``z = (1 + s) (I - S(θ)) R_dvl_b (R_b_n v_eb^n + ω_nb^b × r_b_dvl)`` with the estimated
+    scale error ``s`` and misalignment ``θ`` (``nominal.dvl``); ``omega_ib_b`` is the
+    bias-corrected gyro rate. None without bottom lock (NaN velocity).
     """
     if not np.all(np.isfinite(sample.v)):
         return None
@@ -53,13 +54,18 @@ def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, sigma):
     w_in = omega_in_n(nav)
     w_nb = omega_ib_b - R_b_n @ w_in
     v_n = nav.v_eb_n
-    predicted = R_dvl_b @ (R_b_n @ v_n + np.cross(w_nb, r_b_dvl))
+    scale, theta = 1.0 + nominal.dvl[0], nominal.dvl[1:]
+    u = R_dvl_b @ (R_b_n @ v_n + np.cross(w_nb, r_b_dvl))
+    A = scale * (np.eye(3) - frames.skew(theta)) @ R_dvl_b
+    predicted = scale * (u - np.cross(theta, u))
     S_r = frames.skew(r_b_dvl)
     H = _H(3)
-    H[:, LAYOUT.v] = R_dvl_b @ R_b_n
+    H[:, LAYOUT.v] = A @ R_b_n
     # Attitude moves both v_b and the frame rate removed from the gyro (R_b_n ω_in^n).
-    H[:, LAYOUT.att] = R_dvl_b @ (R_b_n @ frames.skew(v_n) + S_r @ R_b_n @ frames.skew(w_in))
-    H[:, LAYOUT.bg] = R_dvl_b @ S_r
+    H[:, LAYOUT.att] = A @ (R_b_n @ frames.skew(v_n) + S_r @ R_b_n @ frames.skew(w_in))
+    H[:, LAYOUT.bg] = A @ S_r
+    H[:, LAYOUT.dvl.start] = u - np.cross(theta, u)
+    H[:, LAYOUT.dvl.start + 1:LAYOUT.dvl.stop] = scale * frames.skew(u)
     return Measurement('dvl', sample.v - predicted, H, _noise(sample.cov_v, sigma))
 
 

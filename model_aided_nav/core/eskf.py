@@ -14,6 +14,7 @@ slice   size   meaning
 ``ba``  3      accelerometer bias error, m/s²
 ``m``   3      model output error Δv_wb^b, m/s (first-order Markov, paper eqs. 15, 17)
 ``c``   3      current v_ew^n, m/s (first-order Markov, paper eqs. 16, 18)
+``dvl`` 4      DVL scale factor error and misalignment (rad, about the DVL axes)
 ======  =====  ===================================================================
 
 Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude perturbation):
@@ -53,17 +54,23 @@ class Layout:
             raise AttributeError(name) from None
 
 
-LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3)])
+LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3),
+                 ('dvl', 4)])
 
 
 class Nominal(NamedTuple):
-    """Nominal (full) state: strapdown state and the slowly varying estimates."""
+    """Nominal (full) state: strapdown state and the slowly varying estimates.
+
+    ``dvl`` is ``[scale error, misalignment x, y, z]``: the DVL measures
+    ``(1 + s) (I - S(θ)) R_dvl_b v`` for the configured alignment ``R_dvl_b``.
+    """
 
     nav: strapdown.NavState
     b_g: np.ndarray
     b_a: np.ndarray
     m: np.ndarray
     c: np.ndarray
+    dvl: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -85,6 +92,7 @@ class ProcessNoise:
     model_tau_s: tuple     # s per body axis
     current_sigma: tuple   # m/s per NED axis
     current_tau_s: tuple   # s per NED axis
+    dvl_drift: tuple = (1e-5, 1e-5, 1e-5, 1e-5)  # 1σ growth per hour: scale, misalignment rad
 
 
 def _markov(sigma, tau):
@@ -118,8 +126,77 @@ def position_position(nav, R_N, R_E):
         [0.0, 0.0, 0.0]])
 
 
+def _skew_into(M, rows, cols, v, sign=1.0):
+    """Write ``sign * S(v)`` into the 3x3 block of ``M`` at (rows.start, cols.start)."""
+    r, c = rows.start, cols.start
+    x, y, z = sign * v[0], sign * v[1], sign * v[2]
+    M[r, c + 1], M[r, c + 2] = -z, y
+    M[r + 1, c], M[r + 1, c + 2] = z, -x
+    M[r + 2, c], M[r + 2, c + 1] = -y, x
+
+
+class ProcessModel:
+    """Builds ``F`` for a nominal state; the constant parts and ``Qc`` are computed once.
+
+    ``F(nominal, f_ib_b)`` and ``Qc`` are those of the module docstring (21, 21).
+    """
+
+    def __init__(self, noise):
+        L = LAYOUT
+        self.template = np.zeros((L.size, L.size))
+        self.Qc = np.zeros((L.size, L.size))
+        self.template[L.p, L.v] = np.eye(3)
+        self.Qc[L.v, L.v] = np.eye(3) * noise.accel_vrw ** 2
+        self.Qc[L.att, L.att] = np.eye(3) * noise.gyro_arw ** 2
+        for block, sigma, tau in ((L.bg, noise.gyro_bias_sigma, noise.gyro_bias_tau_s),
+                                  (L.ba, noise.accel_bias_sigma, noise.accel_bias_tau_s)):
+            decay, q = _markov(sigma, tau)
+            self.template[block, block] = -decay * np.eye(3)
+            self.Qc[block, block] = q * np.eye(3)
+        for block, sigmas, taus in ((L.m, noise.model_sigma, noise.model_tau_s),
+                                    (L.c, noise.current_sigma, noise.current_tau_s)):
+            for i, (sigma, tau) in enumerate(zip(sigmas, taus, strict=True)):
+                decay, q = _markov(sigma, tau)
+                self.template[block.start + i, block.start + i] = -decay
+                self.Qc[block.start + i, block.start + i] = q
+        for i, drift in enumerate(noise.dvl_drift):
+            self.Qc[L.dvl.start + i, L.dvl.start + i] = _markov(drift, math.inf)[1]
+
+    def F(self, nominal, f_ib_b):
+        """Continuous error dynamics at ``nominal`` with bias-corrected specific force."""
+        L = LAYOUT
+        nav = nominal.nav
+        R_n_b = np.array(strapdown.rotation(nav.qx, nav.qy, nav.qz, nav.qw))
+        w_ie, w_en, R_N, R_E = strapdown.frame_rates(nav.lat, nav.h, nav.vn, nav.ve)
+        f_n = R_n_b @ f_ib_b
+        dg_dlat, dg_dh = earth.normal_gravity_gradient(nav.lat, nav.h)
+        J_en = transport_rate_jacobian(nav.lat, nav.h, R_N, R_E)
+        F = self.template.copy()
+        F[L.p, L.p] = position_position(nav, R_N, R_E)
+        _skew_into(F, L.v, L.att, f_n, -1.0)
+        # Coriolis and transport: δ[(2ω_ie + ω_en) × v] = (2ω_ie + ω_en) × δv + (J_en δv) × v.
+        coriolis = (2.0 * w_ie[0] + w_en[0], 2.0 * w_ie[1] + w_en[1], 2.0 * w_ie[2] + w_en[2])
+        _skew_into(F, L.v, L.v, coriolis, -1.0)
+        F[L.v, L.v] += frames.skew(nav.v_eb_n) @ J_en
+        F[L.v, L.ba] = -R_n_b
+        # Gravity varies with position: δg_D = ∂γ/∂L δL + ∂γ/∂h δh, δL = δp_N/(R_N+h),
+        # δh = -δp_D.
+        F[L.v.start + 2, L.p.start] = dg_dlat / (R_N + nav.h)
+        F[L.v.start + 2, L.p.start + 2] = -dg_dh
+        _skew_into(F, L.att, L.att, (w_ie[0] + w_en[0], w_ie[1] + w_en[1], w_ie[2] + w_en[2]),
+                   -1.0)
+        F[L.att, L.v] = -J_en
+        sl, cl = math.sin(nav.lat), math.cos(nav.lat)
+        k = earth.OMEGA_IE / (R_N + nav.h)
+        F[L.att.start, L.p.start], F[L.att.start + 2, L.p.start] = k * sl, k * cl
+        F[L.att, L.bg] = -R_n_b
+        return F
+
+
 def process_model(nominal, f_ib_b, noise):
     """Continuous error dynamics ``F`` (21, 21) and white-noise PSD ``Qc`` (21, 21).
+
+    A convenience over ``ProcessModel`` (which the filter keeps, to build ``Qc`` once).
 
     Parameters
     ----------
@@ -128,44 +205,8 @@ def process_model(nominal, f_ib_b, noise):
         Bias-corrected specific force, m/s².
     noise : ProcessNoise
     """
-    L = LAYOUT
-    nav = nominal.nav
-    R_n_b = nav.R_n_b
-    w_ie, w_en, R_N, R_E = strapdown.frame_rates(nav.lat, nav.h, nav.vn, nav.ve)
-    w_ie, w_en = np.array(w_ie), np.array(w_en)
-    f_n = R_n_b @ f_ib_b
-    dg_dlat, dg_dh = earth.normal_gravity_gradient(nav.lat, nav.h)
-    F = np.zeros((L.size, L.size))
-    F[L.p, L.v] = np.eye(3)
-    F[L.p, L.p] = position_position(nav, R_N, R_E)
-    F[L.v, L.att] = -frames.skew(f_n)
-    J_en = transport_rate_jacobian(nav.lat, nav.h, R_N, R_E)
-    # Coriolis and transport: δ[(2ω_ie + ω_en) × v] = (2ω_ie + ω_en) × δv + (J_en δv) × v.
-    F[L.v, L.v] = -frames.skew(2.0 * w_ie + w_en) + frames.skew(nav.v_eb_n) @ J_en
-    F[L.v, L.ba] = -R_n_b
-    # Gravity varies with position: δg_D = ∂γ/∂L δL + ∂γ/∂h δh, δL = δp_N/(R_N+h), δh = -δp_D.
-    F[L.v.start + 2, L.p.start] = dg_dlat / (R_N + nav.h)
-    F[L.v.start + 2, L.p.start + 2] = -dg_dh
-    F[L.att, L.att] = -frames.skew(w_ie + w_en)
-    F[L.att, L.v] = -J_en
-    sl, cl = math.sin(nav.lat), math.cos(nav.lat)
-    F[L.att, L.p.start] = -earth.OMEGA_IE * np.array([-sl, 0.0, -cl]) / (R_N + nav.h)
-    F[L.att, L.bg] = -R_n_b
-    Qc = np.zeros((L.size, L.size))
-    Qc[L.v, L.v] = np.eye(3) * noise.accel_vrw ** 2
-    Qc[L.att, L.att] = np.eye(3) * noise.gyro_arw ** 2
-    for block, sigma, tau in ((L.bg, noise.gyro_bias_sigma, noise.gyro_bias_tau_s),
-                              (L.ba, noise.accel_bias_sigma, noise.accel_bias_tau_s)):
-        decay, q = _markov(sigma, tau)
-        F[block, block] = -decay * np.eye(3)
-        Qc[block, block] = q * np.eye(3)
-    for block, sigmas, taus in ((L.m, noise.model_sigma, noise.model_tau_s),
-                                (L.c, noise.current_sigma, noise.current_tau_s)):
-        for i, (sigma, tau) in enumerate(zip(sigmas, taus, strict=True)):
-            decay, q = _markov(sigma, tau)
-            F[block.start + i, block.start + i] = -decay
-            Qc[block.start + i, block.start + i] = q
-    return F, Qc
+    model = ProcessModel(noise)
+    return model.F(nominal, f_ib_b), model.Qc
 
 
 def discretize(F, Qc, dt):
@@ -231,4 +272,4 @@ def inject(nominal, dx):
         nav.lon + dp[1] / ((R_E + nav.h) * math.cos(nav.lat)),
         nav.h - dp[2], nav.v_eb_n + dv, q)
     return Nominal(new_nav, nominal.b_g + dx[L.bg], nominal.b_a + dx[L.ba],
-                   nominal.m + dx[L.m], nominal.c + dx[L.c])
+                   nominal.m + dx[L.m], nominal.c + dx[L.c], nominal.dvl + dx[L.dvl])

@@ -65,6 +65,8 @@ class DvlAiding:
                                                           doc='R_dvl_b as roll, pitch, yaw')
     sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, doc='when the message has none')
     max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, doc='faster samples are rejected')
+    scale_sigma: float = param(0.005, unit='-', lo=0.0, doc='initial 1σ of the scale error')
+    misalignment_sigma_deg: float = param(0.5, unit='deg', lo=0.0, doc='initial 1σ per axis')
     gate: Gate = param(Gate())
 
 
@@ -141,13 +143,15 @@ class FusionConfig:
             model_sigma=c.model_sigma_m_s, model_tau_s=c.model_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s)
 
+
     def initial_covariance(self):
         """Diagonal initial P of the error state."""
         s, i, c = self.initial, self.imu, self.colored
         sigma = np.r_[[s.position_m] * 3, [s.velocity_m_s] * 3,
                       [s.tilt_deg * DEG] * 2, [s.heading_deg * DEG],
                       [i.gyro_bias_deg_h * DEG / 3600.0] * 3, [i.accel_bias_ug * 9.80665e-6] * 3,
-                      c.model_sigma_m_s, c.current_sigma_m_s]
+                      c.model_sigma_m_s, c.current_sigma_m_s, [self.dvl.scale_sigma],
+                      [self.dvl.misalignment_sigma_deg * DEG] * 3]
         return np.diag(sigma ** 2)
 
 
@@ -188,6 +192,7 @@ class Fusion:
     def __init__(self, config):
         self.config = config
         self.noise = config.process_noise()
+        self.process = eskf.ProcessModel(self.noise)
         self.stats = {name: SensorStats() for name in self.SENSORS}
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None
@@ -213,7 +218,7 @@ class Fusion:
         zeros = np.zeros(3)
         self.nominal = eskf.Nominal(nav, zeros if b_g is None else np.asarray(b_g, float),
                                     zeros if b_a is None else np.asarray(b_a, float),
-                                    zeros.copy(), zeros.copy())
+                                    zeros.copy(), zeros.copy(), np.zeros(4))
         self.P = self.config.initial_covariance() if P is None else np.array(P, dtype=float)
         self.t = float(t)
         self.history.clear()
@@ -282,8 +287,8 @@ class Fusion:
         a, b = self._corrected(a_raw), self._corrected(b_raw)
         previous = None if previous_raw is None else self._corrected(previous_raw)
         nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
-        F, Qc = eskf.process_model(self.nominal, np.array(b[3:]), self.noise)
-        Phi, Qd = eskf.discretize(F, Qc, dt)
+        F = self.process.F(self.nominal, np.array(b[3:]))
+        Phi, Qd = eskf.discretize(F, self.process.Qc, dt)
         self.P = eskf.predict(self.P, Phi, Qd)
         self.nominal = self._decay(nav, dt)
 
@@ -294,7 +299,7 @@ class Fusion:
             nav, c.b_g * math.exp(-dt / n.gyro_bias_tau_s),
             c.b_a * math.exp(-dt / n.accel_bias_tau_s),
             c.m * np.exp(-dt / np.asarray(n.model_tau_s)),
-            c.c * np.exp(-dt / np.asarray(n.current_tau_s)))
+            c.c * np.exp(-dt / np.asarray(n.current_tau_s)), c.dvl)
 
     # -- measurements -----------------------------------------------------------------------
 
@@ -366,7 +371,7 @@ class Fusion:
             return
         stats.last_stamp = sample.t
         measurement = (name, sample, gate, extra)
-        if sample.t > self.t + 1.5 / self.config.imu.rate_hz:
+        if sample.t > self.t + 1e-9:  # ahead of the IMU: wait until it gets there
             if len(self.pending) >= self.history.maxlen:
                 stats.rejected_stale += 1  # the IMU stopped: do not hoard
                 return

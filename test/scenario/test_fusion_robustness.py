@@ -6,7 +6,6 @@ the truth at the end.
 """
 
 import copy
-import dataclasses
 import math
 from pathlib import Path
 

@@ -26,7 +26,8 @@ def nominal():
         math.radians(59.4), math.radians(10.5), -35.0, [1.4, -0.6, 0.1],
         frames.euler_to_quat(0.08, -0.05, 2.2))
     return eskf.Nominal(nav, np.array([2e-6, -1e-6, 3e-6]), np.array([1e-3, -2e-3, 5e-4]),
-                        np.array([0.02, -0.01, 0.03]), np.array([0.05, -0.03, 0.002]))
+                        np.array([0.02, -0.01, 0.03]), np.array([0.05, -0.03, 0.002]),
+                        np.array([0.003, 0.002, -0.004, 0.001]))
 
 
 def error_between(true, est):
@@ -40,7 +41,7 @@ def error_between(true, est):
     dx[L.att] = frames.quat_to_rotvec(frames.quat_multiply(
         true.nav.q_n_b, frames.quat_conjugate(est.nav.q_n_b)))
     for block, a, b in ((L.bg, true.b_g, est.b_g), (L.ba, true.b_a, est.b_a),
-                        (L.m, true.m, est.m), (L.c, true.c, est.c)):
+                        (L.m, true.m, est.m), (L.c, true.c, est.c), (L.dvl, true.dvl, est.dvl)):
         dx[block] = a - b
     return dx
 
@@ -53,15 +54,17 @@ def propagate(state, dt):
         NOISE.current_tau_s))
     return eskf.Nominal(nav, state.b_g * math.exp(-dt / NOISE.gyro_bias_tau_s),
                         state.b_a * math.exp(-dt / NOISE.accel_bias_tau_s),
-                        state.m * decay[0], state.c * decay[1])
+                        state.m * decay[0], state.c * decay[1], state.dvl)
 
 
 # Perturbation sizes per error block: big enough that float latitude (about 1e-9 m) is noise
 # far below the smallest entries (v/R ~ 1e-7 1/s), small enough to stay linear.
-SCALES = np.r_[[100.0] * 3, [1e-2] * 3, [1e-3] * 3, [1e-6] * 3, [1e-3] * 3, [1e-2] * 6]
+SCALES = np.r_[[100.0] * 3, [1e-2] * 3, [1e-3] * 3, [1e-6] * 3, [1e-3] * 3, [1e-2] * 6,
+               [1e-3] * 4]
 # Float resolution of each error component (position: a float latitude on the ground;
 # velocity: eps times a few m/s; attitude: eps of a unit quaternion), with margin.
-RESOLUTION = np.r_[[2e-9] * 3, [1e-15] * 3, [4e-16] * 3, [1e-21] * 3, [1e-18] * 3, [1e-17] * 6]
+RESOLUTION = np.r_[[2e-9] * 3, [1e-15] * 3, [4e-16] * 3, [1e-21] * 3, [1e-18] * 3, [1e-17] * 6,
+                   [1e-18] * 4]
 
 
 def transition_fd(est, dt):
@@ -183,6 +186,6 @@ def test_joseph_correction_matches_the_textbook_form_and_stays_pd():
 def test_inject_then_error_between_round_trips():
     est = nominal()
     dx = RNG.normal(size=L.size) * np.r_[[1.0] * 3, [0.1] * 3, [1e-3] * 3, [1e-6] * 3,
-                                          [1e-3] * 3, [0.01] * 6]
+                                          [1e-3] * 3, [0.01] * 6, [1e-3] * 4]
     np.testing.assert_allclose(error_between(eskf.inject(est, dx), est), dx, rtol=1e-6,
                                atol=1e-12)
