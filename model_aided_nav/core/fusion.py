@@ -225,6 +225,8 @@ class Fusion:
         self.pending = []
         self._previous_imu = None
         self._last_imu = None
+        # The initial state is the first history step: measurements may follow at once.
+        self.history.append(_Step(self.t, None, self.nominal, self.P))
 
     # -- IMU ------------------------------------------------------------------------------
 
@@ -239,8 +241,14 @@ class Fusion:
         if not self.initialized:
             self._last_imu = (sample.t, values)
             return
-        if self._last_imu is None:
-            self._last_imu = (self.t, values)
+        if self._last_imu is None:  # the first sample since initialization
+            if sample.t <= self.t + 1e-9:
+                stats.applied += 1
+                self._last_imu = (sample.t, values)
+                self.history[-1].imu = values
+                return
+            self._last_imu = (self.t, values)  # held from the initial time to this sample
+            self.history[-1].imu = values
         t_last, last = self._last_imu
         dt = sample.t - t_last
         if dt <= 0.0:
@@ -346,9 +354,9 @@ class Fusion:
 
     def _imu_at(self, t):
         for step in reversed(self.history):
-            if step.t <= t:
+            if step.t <= t and step.imu is not None:
                 return step.imu
-        return self._last_imu[1]
+        return self._last_imu[1] if self._last_imu else (0.0,) * 6
 
     def _finite(self, sample):
         for value in (getattr(sample, a, None) for a in ('v', 'depth', 'lat', 'lon', 'h',
@@ -360,7 +368,7 @@ class Fusion:
     def _measure(self, name, sample, gate, extra=None):
         stats = self.stats[name]
         stats.received += 1
-        if not self.initialized or not self.history:
+        if not self.initialized:
             stats.rejected_stale += 1
             return
         if name not in ('dvl', 'model', 'dl') and not self._finite(sample):
