@@ -371,7 +371,9 @@ class Fusion:
         if not self.initialized:
             stats.rejected_stale += 1
             return
-        if name not in ('dvl', 'model', 'dl') and not self._finite(sample):
+        # NaN velocity is a DVL's "no bottom lock", but a stamp must always be a number.
+        if not math.isfinite(sample.t) or (name not in ('dvl', 'model', 'dl')
+                                           and not self._finite(sample)):
             stats.rejected_invalid += 1
             return
         if sample.t < self.history[0].t:
