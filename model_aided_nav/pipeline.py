@@ -134,10 +134,9 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                          f'got {aiding!r}')
     fusion = Fusion(config.fusion)
     inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
-    truth_topics = {t: m for t, m in topics.TRUTH.items()}
+    wanted = {**inputs, **topics.TRUTH}  # records() checks every type
     with BagReader(bag_path) as bag:
         missing = bag.check(inputs, required={'imu/data_raw'})
-        bag.check(truth_topics)
         start_ns = bag.start_ns
         datum = bag_datum(bag, config.interfaces)
         if init_from_truth:
@@ -162,13 +161,13 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         for key in ('model_aided_nav.datum', 'model_aided_nav.scenario'):
             if key in bag.custom_data:
                 custom[key] = bag.custom_data[key]
-        total = sum(bag.topics[topics.resolve(t)].count for t in {**inputs, **truth_topics}
+        total = sum(bag.topics[topics.resolve(t)].count for t in wanted
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
             writer = None
-            for i, record in enumerate(bag.records({**inputs, **truth_topics})):
+            for i, record in enumerate(bag.records(wanted)):
                 topic = record.topic.lstrip('/')
-                if topic in truth_topics:
+                if topic in topics.TRUTH:
                     out.write(topic, record.t_recv_ns, record.msg)
                     continue
                 sensor = SENSOR_OF_TOPIC[topic]
