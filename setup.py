@@ -36,6 +36,8 @@ setup(
     entry_points={
         'console_scripts': [
             'model-aided-nav = model_aided_nav.tools.cli:main',
+            'fusion_node = model_aided_nav.nodes.fusion_node:main',
+            'ins_node = model_aided_nav.nodes.ins_node:main',
         ],
     },
 )

@@ -149,6 +149,31 @@ class BagReader:
             raise BagError(f'{self.path}: topic {topic} has unknown message type '
                            f'{conn.msgtype} (no definition in the bag or in ROS 2 Jazzy)')
 
+    def _wanted_connections(self, topics):
+        wanted = topics if isinstance(topics, dict) else dict.fromkeys(topics)
+        self.check(wanted)
+        conns = []
+        for name in wanted:
+            for conn in self._connections.get(resolve(name), ()):
+                self._ensure_type(conn.topic, conn)
+                conns.append(conn)
+        return conns
+
+    def serialized(self, topics, start_ns=None, stop_ns=None):
+        """Yield ``(topic, msgtype, t_recv_ns, cdr_bytes)`` of ``topics``, not deserialized.
+
+        As ``records``, for a player that publishes the bytes as they are.
+        """
+        conns = self._wanted_connections(topics)
+        if not conns:
+            return
+        try:
+            for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
+                yield conn.topic, conn.msgtype, t_recv, bytes(raw)
+        except Exception as err:
+            raise BagError(
+                f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
+
     def records(self, topics, start_ns=None, stop_ns=None):
         """Yield ``BagRecord`` of ``topics`` in receive-time order.
 
@@ -160,13 +185,7 @@ class BagReader:
         start_ns, stop_ns : int, optional
             Receive-time window [start, stop).
         """
-        wanted = topics if isinstance(topics, dict) else dict.fromkeys(topics)
-        self.check(wanted)
-        conns = []
-        for name in wanted:
-            for conn in self._connections.get(resolve(name), ()):
-                self._ensure_type(conn.topic, conn)
-                conns.append(conn)
+        conns = self._wanted_connections(topics)
         if not conns:
             return
         deserialize = self.typestore.deserialize_cdr

@@ -1,6 +1,6 @@
 """From input messages to the fusion core: the one place both fusion_node and ``run`` use.
 
-``Ingest.handle(topic, msg)`` converts a message with ``msg_adapters`` and hands it to the
+``Ingest.handle(sensor, msg)`` converts a message with ``msg_adapters`` and hands it to the
 fusion core (or, before start-up, to the initializer). A message that cannot be converted is
 counted as invalid for its sensor; nothing raises.
 """
@@ -20,6 +20,12 @@ SENSOR_OF_TOPIC = {
 ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
 
 
+def imu_reader(interfaces):
+    """Return a converter of raw Imu messages to body-frame ``ImuSample`` for these interfaces."""
+    R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in interfaces.imu_mounting_rpy_deg))
+    return lambda msg: ad.imu_from_msg(msg, interfaces.imu_convention, R_b_imu)
+
+
 class Ingest:
     """Routes converted samples into a ``Fusion`` (through its ``Initializer`` at start)."""
 
@@ -28,9 +34,8 @@ class Ingest:
         self.interfaces = i = config.interfaces
         self.use = set(use)
         self.initializer = None if fusion.initialized else Initializer(fusion, config.init)
-        self.R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in i.imu_mounting_rpy_deg))
         self.convert = {
-            'imu': lambda m: ad.imu_from_msg(m, i.imu_convention, self.R_b_imu),
+            'imu': imu_reader(i),
             'dvl': lambda m: ad.velocity_from_twist(m, i.dvl_convention),
             'depth': lambda m: ad.depth_from_pressure(m, i.water_density_kg_m3,
                                                       i.atmosphere_pa, i.gravity_m_s2),
@@ -40,10 +45,9 @@ class Ingest:
             'dl': lambda m: ad.velocity_from_twist(m, 'flu'),
         }
 
-    def handle(self, topic, msg):
-        """Convert and apply one message of a contract input topic (relative name)."""
-        sensor = SENSOR_OF_TOPIC.get(topic.lstrip('/'))
-        if sensor is None or sensor not in self.use:
+    def handle(self, sensor, msg):
+        """Convert and apply one message of ``sensor`` (a name in ``ALL_SENSORS``)."""
+        if sensor not in self.use:
             return
         try:
             sample = self.convert[sensor](msg)

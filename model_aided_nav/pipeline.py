@@ -11,11 +11,10 @@ import math
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import topics
+from model_aided_nav import outputs, topics
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import earth, frames, strapdown
 from model_aided_nav.core.fusion import Fusion
-from model_aided_nav.core.types import FixSample, VelocitySample
 from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
 
 AIDING_SENSORS = {
@@ -51,8 +50,7 @@ class Outage:
 def bag_datum(bag, interfaces):
     """Map datum: the config's, else the one a simulated bag records, else None (first fix)."""
     if interfaces.datum_deg_m is not None:
-        lat, lon, h = interfaces.datum_deg_m
-        return earth.Datum(math.radians(lat), math.radians(lon), h)
+        return interfaces.datum()
     text = bag.custom_data.get('model_aided_nav.datum')
     if text:
         lat, lon, h = (float(v) for v in text.split(','))
@@ -83,44 +81,6 @@ def draw_initial_error(rng, sigmas):
             'att': rng.normal(0.0, math.radians(sigmas.get('att_deg', 0.0)), 3),
             'ba': rng.normal(0.0, sigmas.get('ba_mg', 0.0) * 9.80665e-3, 3),
             'bg': rng.normal(0.0, math.radians(sigmas.get('bg_deg_h', 0.0)) / 3600.0, 3)}
-
-
-class OutputWriter:
-    """Writes the fusion core's outputs at the node graph's rates."""
-
-    def __init__(self, bag, fusion, datum, interfaces, rates=(10.0, 1.0)):
-        self.bag, self.fusion, self.datum = bag, fusion, datum
-        self.kit = ad.bag_kit(bag.typestore)
-        self.convention = ad.get_convention(interfaces.output_convention)
-        self.periods = (1.0 / rates[0], 1.0 / rates[1])
-        self.next = [None, None]
-        for topic in ('nav/odometry', 'nav/fix', 'nav/current', 'nav/imu_bias/gyro',
-                      'nav/imu_bias/accel', 'diagnostics', 'aiding/source'):
-            bag.add_topic(topic, topics.OUTPUTS[topic])
-
-    def __call__(self, t):
-        """Write what is due at fusion time ``t`` (s)."""
-        kit, f, conv = self.kit, self.fusion, self.convention
-        t_ns = ad.sec_to_ns(t)
-        if self.next[0] is None or t >= self.next[0]:
-            self.next[0] = (self.next[0] or t) + self.periods[0]
-            nav = f.solution(self.datum)
-            self.bag.write('nav/odometry', t_ns, ad.nav_solution_to_odometry(kit, nav, conv))
-            s = f.nominal.nav
-            cov = f.P[0:3, 0:3]
-            self.bag.write('nav/fix', t_ns, ad.fix_to_navsat(
-                kit, FixSample(t=t, lat=s.lat, lon=s.lon, h=s.h, cov_ned=cov), 'base_link'))
-        if self.next[1] is None or t >= self.next[1]:
-            self.next[1] = (self.next[1] or t) + self.periods[1]
-            c, P_c = f.current()
-            self.bag.write('nav/current', t_ns, ad.velocity_to_twist(
-                kit, VelocitySample(t=t, v=c, cov_v=P_c), conv.world_frame, conv.name,
-                axes='world'))
-            b_g, b_a = f.biases()
-            for topic, value in (('nav/imu_bias/gyro', b_g), ('nav/imu_bias/accel', b_a)):
-                self.bag.write(topic, t_ns, ad.vector_to_vector3_stamped(
-                    kit, t, value, conv.body_frame, conv.R_body))
-            self.bag.write('diagnostics', t_ns, ad.diagnostic_array(kit, t, f.health(t)))
 
 
 def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_truth=False,
@@ -164,7 +124,11 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         total = sum(bag.topics[topics.resolve(t)].count for t in wanted
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
-            writer = None
+            for topic in (*outputs.TOPICS, 'aiding/source'):
+                out.add_topic(topic, topics.OUTPUTS[topic])
+            nav_outputs = outputs.NavOutputs(ad.bag_kit(out.typestore), fusion,
+                                             config.interfaces, datum)
+            source_written = False
             for i, record in enumerate(bag.records(wanted)):
                 topic = record.topic.lstrip('/')
                 if topic in topics.TRUTH:
@@ -174,16 +138,14 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                 stamp_s = ((record.t_stamp_ns or record.t_recv_ns) - start_ns) * 1e-9
                 if any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s for o in outages):
                     continue
-                ingest.handle(topic, record.msg)
-                if fusion.initialized and sensor == 'imu':
-                    if datum is None:
-                        s = fusion.nominal.nav
-                        datum = earth.Datum(s.lat, s.lon, s.h)
-                    if writer is None:
-                        writer = OutputWriter(out, fusion, datum, config.interfaces)
-                        out.write('aiding/source', ad.sec_to_ns(fusion.t),
-                                  ad.string_msg(writer.kit, aiding))
-                    writer(fusion.t)
+                ingest.handle(sensor, record.msg)
+                if sensor == 'imu' and fusion.initialized:
+                    t_ns = ad.sec_to_ns(fusion.t)
+                    if not source_written:
+                        out.write('aiding/source', t_ns, ad.string_msg(nav_outputs.kit, aiding))
+                        source_written = True
+                    for name, msg in nav_outputs.due(fusion.t):
+                        out.write(name, t_ns, msg)
                 if progress is not None and i % 2000 == 0:
                     progress(i / max(total, 1))
             if not fusion.initialized:

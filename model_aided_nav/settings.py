@@ -1,14 +1,17 @@
 """The navigation configuration a vehicle describes once: interfaces and the fusion core.
 
-The same YAML feeds the nodes (as parameters) and every bag tool (``--config``). Sections:
+The same YAML feeds the nodes (``--ros-args --params-file``, wrapped in ``/**:
+ros__parameters:``) and every bag tool (``--config``, either form). Sections:
 ``interfaces`` (message conventions, mounting, water properties, map datum) and ``fusion``
 (``core.fusion.FusionConfig``).
 """
 
 from dataclasses import dataclass
+import math
 from typing import Literal, Optional
 
-from model_aided_nav.core.config import ConfigError, from_mapping, param, read_yaml
+from model_aided_nav.core import earth
+from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
 from model_aided_nav.core.fusion import FusionConfig, InitConfig
 
 
@@ -29,6 +32,13 @@ class Interfaces:
     datum_deg_m: Optional[tuple[float, float, float]] = param(
         None, doc="map origin lat (deg), lon (deg), h (m); default: the bag's, or the first fix")
 
+    def datum(self):
+        """Return the configured map origin as an ``earth.Datum``, or None."""
+        if self.datum_deg_m is None:
+            return None
+        lat, lon, h = self.datum_deg_m
+        return earth.Datum(math.radians(lat), math.radians(lon), h)
+
 
 @dataclass(frozen=True, kw_only=True)
 class NavConfig:
@@ -39,12 +49,33 @@ class NavConfig:
     fusion: FusionConfig = param(FusionConfig())
 
 
+NODE_ONLY_KEYS = ('ros', 'use_sim_time')
+
+
+def ros_parameters(data):
+    """The navigation mapping of a ROS parameter file (``/**:`` or per-node sections merged).
+
+    A plain navigation YAML is returned as it is; the nodes' own ``ros`` section and
+    ``use_sim_time`` are dropped, so one file serves ``--params-file`` and ``--config``.
+    """
+    if not isinstance(data, dict) or not any(
+            isinstance(v, dict) and 'ros__parameters' in v for v in data.values()):
+        return data
+    merged = {}
+    for section in data.values():
+        merged = merge(merged, (section or {}).get('ros__parameters') or {})
+    return {k: v for k, v in merged.items() if k not in NODE_ONLY_KEYS}
+
+
 def load_nav_config(path=None):
-    """Load a navigation YAML (defaults without a path); ``ConfigError`` names file and key."""
+    """Load a navigation YAML or ROS parameter file (defaults without a path).
+
+    ``ConfigError`` names the file and the key.
+    """
     if path is None:
         return NavConfig()
     try:
-        return from_mapping(NavConfig, read_yaml(path))
+        return from_mapping(NavConfig, ros_parameters(read_yaml(path)))
     except ConfigError as err:
         message = str(err)
         raise ConfigError(message if message.startswith(str(path)) else f'{path}: {message}') \

@@ -9,17 +9,17 @@ import argparse
 import sys
 
 from model_aided_nav.bagio import BagError
-from model_aided_nav.tools import inspect_bag, run_tool, simulate_tool
+from model_aided_nav.tools import inspect_bag, replay, run_tool, simulate_tool
 from model_aided_nav.tools.errors import ToolError
 
-TOOLS = (simulate_tool, run_tool, inspect_bag)
+TOOLS = (simulate_tool, run_tool, replay, inspect_bag)
 
 
 def build_parser():
     """Build the argument parser with every tool's sub-command."""
     parser = argparse.ArgumentParser(
         prog='model-aided-nav',
-        description='Model-aided inertial navigation for AUVs: offline tools.')
+        description='Model-aided inertial navigation for AUVs: bag tools.')
     subparsers = parser.add_subparsers(dest='tool', required=True, metavar='TOOL')
     for tool in TOOLS:
         tool.add_parser(subparsers)

@@ -37,7 +37,7 @@ def final_state(order):
         fix.lat, fix.lon, fix.h, odometry.v_eb_n, odometry.q_n_b))
     ingest = Ingest(fusion, NavConfig())
     for record in messages(order):
-        ingest.handle(record.topic, record.msg)
+        ingest.handle(SENSOR_OF_TOPIC[record.topic.lstrip('/')], record.msg)
     return fusion
 
 

@@ -76,3 +76,21 @@ def test_files_name_themselves(tmp_path):
     wrong.write_text('outer:\n  name: 1\n')
     with pytest.raises(ConfigError, match=r'wrong.yaml: outer.name: expected a string'):
         load(Outer, wrong, section='outer')
+
+
+def test_a_ros_parameter_file_is_a_navigation_config(tmp_path):
+    from model_aided_nav.settings import load_nav_config
+    plain = tmp_path / 'nav.yaml'
+    plain.write_text('fusion:\n  dvl:\n    lever_arm_m: [1.0, 0.0, 0.5]\n')
+    ros = tmp_path / 'params.yaml'
+    ros.write_text('/**:\n  ros__parameters:\n    use_sim_time: true\n'
+                   '    fusion:\n      dvl:\n        lever_arm_m: [1.0, 0.0, 0.5]\n'
+                   'fusion_node:\n  ros__parameters:\n    ros: {odometry_rate_hz: 20.0}\n'
+                   '    fusion: {history_s: 30.0}\n')
+    a, b = load_nav_config(plain), load_nav_config(ros)
+    assert a.fusion.dvl.lever_arm_m == b.fusion.dvl.lever_arm_m == (1.0, 0.0, 0.5)
+    assert b.fusion.history_s == 30.0
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('/**:\n  ros__parameters:\n    fusion: {history_s: -1.0}\n')
+    with pytest.raises(ConfigError, match=r'bad.yaml: fusion.history_s'):
+        load_nav_config(bad)

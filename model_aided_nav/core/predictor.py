@@ -1,0 +1,97 @@
+"""Output predictor (ins_node): the fused state carried to "now" at IMU rate.
+
+The fusion filter publishes its state at a few Hz and applies measurements late; the vehicle's
+controllers want a solution at every IMU sample with the least delay. The predictor keeps the
+last ``buffer_s`` of raw IMU samples; on each fused state (time ``t_f``, ``NavState``, biases)
+it restarts from it and re-integrates the buffered samples after ``t_f`` with the same
+``strapdown.step`` and bias correction as the filter, so at the filter's own stamps the two
+agree to rounding. Between fused states (or when they stop coming) it is a free-inertial INS
+and says so through ``free_inertial_s``.
+
+Position is carried as the fused map position plus the INS displacement since the fused state
+(local NED about the fused point), so the predictor needs no map datum of its own.
+"""
+
+from collections import deque
+import math
+
+import numpy as np
+
+from model_aided_nav.core import aiding, earth, strapdown
+
+
+class OutputPredictor:
+    """IMU-rate navigation from the latest fused state.
+
+    Feed ``imu(t, values)`` with raw samples (ω_ib^b rad/s then f_ib^b m/s², FRD) and
+    ``reset(t, nav, b_g, b_a, p_map_n)`` with fused states; read ``nav``, ``p_map_n()``.
+    """
+
+    def __init__(self, buffer_s=2.0):
+        self.buffer_s = buffer_s
+        self.samples = deque()
+        self.nav = None
+        self.t = None
+        self.t_fused = None
+        self.b = np.zeros(6)
+        self.anchor = None  # (earth.Datum at the fused point, its map position p_n)
+        self.rejected = 0
+        self._last = None  # (previous raw, last raw) samples integrated up to ``t``
+
+    @property
+    def ready(self):
+        """True once a fused state has arrived."""
+        return self.nav is not None
+
+    def free_inertial_s(self):
+        """Seconds integrated since the last fused state (None before the first)."""
+        return None if self.t_fused is None else self.t - self.t_fused
+
+    def imu(self, t, values):
+        """Add one raw IMU sample; advance the state if there is one. False if rejected."""
+        values = tuple(float(v) for v in values)
+        if not (math.isfinite(t) and all(math.isfinite(v) for v in values)) or \
+                (self.samples and t <= self.samples[-1][0]):
+            self.rejected += 1
+            return False
+        self.samples.append((t, values))
+        while self.samples[-1][0] - self.samples[0][0] > self.buffer_s:
+            self.samples.popleft()
+        if self.nav is not None and t > self.t:
+            self._integrate(t, values)
+        return True
+
+    def reset(self, t, nav, b_g, b_a, p_map_n):
+        """Restart from a fused state at ``t`` and re-integrate the buffered samples after it."""
+        self.b = np.r_[b_g, b_a]
+        self.nav, self.t, self.t_fused = nav, t, t
+        self.anchor = (earth.Datum(nav.lat, nav.lon, nav.h), np.asarray(p_map_n, dtype=float))
+        before = [s for s in self.samples if s[0] <= t]
+        self._last = (before[-2][1] if len(before) > 1 else None,
+                      before[-1][1] if before else None)
+        for ts, values in [s for s in self.samples if s[0] > t]:
+            self._integrate(ts, values)
+
+    def _corrected(self, values):
+        return None if values is None else tuple(v - b for v, b in zip(values, self.b,
+                                                                     strict=True))
+
+    def _integrate(self, t, values):
+        previous, last = self._last
+        if last is None:  # nothing before the fused stamp: hold this sample over the interval
+            last = values
+        a, b = self._corrected(last), self._corrected(values)
+        mid = strapdown.midpoint(self._corrected(previous), a, b)
+        self.nav = strapdown.step(self.nav, a, mid, b, t - self.t)
+        self.t = t
+        self._last = (last, values)
+
+    def p_map_n(self):
+        """Map position (NED m): the fused one plus the displacement since."""
+        datum, p_fused = self.anchor
+        return p_fused + earth.geodetic_to_ned(self.nav.lat, self.nav.lon, self.nav.h, datum)
+
+    def omega_eb_b(self):
+        """Body rate relative to the earth at the last sample (rad/s, FRD)."""
+        last = self._corrected(self._last[1])
+        return np.array(last[:3]) - self.nav.R_n_b.T @ aiding.omega_in_n(self.nav)

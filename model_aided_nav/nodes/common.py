@@ -1,0 +1,160 @@
+"""Config dataclasses as ROS parameters, and the QoS every node uses for its inputs.
+
+A config class (``core.config``) becomes one parameter per leaf field with a dotted name
+(``fusion.dvl.lever_arm_m``) and a descriptor carrying its doc, unit and range, so a ROS
+parameter file nests exactly like the navigation YAML the bag tools read::
+
+    /**:
+      ros__parameters:
+        fusion:
+          dvl: {lever_arm_m: [-0.3, 0.0, 0.08]}
+
+``Optional`` tuples (the map datum) are declared as arrays where ``[]`` means "not set".
+Values are validated again by ``from_mapping`` so a bad value fails with its key.
+"""
+
+import dataclasses
+import math
+import sys
+import typing
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from model_aided_nav.core.config import ConfigError, from_mapping, to_mapping
+
+INT_MAX = 2 ** 63 - 1
+OUTPUT_DEPTH = 100
+"""Queue of every output publisher (reliable): a second of IMU-rate output for a slow reader."""
+
+
+def _leaves(cls, prefix=''):
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        hint, name = hints[f.name], prefix + f.name
+        if dataclasses.is_dataclass(hint):
+            yield from _leaves(hint, name + '.')
+        else:
+            yield name, hint, f.metadata
+
+
+def _descriptor(name, hint, metadata):
+    if type(None) in typing.get_args(hint):
+        hint = next(a for a in typing.get_args(hint) if a is not type(None))
+    unit, lo, hi = metadata.get('unit', ''), metadata.get('lo'), metadata.get('hi')
+    text = ' '.join(p for p in (metadata.get('doc', ''), f'[{unit}]' if unit else '') if p)
+    choices = typing.get_args(hint) if typing.get_origin(hint) is typing.Literal else ()
+    if choices:
+        text = f'{text} one of {list(choices)}'.strip()
+    d = ParameterDescriptor(name=name, description=text)
+    if hint is float and (lo is not None or hi is not None):
+        d.floating_point_range = [FloatingPointRange(
+            from_value=-math.inf if lo is None else float(lo),
+            to_value=math.inf if hi is None else float(hi), step=0.0)]
+    elif hint is int and (lo is not None or hi is not None):
+        d.integer_range = [IntegerRange(from_value=-INT_MAX if lo is None else int(lo),
+                                        to_value=INT_MAX if hi is None else int(hi), step=0)]
+    return d
+
+
+def _flatten(mapping, prefix=''):
+    for key, value in mapping.items():
+        if isinstance(value, dict):
+            yield from _flatten(value, f'{prefix}{key}.')
+        else:
+            yield prefix + key, value
+
+
+def _nest(flat):
+    nested = {}
+    for name, value in flat.items():
+        *parents, leaf = name.split('.')
+        node = nested
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return nested
+
+
+def _unset_type(hint):
+    """Parameter type of an ``Optional`` field whose default is None (declared unset)."""
+    inner = next(a for a in typing.get_args(hint) if a is not type(None))
+    kinds = {float: Parameter.Type.DOUBLE, int: Parameter.Type.INTEGER,
+             str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
+    return kinds.get(inner, Parameter.Type.DOUBLE_ARRAY)
+
+
+def declare_config(node, cls, defaults=None):
+    """Declare ``cls``'s fields as parameters in one call; return the resolved config.
+
+    ``defaults`` (an instance of ``cls``) supplies the declared defaults. Raises
+    ``ConfigError`` naming the parameter for a value ``from_mapping`` rejects.
+    """
+    values = dict(_flatten(to_mapping(defaults if defaults is not None else cls())))
+    leaves = list(_leaves(cls))
+    node.declare_parameters('', [
+        (name, _unset_type(hint) if values[name] is None else values[name],
+         _descriptor(name, hint, meta)) for name, hint, meta in leaves])
+    flat = {}
+    for name, _, _ in leaves:
+        value = node.get_parameter_or(name).value
+        if hasattr(value, '__len__') and not isinstance(value, str):
+            value = list(value) or None  # [] in a parameter file means "not set"
+        flat[name] = value
+    return from_mapping(cls, _nest(flat))
+
+
+def log_config(node, config):
+    """Log every resolved parameter of ``config`` once, one line each."""
+    lines = [f'  {name} = {value}' for name, value in _flatten(to_mapping(config))]
+    node.get_logger().info('parameters:\n' + '\n'.join(lines))
+
+
+def input_qos(reliable=True, depth=1000):
+    """QoS of a sensor input: reliable with a deep queue, so a replay is not dropped."""
+    return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable
+                      else ReliabilityPolicy.BEST_EFFORT)
+
+
+def input_events(node, topic, monitor):
+    """Event callbacks of an input: count lost messages, say how to fix incompatible QoS."""
+    def incompatible(status):
+        node.get_logger().error(
+            f'{topic}: incompatible QoS with a publisher (policy {status.last_policy_kind}); '
+            'a best-effort driver needs the parameter input_reliability: best_effort')
+
+    def message_lost(status):
+        monitor.loss(topic, status.total_count_change)
+    return SubscriptionEventCallbacks(incompatible_qos=incompatible, message_lost=message_lost)
+
+
+def seconds(node):
+    """Read the node's clock (sim time under ``use_sim_time``) in float seconds."""
+    return node.get_clock().now().nanoseconds * 1e-9
+
+
+def spin(node_class, args=None):
+    """Jazzy ``main()``: init, construct, spin until Ctrl-C or shutdown, tear down.
+
+    A configuration error is reported in one line and exits with status 1.
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_class()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, ParameterException) as err:
+        print(f'{node_class.__name__}: {err}', file=sys.stderr)
+        raise SystemExit(1) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,141 @@
+"""fusion_node: the owner of the navigation estimate (DESIGN §5).
+
+Subscribes the IMU, pressure, fixes, compass and the aiding switch's velocities; publishes
+``nav/odometry`` and ``nav/fix`` (10 Hz), ``nav/current``, ``nav/imu_bias/*`` and
+``diagnostics`` (1 Hz), stamped with the IMU time that produced them. Every callback converts
+and hands the message to the same objects ``model-aided-nav run`` uses (``Ingest``, ``Fusion``,
+``NavOutputs``). Without the aiding switch, remap its topic to the DVL:
+``--ros-args -r aiding/ground_velocity:=dvl/twist``.
+"""
+
+from dataclasses import dataclass
+from functools import partial
+import time
+from typing import Literal, Optional
+
+from rclpy.clock import Clock
+from rclpy.node import Node
+
+import msg_adapters as ad
+from model_aided_nav import outputs, topics
+from model_aided_nav.core.config import param
+from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.types import ERROR, HealthStatus
+from model_aided_nav.ingest import Ingest
+from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.ordering import ArrivalOrder
+from model_aided_nav.nodes.common import OUTPUT_DEPTH, declare_config, input_events, \
+    input_qos, log_config, seconds, spin
+from model_aided_nav.settings import NavConfig
+
+INPUT_SENSORS = {
+    'imu/data_raw': 'imu', 'aiding/ground_velocity': 'dvl', 'aiding/water_velocity': 'model',
+    'pressure': 'depth', 'fix': 'fix', 'compass': 'heading',
+}
+INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'],
+               'aiding/water_velocity': topics.OUTPUTS['aiding/water_velocity']}
+
+
+@dataclass(frozen=True, kw_only=True)
+class FusionRos:
+    """The node's own parameters (the estimator's are the navigation YAML's)."""
+
+    input_reliability: Literal['reliable', 'best_effort'] = param(
+        'reliable', doc='QoS of every input subscription')
+    input_depth: int = param(1000, lo=1, doc='queue depth of every input subscription')
+    odometry_rate_hz: float = param(10.0, unit='Hz', lo=0.1, hi=1000.0,
+                                    doc='nav/odometry and nav/fix')
+    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0,
+                                  doc='nav/current, nav/imu_bias/*, diagnostics')
+    reorder_window_s: float = param(0.02, unit='s', lo=0.001, hi=1.0,
+                                    doc='inputs are applied in publication order this late')
+    imu_timeout_s: float = param(0.5, unit='s', lo=0.01)
+    velocity_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='aiding velocities')
+    depth_timeout_s: float = param(5.0, unit='s', lo=0.01)
+    fix_timeout_s: Optional[float] = param(None, unit='s', lo=0.01,
+                                           doc='fixes are occasional: none by default')
+
+
+@dataclass(frozen=True, kw_only=True)
+class FusionNodeConfig(NavConfig):
+    """fusion_node's parameters: the navigation YAML plus ``ros``."""
+
+    ros: FusionRos = param(FusionRos())
+
+
+class FusionNode(Node):
+    """Mechanizes the IMU, applies every aiding measurement, publishes the estimate."""
+
+    def __init__(self, **kwargs):
+        super().__init__('fusion_node', **kwargs)
+        self.config = config = declare_config(self, FusionNodeConfig)
+        log_config(self, config)
+        ros = config.ros
+        self.kit = ad.rclpy_kit()
+        self.fusion = Fusion(config.fusion)
+        self.ingest = Ingest(self.fusion, config)
+        self.monitor = InputMonitor('fusion_node', {
+            'imu/data_raw': ros.imu_timeout_s, 'aiding/ground_velocity': ros.velocity_timeout_s,
+            'aiding/water_velocity': ros.velocity_timeout_s, 'pressure': ros.depth_timeout_s,
+            'fix': ros.fix_timeout_s, 'compass': None}, required={'imu/data_raw'})
+        self.outputs = outputs.NavOutputs(
+            self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
+            rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
+        self.internal_errors = 0
+        self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
+        self.publishers_ = {topic: self.create_publisher(
+            self.kit.cls(topics.OUTPUTS[topic]), topic, OUTPUT_DEPTH) for topic in outputs.TOPICS}
+        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
+        for topic, sensor in INPUT_SENSORS.items():
+            msgtype = INPUT_TYPES.get(topic) or topics.INPUTS[topic]
+            self.create_subscription(self.kit.cls(msgtype), topic,
+                                     partial(self.on_message, topic, sensor), qos,
+                                     event_callbacks=input_events(self, topic, self.monitor))
+        self.create_timer(1.0 / ros.status_rate_hz, self.report_when_imu_stops)
+        # Reception times are wall-clock, so is the timer that releases messages when the
+        # inputs go quiet (a sim clock stops with the replay).
+        self.create_timer(ros.reorder_window_s, self.release, clock=Clock())
+
+    def on_message(self, topic, sensor, msg, info):
+        """Take one input message; apply what is due in order of publication (``ordering``)."""
+        self.monitor.seen(topic, seconds(self))
+        self.order.push(info['source_timestamp'], info['received_timestamp'],
+                        (topic, sensor, msg))
+        self.release(info['received_timestamp'])
+
+    def release(self, now_ns=None):
+        """Apply the held messages that are due at ``now_ns`` (wall ns; default: now)."""
+        for topic, sensor, msg in self.order.due(time.time_ns() if now_ns is None else now_ns):
+            self.apply(topic, sensor, msg)
+
+    def apply(self, topic, sensor, msg):
+        """Hand one message to the estimator; publish what is due after an IMU step."""
+        try:
+            self.ingest.handle(sensor, msg)
+            if sensor == 'imu':
+                for name, out in self.outputs.due(self.fusion.t):
+                    self.publishers_[name].publish(out)
+        except Exception as err:  # noqa: B902 - a defect must cost one message, not the node
+            self.internal_errors += 1
+            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
+                                    throttle_duration_sec=10.0)
+
+    def input_health(self):
+        """Arrival statistics of the inputs, and the node's own error count."""
+        statuses = self.monitor.health(seconds(self))
+        if self.internal_errors:
+            statuses.append(HealthStatus('fusion_node: internal', ERROR,
+                                            f'{self.internal_errors} messages raised', {}))
+        return statuses
+
+    def report_when_imu_stops(self):
+        """Publish diagnostics from the timer while no IMU sample drives the outputs."""
+        if self.monitor.timed_out('imu/data_raw', seconds(self)):
+            t = self.fusion.t if self.fusion.t is not None else seconds(self)
+            self.publishers_['diagnostics'].publish(ad.diagnostic_array(
+                self.kit, t, self.fusion.health(t) + self.input_health()))
+
+
+def main(args=None):
+    """Run fusion_node (``ros2 run model_aided_nav fusion_node``)."""
+    spin(FusionNode, args)

@@ -1,0 +1,158 @@
+"""ins_node: the IMU-rate output predictor (DESIGN §5, as PX4 EKF2's).
+
+Subscribes ``imu/data_raw`` and fusion_node's ``nav/odometry``, ``nav/fix`` and
+``nav/imu_bias/*``; publishes ``ins/odometry`` at every IMU sample. A fused state is the pair
+of ``nav/odometry`` and ``nav/fix`` with the same stamp (attitude and velocity from the first,
+geodetic position from the second); on each, ``core.predictor`` restarts from it and
+re-integrates its buffered IMU samples. If fused states stop, it keeps publishing a
+free-inertial solution and says so in ``diagnostics``; before the first one it publishes
+nothing and says it is waiting.
+"""
+
+from dataclasses import dataclass
+from typing import Literal
+
+from rclpy.node import Node
+
+import msg_adapters as ad
+from model_aided_nav import topics
+from model_aided_nav.core import strapdown
+from model_aided_nav.core.config import param
+from model_aided_nav.core.predictor import OutputPredictor
+from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
+from model_aided_nav.ingest import imu_reader
+from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.nodes.common import OUTPUT_DEPTH, declare_config, input_events, \
+    input_qos, log_config, seconds, spin
+from model_aided_nav.settings import Interfaces
+
+FUSED = ('nav/odometry', 'nav/fix', 'nav/imu_bias/gyro', 'nav/imu_bias/accel')
+
+
+@dataclass(frozen=True, kw_only=True)
+class InsRos:
+    """ins_node's own parameters."""
+
+    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
+    input_depth: int = param(1000, lo=1)
+    buffer_s: float = param(2.0, unit='s', lo=0.05, doc='IMU kept for re-integration')
+    fused_timeout_s: float = param(1.0, unit='s', lo=0.01,
+                                   doc='older fused state: free-inertial is reported')
+    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
+    imu_timeout_s: float = param(0.5, unit='s', lo=0.01)
+
+
+@dataclass(frozen=True, kw_only=True)
+class InsNodeConfig:
+    """ins_node's parameters: the navigation YAML's ``interfaces`` plus ``ros``."""
+
+    interfaces: Interfaces = param(Interfaces())
+    ros: InsRos = param(InsRos())
+
+
+class InsNode(Node):
+    """Publishes ``ins/odometry`` at IMU rate from the latest fused state."""
+
+    def __init__(self, **kwargs):
+        super().__init__('ins_node', **kwargs)
+        self.config = config = declare_config(self, InsNodeConfig)
+        log_config(self, config)
+        ros = config.ros
+        self.kit = ad.rclpy_kit()
+        self.convention = ad.get_convention(config.interfaces.output_convention)
+        self.read_imu = imu_reader(config.interfaces)
+        self.predictor = OutputPredictor(ros.buffer_s)
+        self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
+        self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
+                       'nav/imu_bias/accel': (0.0, 0.0, 0.0)}
+        self.covariances = None
+        self.rejected = 0
+        self.monitor = InputMonitor('ins_node', {'imu/data_raw': ros.imu_timeout_s,
+                                                 'nav/odometry': ros.fused_timeout_s,
+                                                 'nav/fix': ros.fused_timeout_s},
+                                    required={'imu/data_raw'})
+        self.odometry_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS['ins/odometry']), 'ins/odometry', OUTPUT_DEPTH)
+        self.diagnostics_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', OUTPUT_DEPTH)
+        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
+        self.create_subscription(self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw',
+                                 self.on_imu, qos,
+                                 event_callbacks=input_events(self, 'imu/data_raw', self.monitor))
+        for topic in FUSED:
+            self.create_subscription(
+                self.kit.cls(topics.OUTPUTS[topic]), topic,
+                lambda msg, topic=topic: self.on_fused(topic, msg), qos,
+                event_callbacks=input_events(self, topic, self.monitor)
+                if topic in self.monitor.timeouts else None)
+        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def on_imu(self, msg):
+        """Advance with one IMU sample and publish ``ins/odometry``."""
+        self.monitor.seen('imu/data_raw', seconds(self))
+        try:
+            sample = self.read_imu(msg)
+        except (ad.MessageError, ValueError, AttributeError, TypeError):
+            self.rejected += 1
+            return
+        if self.predictor.imu(sample.t, (*sample.omega_ib_b, *sample.f_ib_b)) and \
+                self.predictor.ready:
+            self.odometry_pub.publish(self.odometry())
+
+    def on_fused(self, topic, msg):
+        """Collect a fused state; restart the predictor once odometry and fix agree in stamp."""
+        if topic in self.monitor.timeouts:
+            self.monitor.seen(topic, seconds(self))
+        try:
+            if topic in self.biases:
+                self.biases[topic] = ad.vector_from_vector3_stamped(
+                    msg, self.convention.R_body)[1]
+                return
+            stamp = ad.stamp_to_ns(msg.header.stamp)
+            parts = self.fused.setdefault(stamp, {})
+            parts[topic] = msg
+            if len(parts) < 2:
+                return
+            del self.fused[stamp]
+            for old in [s for s in self.fused if s < stamp]:
+                del self.fused[old]  # a partner that never came
+            nav = ad.nav_solution_from_odometry(parts['nav/odometry'], self.convention.name)
+            fix = ad.fix_from_navsat(parts['nav/fix'])
+        except (ad.MessageError, ValueError, AttributeError, TypeError):
+            self.rejected += 1
+            return
+        self.covariances = (nav.P_pose, nav.P_v_n, nav.P_omega_b)
+        self.predictor.reset(nav.t, strapdown.NavState.from_arrays(
+            fix.lat, fix.lon, fix.h, nav.v_eb_n, nav.q_n_b), self.biases['nav/imu_bias/gyro'],
+            self.biases['nav/imu_bias/accel'], nav.p_n)
+
+    def odometry(self):
+        """``ins/odometry`` of the predictor's state (covariance of the last fused state)."""
+        p = self.predictor
+        P_pose, P_v_n, P_omega_b = self.covariances
+        nav = NavSolution(t=p.t, p_n=p.p_map_n(), v_eb_n=p.nav.v_eb_n, q_n_b=p.nav.q_n_b,
+                          omega_eb_b=p.omega_eb_b(), P_pose=P_pose, P_v_n=P_v_n,
+                          P_omega_b=P_omega_b)
+        return ad.nav_solution_to_odometry(self.kit, nav, self.convention)
+
+    def publish_diagnostics(self):
+        """Predictor state (fused / free-inertial / waiting) and the inputs' arrival."""
+        now = seconds(self)
+        free = self.predictor.free_inertial_s()
+        if free is None:
+            status = HealthStatus('ins_node: predictor', WARN, 'waiting for a fused state', {})
+        else:
+            timeout = self.config.ros.fused_timeout_s
+            level, message = (OK, 'following fusion') if free <= timeout else \
+                (WARN, f'free-inertial for {free:.1f} s')
+            status = HealthStatus('ins_node: predictor', level, message, {
+                'free_inertial_s': free, 'imu_rejected': self.predictor.rejected + self.rejected})
+        statuses = [status] + self.monitor.health(now)
+        if self.monitor.timed_out('imu/data_raw', now):
+            statuses[0] = HealthStatus('ins_node: predictor', ERROR, 'no IMU', status.values)
+        self.diagnostics_pub.publish(ad.diagnostic_array(self.kit, now, statuses))
+
+
+def main(args=None):
+    """Run ins_node (``ros2 run model_aided_nav ins_node``)."""
+    spin(InsNode, args)

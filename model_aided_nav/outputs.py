@@ -1,0 +1,73 @@
+"""fusion_node's output messages, built once for the node and for the offline pipeline.
+
+``NavOutputs(kit, fusion, interfaces)`` is asked after every IMU step which messages are due:
+``nav/odometry`` and ``nav/fix`` at the fast rate, ``nav/current``, ``nav/imu_bias/*`` and
+``diagnostics`` at the slow one, all stamped with the IMU time that produced them. The node
+publishes the pairs; ``run`` writes them to a bag, so both produce the same stream.
+"""
+
+import msg_adapters as ad
+from model_aided_nav.core import earth
+from model_aided_nav.core.types import FixSample, VelocitySample
+
+FAST_TOPICS = ('nav/odometry', 'nav/fix')
+SLOW_TOPICS = ('nav/current', 'nav/imu_bias/gyro', 'nav/imu_bias/accel', 'diagnostics')
+TOPICS = FAST_TOPICS + SLOW_TOPICS
+
+
+class NavOutputs:
+    """Due output messages of a ``Fusion`` at ``rates`` = (fast, slow) in Hz."""
+
+    def __init__(self, kit, fusion, interfaces, datum=None, rates=(10.0, 1.0), extra_health=()):
+        self.kit, self.fusion, self.datum = kit, fusion, datum
+        self.convention = ad.get_convention(interfaces.output_convention)
+        self.periods = (1.0 / rates[0], 1.0 / rates[1])
+        self.next = [None, None]
+        self.extra_health = extra_health
+
+    def due(self, t):
+        """``[(topic, message)]`` due at fusion time ``t`` (s); [] before initialization."""
+        f = self.fusion
+        if not f.initialized:
+            return []
+        if self.datum is None:  # the map origin is the first fused position
+            s = f.nominal.nav
+            self.datum = earth.Datum(s.lat, s.lon, s.h)
+        out = []
+        if self._due(0, t):
+            out += self.fast(t)
+        if self._due(1, t):
+            out += self.slow(t)
+        return out
+
+    def _due(self, which, t):
+        if self.next[which] is not None and t < self.next[which]:
+            return False
+        self.next[which] = (self.next[which] or t) + self.periods[which]
+        return True
+
+    def fast(self, t):
+        """Build the odometry and geodetic fix messages of the estimate."""
+        kit, f, conv = self.kit, self.fusion, self.convention
+        s = f.nominal.nav
+        return [
+            ('nav/odometry', ad.nav_solution_to_odometry(kit, f.solution(self.datum), conv)),
+            ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=s.lat, lon=s.lon, h=s.h,
+                                                        cov_ned=f.P[0:3, 0:3]), 'base_link')),
+        ]
+
+    def slow(self, t):
+        """Build the current, IMU bias and diagnostics messages."""
+        kit, f, conv = self.kit, self.fusion, self.convention
+        c, P_c = f.current()
+        b_g, b_a = f.biases()
+        health = f.health(t) + [status for source in self.extra_health for status in source()]
+        return [
+            ('nav/current', ad.velocity_to_twist(kit, VelocitySample(t=t, v=c, cov_v=P_c),
+                                                 conv.world_frame, conv.name, axes='world')),
+            ('nav/imu_bias/gyro', ad.vector_to_vector3_stamped(kit, t, b_g, conv.body_frame,
+                                                               conv.R_body)),
+            ('nav/imu_bias/accel', ad.vector_to_vector3_stamped(kit, t, b_a, conv.body_frame,
+                                                                conv.R_body)),
+            ('diagnostics', ad.diagnostic_array(kit, t, health)),
+        ]
