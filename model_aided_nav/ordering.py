@@ -8,8 +8,11 @@ after each IMU step does; the offline pipeline sees messages in the order they w
 
 ``ArrivalOrder`` holds each message for ``window_ns`` and releases messages in order of the
 writer's ``source_timestamp``: everything published up to ``now - window`` has arrived by then
-unless the middleware took longer than the window to deliver it. A writer on another computer
-has another clock, so nothing is held longer than ``max_hold_ns`` of local reception time.
+unless the middleware took longer than the window to deliver it. ``now`` must be a reception
+time up to which every stream has been taken from its queue: fusion_node uses the IMU
+sample it just took (the densest stream), and the wall clock only while no IMU comes. A
+writer on another computer has another clock, so nothing is held longer than
+``max_hold_ns`` of local reception time.
 """
 
 

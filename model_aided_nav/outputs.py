@@ -43,7 +43,10 @@ class NavOutputs:
     def _due(self, which, t):
         if self.next[which] is not None and t < self.next[which]:
             return False
-        self.next[which] = (self.next[which] or t) + self.periods[which]
+        period = self.periods[which]
+        following = (self.next[which] or t) + period
+        # After an IMU gap, restart the grid rather than publish at every sample to catch up.
+        self.next[which] = following if following > t else t + period
         return True
 
     def fast(self, t):

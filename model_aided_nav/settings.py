@@ -53,7 +53,7 @@ NODE_ONLY_KEYS = ('ros', 'use_sim_time')
 
 
 def ros_parameters(data):
-    """The navigation mapping of a ROS parameter file (``/**:`` or per-node sections merged).
+    """Return the navigation mapping of a ROS parameter file (``/**:``, node sections merged).
 
     A plain navigation YAML is returned as it is; the nodes' own ``ros`` section and
     ``use_sim_time`` are dropped, so one file serves ``--params-file`` and ``--config``.

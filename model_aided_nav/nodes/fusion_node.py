@@ -83,6 +83,7 @@ class FusionNode(Node):
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
         self.internal_errors = 0
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
+        self.last_imu_take_ns = 0
         self.publishers_ = {topic: self.create_publisher(
             self.kit.cls(topics.OUTPUTS[topic]), topic, OUTPUT_DEPTH) for topic in outputs.TOPICS}
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
@@ -94,19 +95,28 @@ class FusionNode(Node):
         self.create_timer(1.0 / ros.status_rate_hz, self.report_when_imu_stops)
         # Reception times are wall-clock, so is the timer that releases messages when the
         # inputs go quiet (a sim clock stops with the replay).
-        self.create_timer(ros.reorder_window_s, self.release, clock=Clock())
+        self.create_timer(ros.reorder_window_s, self.release_without_imu, clock=Clock())
 
     def on_message(self, topic, sensor, msg, info):
         """Take one input message; apply what is due in order of publication (``ordering``)."""
         self.monitor.seen(topic, seconds(self))
         self.order.push(info['source_timestamp'], info['received_timestamp'],
                         (topic, sensor, msg))
-        self.release(info['received_timestamp'])
+        # Only the IMU stream advances the horizon: behind a backlog, a newer measurement is
+        # taken before older IMU samples that still wait in their queue.
+        if sensor == 'imu':
+            self.last_imu_take_ns = time.monotonic_ns()
+            self.release(info['received_timestamp'])
 
-    def release(self, now_ns=None):
-        """Apply the held messages that are due at ``now_ns`` (wall ns; default: now)."""
-        for topic, sensor, msg in self.order.due(time.time_ns() if now_ns is None else now_ns):
+    def release(self, now_ns):
+        """Apply the held messages that are due at reception time ``now_ns`` (wall ns)."""
+        for topic, sensor, msg in self.order.due(now_ns):
             self.apply(topic, sensor, msg)
+
+    def release_without_imu(self):
+        """While no IMU sample is taken, release by the wall clock (an IMU gap, no IMU yet)."""
+        if time.monotonic_ns() - self.last_imu_take_ns > self.order.window_ns:
+            self.release(time.time_ns())
 
     def apply(self, topic, sensor, msg):
         """Hand one message to the estimator; publish what is due after an IMU step."""

@@ -5,85 +5,15 @@ single run shows each one counted and the state still finite, positive definite 
 the truth at the end.
 """
 
-import copy
-import math
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from faults import FIXTURE, faulty_bag
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.evaluation import track
 from model_aided_nav.pipeline import run_offline
 from model_aided_nav.settings import NavConfig
-
-FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
-NS = 1_000_000_000
-
-
-def shifted_stamp(msg, seconds):
-    msg = copy.deepcopy(msg)
-    ns = ad.stamp_to_ns(msg.header.stamp) + int(seconds * NS)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, NS)
-    return msg
-
-
-def faulty_bag(path):
-    """Write the fixture with faults; return what was injected."""
-    injected = {'imu_nan': 0, 'imu_duplicate': 0, 'imu_swapped': 0, 'imu_back': 0,
-                'dvl_huge': 0, 'dvl_spike': 0, 'fix_wild': 0, 'fix_late': 0, 'depth_nan': 0}
-    records = []
-    with BagReader(FIXTURE) as bag:
-        start = bag.start_ns
-        for r in bag.records(list(bag.topics)):
-            t = (r.t_recv_ns - start) / NS
-            topic, msg, t_recv = r.topic, r.msg, r.t_recv_ns
-            if topic == '/imu/data_raw':
-                if 40.0 <= t < 40.05:
-                    msg = copy.deepcopy(msg)
-                    msg.angular_velocity.x = float('nan')
-                    injected['imu_nan'] += 1
-                elif 45.0 <= t < 45.01:
-                    records.append((t_recv, topic, msg))
-                    injected['imu_duplicate'] += 1
-                elif 50.0 <= t < 50.01:
-                    injected['imu_swapped'] += 1
-                    held = (t_recv, topic, msg)
-                    continue
-                elif 60.0 <= t < 70.0:
-                    continue  # a 10 s IMU gap
-                elif 120.0 <= t < 121.0:
-                    msg = shifted_stamp(msg, -30.0)  # the clock jumps back, then recovers
-                    injected['imu_back'] += 1
-            elif topic == '/dvl/twist' and 80.0 <= t < 81.0:
-                msg = copy.deepcopy(msg)
-                msg.twist.twist.linear.x += 5.0
-                injected['dvl_huge'] += 1
-            elif topic == '/dvl/twist' and 85.0 <= t < 86.0:
-                msg = copy.deepcopy(msg)
-                msg.twist.twist.linear.y += 1.0
-                injected['dvl_spike'] += 1
-            elif topic == '/fix' and 90.0 <= t < 93.0 and not injected['fix_wild']:
-                msg = copy.deepcopy(msg)
-                msg.latitude += math.degrees(500.0 / 6.37e6)
-                injected['fix_wild'] += 1
-            elif topic == '/fix' and 100.0 <= t < 103.0 and not injected['fix_late']:
-                t_recv += 5 * NS  # arrives 5 s later than it would
-                injected['fix_late'] += 1
-            elif topic == '/pressure' and 130.0 <= t < 131.0:
-                msg = copy.deepcopy(msg)
-                msg.fluid_pressure = float('nan')
-                injected['depth_nan'] += 1
-            records.append((t_recv, topic, msg))
-            if topic == '/imu/data_raw' and injected['imu_swapped'] == 1 and 50.01 <= t:
-                records.append(held)  # written after its successor: out of order
-                injected['imu_swapped'] += 1
-    records.sort(key=lambda item: item[0])
-    with BagWriter(path, custom_data={'model_aided_nav.datum': '59.4833,10.4667,0.0'}) as out:
-        for t_recv, topic, msg in records:
-            out.write(topic, t_recv, msg)
-    return injected
 
 
 @pytest.fixture(scope='module')
@@ -131,3 +61,17 @@ def test_the_estimate_stays_finite_and_close(faulty_run):
     assert all(np.all(np.isfinite(o.p_n)) and np.all(np.isfinite(o.P_pose)) for o in odometry)
     errors = track(out)
     assert errors.horizontal[-100:].max() < 3.0
+
+
+def test_missing_optional_topics_degrade_and_are_reported(tmp_path):
+    """A log with only IMU, fixes and compass: no DVL, no pressure. It runs and says so."""
+    with BagReader(FIXTURE) as bag, BagWriter(tmp_path / 'thin') as out:
+        for r in bag.records(['imu/data_raw', 'fix', 'compass']):
+            out.write(r.topic, r.t_recv_ns, r.msg)
+    summary = run_offline(tmp_path / 'thin', tmp_path / 'out', NavConfig())
+    assert {'dvl/twist', 'pressure'} <= set(summary['missing_inputs'])
+    assert 'dvl' not in summary['stats'] and summary['stats']['fix']['applied'] > 0
+    with BagReader(tmp_path / 'out') as bag:
+        odometry = [ad.nav_solution_from_odometry(r.msg) for r in bag.records(['nav/odometry'])]
+    assert len(odometry) > 1700
+    assert all(np.all(np.isfinite(o.p_n)) and np.all(np.isfinite(o.P_pose)) for o in odometry)

@@ -1,0 +1,108 @@
+"""Run node executables on a replayed bag and record what they publish (for the ROS tests)."""
+
+import subprocess
+import threading
+import time
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+
+import msg_adapters as ad
+from model_aided_nav import topics
+from model_aided_nav.bagio import BagReader
+from model_aided_nav.nodes.common import input_qos
+
+
+def statuses(msg):
+    """{status name: {key: value}} of a DiagnosticArray."""
+    return {s.name: {kv.key: kv.value for kv in s.values} for s in msg.status}
+
+
+def odometry_positions(messages):
+    """{stamp ns: ENU map position} of Odometry messages."""
+    return {ad.stamp_to_ns(m.header.stamp): (m.pose.pose.position.x, m.pose.pose.position.y,
+                                             m.pose.pose.position.z) for m in messages}
+
+
+def offline_outputs(bag_path):
+    """nav/odometry positions and diagnostics by stamp of an offline output bag."""
+    with BagReader(bag_path) as bag:
+        return {'nav': odometry_positions(r.msg for r in bag.records(['nav/odometry'])),
+                'diagnostics': {r.t_stamp_ns: statuses(r.msg)
+                                for r in bag.records(['diagnostics'])}}
+
+
+def datum_args(bag_path):
+    """``--ros-args`` parameters: sim time and the bag's map datum (as ``run`` uses it)."""
+    with BagReader(bag_path) as bag:
+        lat, lon, h = (float(v) for v in bag.custom_data['model_aided_nav.datum'].split(','))
+    return ['-p', 'use_sim_time:=true',
+            '-p', f'interfaces.datum_deg_m:=[{lat!r}, {lon!r}, {h!r}]']
+
+
+class Recorder(Node):
+    """Keeps every message of the given output topics, serialized (cheap in the callback)."""
+
+    def __init__(self, context, names):
+        super().__init__('recorder', context=context)
+        self.raw = {t: [] for t in names}
+        self.kit = ad.rclpy_kit()
+        for topic, store in self.raw.items():
+            self.create_subscription(self.kit.cls(topics.OUTPUTS[topic]), topic, store.append,
+                                     input_qos(True, 100000), raw=True)
+
+    def messages(self, topic):
+        """Return the messages received on ``topic``, deserialized."""
+        cls = self.kit.cls(topics.OUTPUTS[topic])
+        return [deserialize_message(raw, cls) for raw in self.raw[topic]]
+
+    def settle(self, quiet_s=1.5, timeout_s=60.0):
+        """Wait until the nodes have worked off their queues: no output for ``quiet_s``."""
+        deadline = time.monotonic() + timeout_s
+        last = None
+        while time.monotonic() < deadline:
+            now = sum(len(m) for m in self.raw.values())
+            if now == last:
+                return
+            last = now
+            time.sleep(quiet_s)
+        raise AssertionError('the nodes never went quiet')
+
+
+def stop(process, timeout=10.0):
+    """SIGINT a node process; return (exit code, its output)."""
+    process.send_signal(subprocess.signal.SIGINT)
+    out, _ = process.communicate(timeout=timeout)
+    return process.returncode, out
+
+
+def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, rate):
+    """Start ``nodes`` ({name: ros args}), replay ``inputs`` of the bag, record ``outputs``.
+
+    Returns the recorder, the replay's printed counts and {node: (exit code, output)}.
+    """
+    processes = {name: launch(name, '--ros-args', *args) for name, args in nodes.items()}
+    recorder = Recorder(context, outputs)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(recorder)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        deadline = time.monotonic() + 30.0
+        while any(recorder.count_publishers(t) < 1 for t in outputs):
+            assert time.monotonic() < deadline, 'the nodes never advertised their outputs'
+            time.sleep(0.05)
+        player = launch('model-aided-nav', 'replay', str(bag_path), '--rate', str(rate),
+                        '--topics', *inputs, '--wait-for', *wait_for)
+        played = player.communicate(timeout=600)[0]
+        assert player.returncode == 0, played
+        recorder.settle()
+        codes = {name: stop(p) for name, p in processes.items()}
+    finally:
+        executor.shutdown()
+        thread.join(5.0)
+        recorder.destroy_node()
+    for name, (code, output) in codes.items():
+        assert code == 0, f'{name} exited {code}:\n{output[-2000:]}'
+    return recorder, played, codes
