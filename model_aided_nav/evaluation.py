@@ -58,3 +58,54 @@ def track(estimate_bag, truth_bag=None):
     error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - \
         earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
     return Track(t, error, np.sqrt(cov))
+
+
+def _odometry(path, topic):
+    t, v, P = [], [], []
+    with BagReader(path) as bag:
+        for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
+            nav = ad.nav_solution_from_odometry(record.msg)
+            t.append(nav.t)
+            v.append(nav.v_eb_n)
+            P.append(nav.P_v_n)
+    return np.array(t), np.array(v), np.array(P)
+
+
+@dataclass
+class Consistency:
+    """Normalized estimation error squared along a run (3-D position and NED velocity).
+
+    ``nees_position[k] = e_kᵀ P_k⁻¹ e_k`` is χ²(3) for a consistent filter; ``inside_1sigma``
+    says whether the horizontal error is within the horizontal 1σ bound
+    ``sqrt(σ_N² + σ_E²)`` (63 % of the time for a consistent, circular error).
+    """
+
+    t: np.ndarray
+    nees_position: np.ndarray
+    nees_velocity: np.ndarray
+    inside_1sigma: np.ndarray
+
+
+def consistency(estimate_bag, truth_bag=None):
+    """``Consistency`` of ``nav/fix`` and ``nav/odometry`` against the simulator's truth."""
+    truth_bag = truth_bag or estimate_bag
+    t, est, _ = read_fixes(estimate_bag, 'nav/fix')
+    covariances = []
+    with BagReader(estimate_bag) as bag:
+        for record in bag.records({'nav/fix': 'sensor_msgs/msg/NavSatFix'}):
+            covariances.append(ad.fix_from_navsat(record.msg).cov_ned)
+    errors = track(estimate_bag, truth_bag)
+    keep = np.isin(t, errors.t)
+    P = np.array(covariances)[keep]
+    e = errors.error_ned
+    nees_p = np.einsum('ki,kij,kj->k', e, np.linalg.inv(P), e)
+    t_v, v, P_v = _odometry(estimate_bag, 'nav/odometry')
+    t_ref, v_ref, _ = _odometry(truth_bag, 'sim/ground_truth')
+    index = np.searchsorted(t_v, errors.t)
+    index = np.clip(index, 0, len(t_v) - 1)
+    v, P_v = v[index], P_v[index]
+    truth_v = np.column_stack([np.interp(errors.t, t_ref, v_ref[:, i]) for i in range(3)])
+    dv = v - truth_v
+    nees_v = np.einsum('ki,kij,kj->k', dv, np.linalg.inv(P_v), dv)
+    sigma_h = np.sqrt(P[:, 0, 0] + P[:, 1, 1])
+    return Consistency(errors.t, nees_p, nees_v, errors.horizontal <= sigma_h)

@@ -9,7 +9,7 @@ import math
 
 import msg_adapters as ad
 from model_aided_nav.core import frames
-from model_aided_nav.core.fusion import Initializer
+from model_aided_nav.core.initialization import Initializer
 
 DEG = math.pi / 180.0
 

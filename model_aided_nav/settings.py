@@ -12,7 +12,8 @@ from typing import Literal, Optional
 
 from model_aided_nav.core import earth
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
-from model_aided_nav.core.fusion import FusionConfig, InitConfig
+from model_aided_nav.core.fusion import FusionConfig
+from model_aided_nav.core.initialization import InitConfig
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -201,6 +201,7 @@ class Fusion:
         self._previous_imu = None
         self._last_imu = None
         self.seeded_from_truth = False
+        self.waiting = ''  # what the initializer still needs, for diagnostics
         self.gap_bridges = 0
         self.pending = []
         self.R_dvl_b = frames.euler_to_rotmat(*(a * DEG for a in config.dvl.alignment_rpy_deg))
@@ -512,72 +513,6 @@ class Fusion:
                                      'imu_gaps_bridged': self.gap_bridges,
                                      'seeded_from_truth': self.seeded_from_truth}))
         else:
-            out.append(HealthStatus('fusion: filter', WARN, 'waiting for initialization', {}))
+            out.append(HealthStatus('fusion: filter', WARN, self.waiting or
+                                    'waiting for initialization', {}))
         return out
-
-
-@dataclass(frozen=True, kw_only=True)
-class InitConfig:
-    """Start-up from sensors: first fix, accelerometer leveling, compass heading."""
-
-    leveling_s: float = param(1.0, unit='s', lo=0.01, doc='specific force averaged over')
-    velocity_sigma_m_s: float = param(2.0, unit='m/s', lo=0.01,
-                                      doc='without a DVL sample to start from')
-
-
-class Initializer:
-    """Collects the first fix, heading, DVL velocity and a second of IMU; then starts ``fusion``.
-
-    Leveling from the mean specific force ``f`` (FRD): roll ``atan2(-f_y, -f_z)``, pitch
-    ``atan2(f_x, hypot(f_y, f_z))``, exact at rest or at constant velocity.
-    """
-
-    def __init__(self, fusion, config=InitConfig()):
-        self.fusion = fusion
-        self.config = config
-        self.forces = deque()
-        self.fix = None
-        self.orientation = None
-        self.dvl_v = None
-
-    def imu(self, sample):
-        """Collect an IMU sample; initialize once everything is there. True when started."""
-        self.forces.append((sample.t, np.asarray(sample.f_ib_b, dtype=float)))
-        while self.forces and sample.t - self.forces[0][0] > self.config.leveling_s:
-            self.forces.popleft()
-        span = self.forces[-1][0] - self.forces[0][0]
-        if self.fix is None or self.orientation is None or span < 0.9 * self.config.leveling_s:
-            return False
-        f = np.mean([v for _, v in self.forces], axis=0)
-        roll, pitch = math.atan2(-f[1], -f[2]), math.atan2(f[0], math.hypot(f[1], f[2]))
-        yaw = frames.quat_to_euler(self.orientation.q_n_b)[2] + \
-            self.fusion.config.heading.offset_deg * DEG
-        R_n_b = frames.euler_to_rotmat(roll, pitch, yaw)
-        c = self.fusion.config
-        lever_n = R_n_b @ np.asarray(c.fix.lever_arm_m)
-        p = earth.ned_to_geodetic(-lever_n, earth.Datum(self.fix.lat, self.fix.lon, self.fix.h))
-        P = c.initial_covariance()
-        if self.dvl_v is not None:
-            v_n = R_n_b @ (self.fusion.R_dvl_b.T @ self.dvl_v)
-        else:
-            v_n = np.zeros(3)
-            P[L.v, L.v] = np.eye(3) * self.config.velocity_sigma_m_s ** 2
-        # The fix is older than now (acoustic delay): carry it forward with the velocity.
-        age = sample.t - self.fix.t
-        p = earth.ned_to_geodetic(v_n * age, earth.Datum(*p))
-        if self.fix.cov_ned is not None:
-            P[L.p, L.p] = self.fix.cov_ned
-        P[L.p, L.p] += P[L.v, L.v] * age ** 2
-        nav = strapdown.NavState.from_arrays(*p, v_n, frames.rotmat_to_quat(R_n_b))
-        self.fusion.initialize(sample.t, nav, P)
-        self.fusion.imu(sample)
-        return True
-
-    def measurement(self, kind, sample):
-        """Remember the latest usable fix, compass attitude or DVL velocity."""
-        if kind == 'fix' and sample.has_fix and math.isfinite(sample.lat):
-            self.fix = sample
-        elif kind == 'heading':
-            self.orientation = sample
-        elif kind == 'dvl' and np.all(np.isfinite(sample.v)):
-            self.dvl_v = np.asarray(sample.v, dtype=float)
