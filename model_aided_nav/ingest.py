@@ -21,9 +21,13 @@ ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
 
 
 def imu_reader(interfaces):
-    """Return a converter of raw Imu messages to body-frame ``ImuSample`` for these interfaces."""
+    """Return a converter of raw Imu messages to body-frame ``ImuSample`` for these interfaces.
+
+    The message covariances are not read: the filter's IMU noise is its configuration.
+    """
     R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in interfaces.imu_mounting_rpy_deg))
-    return lambda msg: ad.imu_from_msg(msg, interfaces.imu_convention, R_b_imu)
+    return lambda msg: ad.imu_from_msg(msg, interfaces.imu_convention, R_b_imu,
+                                       covariances=False)
 
 
 class Ingest:

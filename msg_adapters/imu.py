@@ -20,7 +20,7 @@ from msg_adapters.kit import float_array
 _IDENTITY = np.eye(3)
 
 
-def imu_from_msg(msg, convention='flu', R_b_s=None):
+def imu_from_msg(msg, convention='flu', R_b_s=None, covariances=True):
     """``ImuSample`` (FRD body, rad/s and m/s²) of a raw Imu message.
 
     Parameters
@@ -30,6 +30,9 @@ def imu_from_msg(msg, convention='flu', R_b_s=None):
         Body axes of the message.
     R_b_s : ndarray (3, 3), optional
         Rotation from the sensor's FRD axes to the vehicle body FRD axes.
+    covariances : bool
+        Read (and check) the covariances; a consumer with its own noise model skips them,
+        which is most of the cost at IMU rate.
 
     Raises
     ------
@@ -39,6 +42,8 @@ def imu_from_msg(msg, convention='flu', R_b_s=None):
     R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
     omega = vector3(msg.angular_velocity, 'angular_velocity')
     f = vector3(msg.linear_acceleration, 'linear_acceleration')
+    if not covariances:
+        return ImuSample(t=stamp_to_sec(msg.header.stamp), omega_ib_b=R @ omega, f_ib_b=R @ f)
     return ImuSample(
         t=stamp_to_sec(msg.header.stamp),
         omega_ib_b=R @ omega,

@@ -83,6 +83,9 @@ def test_imu_bad_covariance_is_rejected(kit):
     msg = raw_imu(kit, [0.0] * 3, [0.0] * 3, cov_f=np.diag([1.0, -1.0, 1.0]))
     with pytest.raises(ad.MessageError, match='linear_acceleration_covariance'):
         ad.imu_from_msg(msg)
+    # A consumer that skips the covariances (the filter has its own IMU noise) takes it.
+    sample = ad.imu_from_msg(msg, covariances=False)
+    assert sample.cov_f is None and np.all(sample.f_ib_b == 0.0)
 
 
 def test_imu_round_trip_and_serializes(kit):
