@@ -16,6 +16,7 @@ DEG = math.pi / 180.0
 SENSOR_OF_TOPIC = {
     'imu/data_raw': 'imu', 'dvl/twist': 'dvl', 'pressure': 'depth', 'fix': 'fix',
     'compass': 'heading', 'model/velocity': 'model', 'dl/velocity': 'dl',
+    'actuators/joint_states': 'actuators',
 }
 ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
 
@@ -47,6 +48,7 @@ class Ingest:
             'heading': lambda m: ad.orientation_from_msg(m, i.compass_convention),
             'model': lambda m: ad.velocity_from_twist(m, 'flu'),
             'dl': lambda m: ad.velocity_from_twist(m, 'flu'),
+            'actuators': ad.actuators_from_joint_state,
         }
 
     def handle(self, sensor, msg):
@@ -70,4 +72,4 @@ class Ingest:
         f = self.fusion
         {'imu': f.imu, 'dvl': f.dvl, 'depth': f.depth, 'fix': f.fix, 'heading': f.heading,
          'model': lambda s: f.water_velocity(s, 'model'),
-         'dl': lambda s: f.water_velocity(s, 'dl')}[sensor](sample)
+         'dl': lambda s: f.water_velocity(s, 'dl'), 'actuators': f.actuators}[sensor](sample)

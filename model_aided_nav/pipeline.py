@@ -18,10 +18,10 @@ from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
 
 AIDING_SENSORS = {
-    'dvl': {'imu', 'dvl', 'depth', 'fix', 'heading'},
-    'none': {'imu', 'depth', 'fix', 'heading'},
+    'dvl': {'imu', 'dvl', 'depth', 'fix', 'heading', 'actuators'},
+    'none': {'imu', 'depth', 'fix', 'heading', 'actuators'},
 }
-OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl'}
+OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from scipy.stats import chi2
 
 from model_aided_nav.core import aiding, earth, eskf, frames, strapdown
 from model_aided_nav.core.config import param
+from model_aided_nav.core.noise_level import NoiseLevel
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 
 L = eskf.LAYOUT
@@ -111,6 +112,24 @@ class ColoredStates:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ModelAiding:
+    """Water-relative velocity from the vehicle model or the network, and Algorithm 1."""
+
+    sigma_m_s: tuple[float, float, float] = param((0.03, 0.03, 0.1), unit='m/s', lo=1e-4,
+                                                  doc='white noise ξ when the message has none')
+    gate: Gate = param(Gate())
+    switching: bool = param(True, doc='noise-level switching on rudder (Algorithm 1)')
+    rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0)
+    settle_s: float = param(30.0, unit='s', lo=0.0, doc='inflated this long after a turn')
+    inflated_model_sigma_m_s: tuple[float, float, float] = param(
+        (0.1, 0.1, 0.1), unit='m/s', lo=0.0, doc='Markov σ of Δv_wb^b in a turn')
+    inflated_model_tau_s: tuple[float, float, float] = param(
+        (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a turn')
+    inflated_sigma_m_s: tuple[float, float, float] = param(
+        (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a turn')
+
+
+@dataclass(frozen=True, kw_only=True)
 class InitialSigma:
     """Initial 1σ uncertainty."""
 
@@ -129,18 +148,20 @@ class FusionConfig:
     depth: DepthAiding = param(DepthAiding())
     fix: FixAiding = param(FixAiding())
     heading: HeadingAiding = param(HeadingAiding())
+    model: ModelAiding = param(ModelAiding())
     colored: ColoredStates = param(ColoredStates())
     initial: InitialSigma = param(InitialSigma())
     history_s: float = param(20.0, unit='s', lo=0.1, doc='oldest measurement that is applied')
 
-    def process_noise(self):
-        """Return the ``eskf.ProcessNoise`` of this configuration (SI)."""
-        i, c = self.imu, self.colored
+    def process_noise(self, inflated=False):
+        """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn."""
+        i, c, m = self.imu, self.colored, self.model
         return eskf.ProcessNoise(
             accel_vrw=i.accel_vrw_m_s_rt_h / 60.0, gyro_arw=i.gyro_arw_deg_rt_h * DEG / 60.0,
             gyro_bias_sigma=i.gyro_bias_deg_h * DEG / 3600.0, gyro_bias_tau_s=i.gyro_bias_tau_s,
             accel_bias_sigma=i.accel_bias_ug * 9.80665e-6, accel_bias_tau_s=i.accel_bias_tau_s,
-            model_sigma=c.model_sigma_m_s, model_tau_s=c.model_tau_s,
+            model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma_m_s,
+            model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s)
 
 
@@ -171,13 +192,17 @@ class SensorStats:
 
 
 class _Step:
-    """One IMU step of the history: the state after the step, before its measurements."""
+    """One IMU step of the history: the state after the step, before its measurements.
 
-    __slots__ = ('t', 'imu', 'nominal', 'P', 'measurements')
+    ``inflated`` is the noise level (Algorithm 1) in force over the step.
+    """
 
-    def __init__(self, t, imu, nominal, P):
+    __slots__ = ('t', 'imu', 'nominal', 'P', 'measurements', 'inflated')
+
+    def __init__(self, t, imu, nominal, P, inflated=False):
         self.t, self.imu, self.nominal, self.P = t, imu, nominal, P
         self.measurements = []
+        self.inflated = inflated
 
 
 class Fusion:
@@ -187,12 +212,17 @@ class Fusion:
     read ``solution()``, ``current()``, ``biases()``, ``health()``.
     """
 
-    SENSORS = ('imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl')
+    SENSORS = ('imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators')
 
     def __init__(self, config):
         self.config = config
         self.noise = config.process_noise()
-        self.process = eskf.ProcessModel(self.noise)
+        # Nominal and in-a-turn process models (Algorithm 1), keyed by "inflated".
+        self.noises = {False: self.noise, True: config.process_noise(inflated=True)}
+        self.processes = {k: eskf.ProcessModel(n) for k, n in self.noises.items()}
+        m = config.model
+        self.noise_level = NoiseLevel(m.rudder_threshold_deg * DEG, m.settle_s)
+        self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
         self.stats = {name: SensorStats() for name in self.SENSORS}
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None
@@ -266,10 +296,12 @@ class Fusion:
             n = int(math.ceil(dt * self.config.imu.rate_hz))
         for i in range(1, n + 1):
             end = values if i == n else last
-            self._advance(self._previous_imu, last, end, dt / n)
+            t_step = t_last + dt * i / n
+            inflated = self._inflated(t_step)
+            self._advance(self._previous_imu, last, end, dt / n, inflated)
             self._previous_imu = last
-            self.t = t_last + dt * i / n
-            self.history.append(_Step(self.t, end, self.nominal, self.P))
+            self.t = t_step
+            self.history.append(_Step(self.t, end, self.nominal, self.P, inflated))
         self._last_imu = (sample.t, values)
         self.t = sample.t
         self._release_pending()
@@ -292,18 +324,22 @@ class Fusion:
         return (values[0] - b_g[0], values[1] - b_g[1], values[2] - b_g[2],
                 values[3] - b_a[0], values[4] - b_a[1], values[5] - b_a[2])
 
-    def _advance(self, previous_raw, a_raw, b_raw, dt):
+    def _inflated(self, t):
+        return self.config.model.switching and self.noise_level.inflated(t)
+
+    def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False):
         a, b = self._corrected(a_raw), self._corrected(b_raw)
         previous = None if previous_raw is None else self._corrected(previous_raw)
         nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
-        F = self.process.F(self.nominal, np.array(b[3:]))
-        Phi, Qd = eskf.discretize(F, self.process.Qc, dt)
+        process = self.processes[inflated]
+        F = process.F(self.nominal, np.array(b[3:]))
+        Phi, Qd = eskf.discretize(F, process.Qc, dt)
         self.P = eskf.predict(self.P, Phi, Qd)
-        self.nominal = self._decay(nav, dt)
+        self.nominal = self._decay(nav, dt, self.noises[inflated])
 
-    def _decay(self, nav, dt):
+    def _decay(self, nav, dt, n):
         """Nominal of the colored states follows their Markov means over ``dt``."""
-        n, c = self.noise, self.nominal
+        c = self.nominal
         return eskf.Nominal(
             nav, c.b_g * math.exp(-dt / n.gyro_bias_tau_s),
             c.b_a * math.exp(-dt / n.accel_bias_tau_s),
@@ -334,9 +370,23 @@ class Fusion:
         if self.config.heading.enabled:
             self._measure('heading', sample, self.config.heading.gate)
 
-    def water_velocity(self, sample, source='model', sigma=(0.03, 0.03, 0.1), gate=Gate()):
+    def water_velocity(self, sample, source='model'):
         """Model or network water-relative body velocity (``VelocitySample``)."""
-        self._measure(source, sample, gate, sigma)
+        self._measure(source, sample, self.config.model.gate, self.config.model.sigma_m_s)
+
+    def actuators(self, sample):
+        """Actuator positions (``ActuatorSample``); the rudder drives Algorithm 1."""
+        stats = self.stats['actuators']
+        stats.received += 1
+        rudder = sample.values.get('rudder')
+        if rudder is None:
+            stats.notes['no_rudder'] = stats.notes.get('no_rudder', 0) + 1
+            return
+        if self.noise_level.rudder(sample.t, rudder):
+            stats.applied += 1
+            stats.last_stamp = sample.t
+        else:
+            stats.rejected_invalid += 1
 
     def _model(self, name, nominal, sample, extra):
         c = self.config
@@ -419,10 +469,11 @@ class Fusion:
             if i > index:
                 previous = self.history[i - 2].imu if i >= 2 else None
                 self._advance(previous, self.history[i - 1].imu, step.imu,
-                              step.t - self.history[i - 1].t)
+                              step.t - self.history[i - 1].t, step.inflated)
                 step.nominal, step.P = self.nominal, self.P
             for measurement in sorted(step.measurements, key=lambda m: m[1].t):
-                self._apply(*measurement, count=id(measurement) in due_ids)
+                self._apply(*measurement, count=id(measurement) in due_ids,
+                            inflated=step.inflated)
 
     def _threshold(self, gate, dim):
         key = (gate.probability, dim)
@@ -430,13 +481,15 @@ class Fusion:
             self._thresholds[key] = float(chi2.ppf(gate.probability, dim))
         return self._thresholds[key]
 
-    def _apply(self, name, sample, gate, extra, count):
+    def _apply(self, name, sample, gate, extra, count, inflated=False):
         stats = self.stats[name]
         m = self._model(name, self.nominal, sample, extra)
         if m is None:
             if count:  # NaN velocity (no bottom lock) or a fix without a fix: nothing to use
                 stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
             return
+        if inflated and name in ('model', 'dl'):  # Algorithm 1: ξ in a turn
+            m = m._replace(R=m.R * np.outer(self._white_scale, self._white_scale))
         S = eskf.innovation_covariance(self.P, m.H, m.R)
         nis = float(m.y @ np.linalg.solve(S, m.y))
         threshold = self._threshold(gate, len(m.y))
@@ -511,6 +564,8 @@ class Fusion:
                                     'covariance not positive definite',
                                     {'min_eigenvalue': eig, 'horizontal_sigma_m': sigma_h,
                                      'imu_gaps_bridged': self.gap_bridges,
+                                     'model_noise': 'inflated' if self.history and
+                                     self.history[-1].inflated else 'nominal',
                                      'seeded_from_truth': self.seeded_from_truth}))
         else:
             out.append(HealthStatus('fusion: filter', WARN, self.waiting or

@@ -1,6 +1,7 @@
 """fusion_node: the owner of the navigation estimate (DESIGN §5).
 
-Subscribes the IMU, pressure, fixes, compass and the aiding switch's velocities; publishes
+Subscribes the IMU, pressure, fixes, compass, actuators (the rudder drives the model-noise
+switching) and the aiding switch's velocities; publishes
 ``nav/odometry`` and ``nav/fix`` (10 Hz), ``nav/current``, ``nav/imu_bias/*`` and
 ``diagnostics`` (1 Hz), stamped with the IMU time that produced them. Every callback converts
 and hands the message to the same objects ``model-aided-nav run`` uses (``Ingest``, ``Fusion``,
@@ -31,6 +32,7 @@ from model_aided_nav.settings import NavConfig
 INPUT_SENSORS = {
     'imu/data_raw': 'imu', 'aiding/ground_velocity': 'dvl', 'aiding/water_velocity': 'model',
     'pressure': 'depth', 'fix': 'fix', 'compass': 'heading',
+    'actuators/joint_states': 'actuators',
 }
 INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'],
                'aiding/water_velocity': topics.OUTPUTS['aiding/water_velocity']}
@@ -77,7 +79,8 @@ class FusionNode(Node):
         self.monitor = InputMonitor('fusion_node', {
             'imu/data_raw': ros.imu_timeout_s, 'aiding/ground_velocity': ros.velocity_timeout_s,
             'aiding/water_velocity': ros.velocity_timeout_s, 'pressure': ros.depth_timeout_s,
-            'fix': ros.fix_timeout_s, 'compass': None}, required={'imu/data_raw'})
+            'fix': ros.fix_timeout_s, 'compass': None, 'actuators/joint_states': None},
+            required={'imu/data_raw'})
         self.outputs = outputs.NavOutputs(
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))

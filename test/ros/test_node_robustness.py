@@ -14,7 +14,7 @@ from model_aided_nav.core.types import STALE
 from model_aided_nav.pipeline import Outage, run_offline
 from model_aided_nav.settings import NavConfig
 
-INPUTS = ['imu/data_raw', 'dvl/twist', 'fix', 'compass']  # no pressure
+INPUTS = ['imu/data_raw', 'dvl/twist', 'fix', 'compass', 'actuators/joint_states']  # no pressure
 COUNTERS = ('received', 'applied', 'rejected_invalid', 'rejected_gate', 'rejected_stale')
 
 
@@ -34,7 +34,7 @@ def test_faults_through_the_node_are_counted_as_offline(tmp_path, ros_context, l
     node = statuses(last)
     stamp = last.header.stamp.sec * 1_000_000_000 + last.header.stamp.nanosec
     off = offline['diagnostics'][stamp]
-    for sensor in ('imu', 'dvl', 'fix', 'heading'):
+    for sensor in ('imu', 'dvl', 'fix', 'heading', 'actuators'):
         name = f'fusion: {sensor}'
         assert {k: node[name][k] for k in COUNTERS} == {k: off[name][k] for k in COUNTERS}, \
             sensor

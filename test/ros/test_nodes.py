@@ -17,7 +17,7 @@ from model_aided_nav.settings import NavConfig
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 RATE = 2.0  # at 4x two cores saturate and the recorder of IMU-rate ins/odometry falls behind
-INPUTS = ['imu/data_raw', 'dvl/twist', 'pressure', 'fix', 'compass']
+INPUTS = ['imu/data_raw', 'dvl/twist', 'pressure', 'fix', 'compass', 'actuators/joint_states']
 
 
 @pytest.fixture(scope='module')
@@ -64,6 +64,6 @@ def test_nodes_over_dds_match_the_offline_pipeline(offline, live):
     last = [m for m in live['recorder'].messages('diagnostics')
             if any(s.name == 'fusion: imu' for s in m.status)][-1]
     node, off = statuses(last), offline['diagnostics'][ad.stamp_to_ns(last.header.stamp)]
-    for sensor in ('imu', 'dvl', 'depth', 'fix', 'heading'):
+    for sensor in ('imu', 'dvl', 'depth', 'fix', 'heading', 'actuators'):
         assert node[f'fusion: {sensor}']['applied'] == off[f'fusion: {sensor}']['applied']
     assert node['fusion_node: imu/data_raw']['lost'] == '0'

@@ -16,8 +16,8 @@ def level_imu(t):
     return ImuSample(t=t, omega_ib_b=np.zeros(3), f_ib_b=np.array([0.0, 0.0, -9.82]))
 
 
-def started(t0=0.0):
-    fusion = Fusion(FusionConfig())
+def started(t0=0.0, config=None):
+    fusion = Fusion(config or FusionConfig())
     fusion.initialize(t0, strapdown.NavState.from_arrays(
         LAT, 0.2, -30.0, [1.5, 0.0, 0.0], frames.euler_to_quat(0.0, 0.0, 0.0)))
     return fusion
@@ -58,3 +58,54 @@ def test_a_measurement_stamped_inside_an_imu_gap_lands_at_its_own_time():
     assert fusion.gap_bridges == 1
     step = next(s for s in fusion.history if s.measurements)
     assert abs(step.t - 3.0) < 0.011
+
+
+def test_rudder_inflates_the_model_error_for_the_turn_and_the_settle_time():
+    """Algorithm 1: beyond 5 deg of rudder, and for 30 s after, T, γ and ξ are inflated."""
+    from model_aided_nav.core.eskf import LAYOUT as L
+    from model_aided_nav.core.types import ActuatorSample
+    fusion = started()
+    m = L.m.start
+    levels, variance = {}, {}
+    for k in range(1, 6001):  # 60 s
+        t = 0.01 * k
+        if k % 10 == 0:  # rudder at 10 Hz: 10 deg from 5 s to 10 s
+            angle = math.radians(10.0) if 5.0 <= t < 10.0 else math.radians(1.0)
+            fusion.actuators(ActuatorSample(t=t, values={'rudder': angle}))
+        fusion.imu(level_imu(t))
+        levels[k] = fusion.history[-1].inflated
+        variance[k] = fusion.P[m, m]
+    assert not levels[400] and levels[600] and levels[3900]  # 39 s: within 30 s of 9.9 s
+    assert not levels[4100]
+    # Inflated: σ 0.1 m/s, T 60 s instead of 0.05 m/s, 600 s: the surge-error variance grows
+    # faster in the turn.
+    assert variance[1000] - variance[500] > 5 * (variance[500] - variance[1])
+    # The white noise ξ of a model measurement in the turn is the inflated one.
+    before = fusion.stats['model'].applied
+    fusion.water_velocity(VelocitySample(t=60.0, v=np.array([1.5, 0.0, 0.0])))
+    assert fusion.stats['model'].applied == before + 1
+    assert fusion.stats['actuators'].applied == 600
+
+
+def test_a_replay_uses_the_noise_level_each_step_had():
+    """Late measurements re-propagate across the turn's start and end: same result."""
+    from model_aided_nav.core.fusion import ModelAiding
+    from model_aided_nav.core.types import ActuatorSample
+    config = FusionConfig(model=ModelAiding(settle_s=0.2))
+    on_time, late = started(config=config), started(config=config)
+    for fusion, delay in ((on_time, 0), (late, 50)):
+        pending = []
+        for k in range(1, 901):
+            t = 0.01 * k
+            if k % 10 == 0:
+                fusion.actuators(ActuatorSample(t=t, values={
+                    'rudder': math.radians(10.0) if 2.0 <= t < 3.0 else 0.0}))
+            fusion.imu(level_imu(t))
+            if k % 90 == 0 and k <= 810:  # 0.5 s late in one run: replays span level changes
+                pending.append((k + delay, VelocitySample(t=t, v=np.array([1.5, 0.0, 0.0]))))
+            for due in [p for p in pending if p[0] == k]:
+                fusion.water_velocity(due[1])
+                pending.remove(due)
+    assert late.stats['model'].applied == on_time.stats['model'].applied == 9
+    np.testing.assert_allclose(late.P, on_time.P, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(late.nominal.nav, on_time.nominal.nav, rtol=0, atol=1e-12)
