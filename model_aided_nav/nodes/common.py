@@ -9,8 +9,9 @@ parameter file nests exactly like the navigation YAML the bag tools read::
         fusion:
           dvl: {lever_arm_m: [-0.3, 0.0, 0.08]}
 
-``Optional`` tuples (the map datum) are declared as arrays where ``[]`` means "not set".
-Values are validated again by ``from_mapping`` so a bad value fails with its key.
+An ``Optional`` field whose default is None (the map datum, a timeout) is declared by its
+type and left unset; ``[]`` in a parameter file also means "not set". Values are validated
+again by ``from_mapping``, so a bad value fails with its key.
 """
 
 import dataclasses
@@ -43,9 +44,14 @@ def _leaves(cls, prefix=''):
             yield name, hint, f.metadata
 
 
+def _inner(hint):
+    """``X`` of ``Optional[X]``; other hints as they are."""
+    args = typing.get_args(hint)
+    return next(a for a in args if a is not type(None)) if type(None) in args else hint
+
+
 def _descriptor(name, hint, metadata):
-    if type(None) in typing.get_args(hint):
-        hint = next(a for a in typing.get_args(hint) if a is not type(None))
+    hint = _inner(hint)
     unit, lo, hi = metadata.get('unit', ''), metadata.get('lo'), metadata.get('hi')
     text = ' '.join(p for p in (metadata.get('doc', ''), f'[{unit}]' if unit else '') if p)
     choices = typing.get_args(hint) if typing.get_origin(hint) is typing.Literal else ()
@@ -83,10 +89,9 @@ def _nest(flat):
 
 def _unset_type(hint):
     """Parameter type of an ``Optional`` field whose default is None (declared unset)."""
-    inner = next(a for a in typing.get_args(hint) if a is not type(None))
     kinds = {float: Parameter.Type.DOUBLE, int: Parameter.Type.INTEGER,
              str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
-    return kinds.get(inner, Parameter.Type.DOUBLE_ARRAY)
+    return kinds.get(_inner(hint), Parameter.Type.DOUBLE_ARRAY)
 
 
 def declare_config(node, cls, defaults=None):
@@ -127,7 +132,7 @@ def input_events(node, topic, monitor):
     def incompatible(status):
         node.get_logger().error(
             f'{topic}: incompatible QoS with a publisher (policy {status.last_policy_kind}); '
-            'a best-effort driver needs the parameter input_reliability: best_effort')
+            'a best-effort driver needs the parameter ros.input_reliability: best_effort')
 
     def message_lost(status):
         monitor.loss(topic, status.total_count_change)

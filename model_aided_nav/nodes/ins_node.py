@@ -88,43 +88,52 @@ class InsNode(Node):
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
 
     def on_imu(self, msg):
-        """Advance with one IMU sample and publish ``ins/odometry``."""
+        """Advance with one IMU sample and publish ``ins/odometry`` stamped with it."""
         self.monitor.seen('imu/data_raw', seconds(self))
-        try:
-            sample = self.read_imu(msg)
-        except (ad.MessageError, ValueError, AttributeError, TypeError):
-            self.rejected += 1
-            return
-        if self.predictor.imu(sample.t, (*sample.omega_ib_b, *sample.f_ib_b)) and \
-                self.predictor.ready:
+        self.guarded('imu/data_raw', self._imu, msg)
+
+    def _imu(self, msg):
+        sample = self.read_imu(msg)
+        advanced = self.predictor.imu(sample.t, (*sample.omega_ib_b, *sample.f_ib_b))
+        # A sample at or before the latest fused state is inside it: nothing new to publish.
+        if advanced and self.predictor.ready and self.predictor.t == sample.t:
             self.odometry_pub.publish(self.odometry())
 
     def on_fused(self, topic, msg):
         """Collect a fused state; restart the predictor once odometry and fix agree in stamp."""
         if topic in self.monitor.timeouts:
             self.monitor.seen(topic, seconds(self))
-        try:
-            if topic in self.biases:
-                self.biases[topic] = ad.vector_from_vector3_stamped(
-                    msg, self.convention.R_body)[1]
-                return
-            stamp = ad.stamp_to_ns(msg.header.stamp)
-            parts = self.fused.setdefault(stamp, {})
-            parts[topic] = msg
-            if len(parts) < 2:
-                return
-            del self.fused[stamp]
-            for old in [s for s in self.fused if s < stamp]:
-                del self.fused[old]  # a partner that never came
-            nav = ad.nav_solution_from_odometry(parts['nav/odometry'], self.convention.name)
-            fix = ad.fix_from_navsat(parts['nav/fix'])
-        except (ad.MessageError, ValueError, AttributeError, TypeError):
-            self.rejected += 1
+        self.guarded(topic, self._fused, topic, msg)
+
+    def _fused(self, topic, msg):
+        if topic in self.biases:
+            self.biases[topic] = ad.vector_from_vector3_stamped(msg, self.convention.R_body)[1]
             return
+        stamp = ad.stamp_to_ns(msg.header.stamp)
+        parts = self.fused.setdefault(stamp, {})
+        parts[topic] = msg
+        if len(parts) < 2:
+            return
+        del self.fused[stamp]
+        for old in [s for s in self.fused if s < stamp]:
+            del self.fused[old]  # a partner that never came
+        nav = ad.nav_solution_from_odometry(parts['nav/odometry'], self.convention.name)
+        fix = ad.fix_from_navsat(parts['nav/fix'])
         self.covariances = (nav.P_pose, nav.P_v_n, nav.P_omega_b)
         self.predictor.reset(nav.t, strapdown.NavState.from_arrays(
             fix.lat, fix.lon, fix.h, nav.v_eb_n, nav.q_n_b), self.biases['nav/imu_bias/gyro'],
             self.biases['nav/imu_bias/accel'], nav.p_n)
+
+    def guarded(self, topic, handler, *args):
+        """Run a callback body; a bad message or a defect costs that message, not the node."""
+        try:
+            handler(*args)
+        except ad.MessageError:
+            self.rejected += 1
+        except Exception as err:  # noqa: B902
+            self.rejected += 1
+            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
+                                    throttle_duration_sec=10.0)
 
     def odometry(self):
         """``ins/odometry`` of the predictor's state (covariance of the last fused state)."""
@@ -146,7 +155,8 @@ class InsNode(Node):
             level, message = (OK, 'following fusion') if free <= timeout else \
                 (WARN, f'free-inertial for {free:.1f} s')
             status = HealthStatus('ins_node: predictor', level, message, {
-                'free_inertial_s': free, 'imu_rejected': self.predictor.rejected + self.rejected})
+                'free_inertial_s': free, 'imu_rejected': self.predictor.rejected,
+                'messages_rejected': self.rejected})
         statuses = [status] + self.monitor.health(now)
         if self.monitor.timed_out('imu/data_raw', now):
             statuses[0] = HealthStatus('ins_node: predictor', ERROR, 'no IMU', status.values)

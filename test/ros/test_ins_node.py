@@ -1,0 +1,75 @@
+"""ins_node in-process: it waits for a fused state, then goes free-inertial and says so."""
+
+import math
+import threading
+import time
+
+import numpy as np
+from rclpy.executors import SingleThreadedExecutor
+
+import msg_adapters as ad
+from model_aided_nav import topics
+from model_aided_nav.core import frames
+from model_aided_nav.core.types import FixSample, ImuSample, NavSolution
+from model_aided_nav.nodes.common import input_qos
+from model_aided_nav.nodes.ins_node import InsNode
+
+LAT, LON = math.radians(59.5), math.radians(10.5)
+
+
+def wait(condition, timeout_s=10.0):
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        assert time.monotonic() < deadline, 'timed out'
+        time.sleep(0.02)
+
+
+def test_ins_node_waits_then_runs_free_inertial(ros_context):
+    kit = ad.rclpy_kit()
+    node = InsNode(context=ros_context)
+    probe = node.__class__.__mro__[1]('ins_probe', context=ros_context)
+    got = {'ins/odometry': [], 'diagnostics': []}
+    for topic, store in got.items():
+        probe.create_subscription(kit.cls(topics.OUTPUTS[topic]), topic, store.append,
+                                  input_qos(True, 10000))
+    pubs = {t: probe.create_publisher(kit.cls(topics.CONTRACT[t]), t, input_qos(True, 10000))
+            for t in ('imu/data_raw', 'nav/odometry', 'nav/fix')}
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        wait(lambda: all(p.get_subscription_count() >= 1 for p in pubs.values()))
+        g = 9.81
+        imu = [ImuSample(t=100.0 + k * 0.01, omega_ib_b=np.zeros(3),
+                         f_ib_b=np.array([0.0, 0.0, -g])) for k in range(401)]
+
+        def play(samples):  # at 100 Hz: the node's IMU timeout is wall-clock here
+            for sample in samples:
+                pubs['imu/data_raw'].publish(ad.imu_to_msg(kit, sample, 'imu'))
+                time.sleep(0.01)
+        play(imu[:150])  # no fused state yet: nothing is published
+        assert any('waiting' in s.message for m in got['diagnostics'] for s in m.status)
+        assert got['ins/odometry'] == []
+        # One fused state at 101.49 s, moving north at 1 m/s; then fusion goes silent.
+        nav = NavSolution(t=101.49, p_n=np.array([10.0, 20.0, 5.0]),
+                          v_eb_n=np.array([1.0, 0.0, 0.0]), q_n_b=frames.euler_to_quat(0, 0, 0),
+                          omega_eb_b=np.zeros(3), P_pose=np.eye(6), P_v_n=np.eye(3),
+                          P_omega_b=np.eye(3))
+        pubs['nav/odometry'].publish(ad.nav_solution_to_odometry(kit, nav))
+        pubs['nav/fix'].publish(ad.fix_to_navsat(kit, FixSample(
+            t=101.49, lat=LAT, lon=LON, h=-5.0, cov_ned=np.eye(3)), 'base_link'))
+        time.sleep(0.1)
+        play(imu[150:])
+        wait(lambda: len(got['ins/odometry']) >= 251)
+        assert any('free-inertial' in s.message for m in got['diagnostics'] for s in m.status)
+        last = ad.nav_solution_from_odometry(got['ins/odometry'][-1])
+        assert abs(last.t - 104.0) < 1e-6
+        # 2.51 s at 1 m/s north from north 10 m, east 20 m (NED, the core's frame).
+        assert abs(last.p_n[0] - (10.0 + 2.51)) < 0.01 and abs(last.p_n[1] - 20.0) < 0.01
+    finally:
+        executor.shutdown()
+        thread.join(5.0)
+        node.destroy_node()
+        probe.destroy_node()
