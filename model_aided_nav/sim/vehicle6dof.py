@@ -16,94 +16,16 @@ State vector ``x`` (``STATE`` names the slices): ν (6), lat, lon (rad), h (m, u
 xyzw), rudder and stern-plane angle (rad), propeller shaft speed (rad/s).
 """
 
-from dataclasses import dataclass
 import math
 from types import SimpleNamespace
-from typing import Dict
 
 import numpy as np
 
 from model_aided_nav.core import earth
-from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
+from model_aided_nav.core.vehicle import HYDRO_COEFFICIENTS, VehicleParams, load_vehicle
 
-
-@dataclass(frozen=True, kw_only=True)
-class RigidBody:
-    """Mass properties, origin at the centre of buoyancy (FRD)."""
-
-    mass_kg: float = param(unit='kg', lo=1e-3)
-    weight_n: float = param(unit='N', lo=0.0)
-    buoyancy_n: float = param(unit='N', lo=0.0)
-    cg_m: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m')
-    inertia_kg_m2: tuple[float, float, float] = param(unit='kg m2', lo=1e-6)
-    diameter_m: float = param(unit='m', lo=1e-3, doc='hull diameter (surface buoyancy)')
-
-
-HYDRO_COEFFICIENTS = (
-    'X_udot', 'Y_vdot', 'Y_rdot', 'Z_wdot', 'Z_qdot', 'K_pdot', 'M_wdot', 'M_qdot', 'N_vdot',
-    'N_rdot', 'X_uu', 'X_u', 'Y_vv', 'Z_ww', 'Y_rr', 'Z_qq', 'M_ww', 'M_qq', 'N_vv', 'N_rr',
-    'K_pp', 'K_p', 'X_wq', 'X_qq', 'X_vr', 'X_rr', 'Y_wp', 'Y_pq', 'Z_vp', 'Z_rp', 'M_vp', 'M_rp',
-    'N_wp', 'N_pq', 'Y_ur', 'Z_uq', 'Y_uv', 'Z_uw', 'M_uw', 'N_uv', 'M_uq', 'N_ur', 'Y_uudr',
-    'N_uudr', 'Z_uuds', 'M_uuds')
-
-
-@dataclass(frozen=True, kw_only=True)
-class Propeller:
-    """Open-water thrust ``T = k ω|ω| (1 - J/J0)`` with advance ratio ``J = 2π(1-w)u_r/(ωD)``."""
-
-    diameter_m: float = param(unit='m', lo=1e-3)
-    wake_fraction: float = param(0.0, unit='-', lo=0.0, hi=0.9)
-    zero_thrust_advance_ratio: float = param(unit='-', lo=0.1)
-    thrust_coefficient: float = param(unit='N/(rad/s)2', lo=0.0)
-    roll_torque_coefficient: float = param(0.0, unit='N m/(rad/s)2')
-
-
-@dataclass(frozen=True, kw_only=True)
-class Actuators:
-    """Fin and motor limits and first-order lags."""
-
-    fin_limit_rad: float = param(unit='rad', lo=0.0, hi=1.0)
-    fin_time_constant_s: float = param(unit='s', lo=1e-3)
-    propeller_time_constant_s: float = param(unit='s', lo=1e-3)
-    propeller_max_rad_s: float = param(unit='rad/s', lo=0.0)
-
-
-@dataclass(frozen=True, kw_only=True)
-class JointEntry:
-    """A JointState mapping for one actuator (see ``msg_adapters.joints``)."""
-
-    joint: str = param()
-    field: str = param()
-    scale: float = param(1.0)
-
-
-@dataclass(frozen=True, kw_only=True)
-class VehicleParams:
-    """A vehicle YAML (``config/vehicles/*.yaml``) as used by the 6-DOF simulator."""
-
-    name: str = param()
-    rigid_body: RigidBody = param()
-    hydrodynamics: Dict[str, float] = param()
-    propeller: Propeller = param()
-    actuators: Actuators = param()
-    joints: Dict[str, JointEntry] = param()
-
-    def __post_init__(self):
-        missing = [c for c in HYDRO_COEFFICIENTS if c not in self.hydrodynamics]
-        unknown = [c for c in self.hydrodynamics if c not in HYDRO_COEFFICIENTS]
-        if missing or unknown:
-            raise ValueError(f'hydrodynamics: missing {missing}, unknown {unknown}')
-
-
-def load_vehicle(path, overrides=None):
-    """Load a vehicle YAML, applying a nested mapping of ``overrides`` (validated)."""
-    data = read_yaml(path) or {}
-    if overrides:
-        data = merge(data, overrides)
-    try:
-        return from_mapping(VehicleParams, data)
-    except ConfigError as err:
-        raise ConfigError(f'{path}: {err}') from None
+__all__ = ['HYDRO_COEFFICIENTS', 'STATE', 'Remus6Dof', 'VehicleParams', 'imu_truth',
+           'load_vehicle', 'rk4_step']
 
 
 class STATE:
@@ -148,16 +70,11 @@ class Remus6Dof:
         self.M_A_lin = M_A[:, :3].copy()
         self.M_inv = np.linalg.inv(M_RB + M_A)
         self.m, self.cg, self.inertia = m, (xg, yg, zg), (Ixx, Iyy, Izz)
-        p = params.propeller
-        self._J_gain = 2.0 * math.pi * (1.0 - p.wake_fraction) / (
-            p.diameter_m * p.zero_thrust_advance_ratio)
 
     def propeller_thrust(self, omega_p, u_r):
         """Thrust (N) and roll torque (N m) at shaft speed ``omega_p`` (rad/s), surge ``u_r``."""
         p = self.params.propeller
-        factor = omega_p * abs(omega_p) - self._J_gain * abs(omega_p) * u_r
-        thrust = p.thrust_coefficient * factor
-        return thrust, p.roll_torque_coefficient * omega_p * abs(omega_p)
+        return p.thrust(omega_p, u_r), p.roll_torque_coefficient * omega_p * abs(omega_p)
 
     def forces(self, nu, nu_r_lin, R_n_b, rudder, stern, omega_p, depth):
         """Generalized forces except added-mass inertia: ``F`` of the module docstring, (6,).

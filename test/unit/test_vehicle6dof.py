@@ -105,7 +105,8 @@ def test_steady_surge_is_the_thrust_drag_balance():
     c = vehicle.params.hydrodynamics
     k = vehicle.params.propeller.thrust_coefficient
     # k ω² - k J_gain ω u + X_uu u² + X_u u = 0
-    a, b, cc = -c['X_uu'], -c['X_u'] + k * vehicle._J_gain * omega, -k * omega ** 2
+    gain = vehicle.params.propeller.advance_gain
+    a, b, cc = -c['X_uu'], -c['X_u'] + k * gain * omega, -k * omega ** 2
     u_balance = (-b + math.sqrt(b * b - 4 * a * cc)) / (2 * a)
     assert x[0] == pytest.approx(u_balance, abs=2e-3)
     assert abs(x[1]) < 0.02 and abs(x[2]) < 0.02

@@ -1,0 +1,235 @@
+"""The vehicle: its parameter file, the 3-DOF kinetic model (paper eqs. 5-7), the propeller model.
+
+``config/vehicles/*.yaml`` is read once, into ``VehicleParams`` (the 6-DOF simulator uses all
+of it, the navigation model a subset). The kinetic model is eq. (6) in surge, sway and yaw,
+Fossen notation, ``ν_r = [u_r, v_r, r]`` water-relative, ``ν = ν_r + [u_c, v_c, 0]`` (current
+in body axes)::
+
+    M ν̇_r = τ - c(ν, ν_r) - d(ν_r) ν_r - l(ν_r) - g(Θ)
+
+with ``M = M_RB + M_A`` (the paper's ν̇ ≈ ν̇_r), rigid-body Coriolis in the earth-relative ν and
+the added-mass Coriolis, damping and lift in ν_r (eq. 7; Prestero's combined coefficients
+``Y_ur``, ``N_uv`` … hold added-mass Coriolis and lift together), restoring terms from roll and
+pitch, propeller thrust with advance-speed dependence and thrust deduction, rudder force
+``Y_uudr u_r² δ_r`` and moment ``N_uudr u_r² δ_r``. Heave, roll and pitch are neglected (the
+paper's assumption for normal flight). ``KineticModel.step`` integrates it with RK4, open
+loop or with the yaw rate taken from the gyro (for directionally unstable hulls).
+
+The propeller model of the DL paper (eq. 15), ``û = k_p sqrt(Σ n|n|)`` over the propellers'
+shaft speeds, is ``propeller_surge``.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Dict, NamedTuple
+
+import numpy as np
+
+from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
+
+
+@dataclass(frozen=True, kw_only=True)
+class RigidBody:
+    """Mass properties, origin at the centre of buoyancy (FRD)."""
+
+    mass_kg: float = param(unit='kg', lo=1e-3)
+    weight_n: float = param(unit='N', lo=0.0)
+    buoyancy_n: float = param(unit='N', lo=0.0)
+    cg_m: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m')
+    inertia_kg_m2: tuple[float, float, float] = param(unit='kg m2', lo=1e-6)
+    diameter_m: float = param(unit='m', lo=1e-3, doc='hull diameter (surface buoyancy)')
+
+
+HYDRO_COEFFICIENTS = (
+    'X_udot', 'Y_vdot', 'Y_rdot', 'Z_wdot', 'Z_qdot', 'K_pdot', 'M_wdot', 'M_qdot', 'N_vdot',
+    'N_rdot', 'X_uu', 'X_u', 'Y_vv', 'Z_ww', 'Y_rr', 'Z_qq', 'M_ww', 'M_qq', 'N_vv', 'N_rr',
+    'K_pp', 'K_p', 'X_wq', 'X_qq', 'X_vr', 'X_rr', 'Y_wp', 'Y_pq', 'Z_vp', 'Z_rp', 'M_vp', 'M_rp',
+    'N_wp', 'N_pq', 'Y_ur', 'Z_uq', 'Y_uv', 'Z_uw', 'M_uw', 'N_uv', 'M_uq', 'N_ur', 'Y_uudr',
+    'N_uudr', 'Z_uuds', 'M_uuds')
+
+
+@dataclass(frozen=True, kw_only=True)
+class Propeller:
+    """Thrust ``T = (1 - t) k ω|ω| (1 - J/J0)``, advance ratio ``J = 2π(1-w)u_r/(ωD)``.
+
+    ``t`` is the thrust deduction (the hull's suction on the propeller), ``w`` the wake
+    fraction; ``1 - J/J0`` is the linear open-water K_T(J) curve through zero thrust at J0.
+    """
+
+    diameter_m: float = param(unit='m', lo=1e-3)
+    wake_fraction: float = param(0.0, unit='-', lo=0.0, hi=0.9)
+    thrust_deduction: float = param(0.0, unit='-', lo=0.0, hi=0.5)
+    zero_thrust_advance_ratio: float = param(unit='-', lo=0.1)
+    thrust_coefficient: float = param(unit='N/(rad/s)2', lo=0.0)
+    roll_torque_coefficient: float = param(0.0, unit='N m/(rad/s)2')
+
+    @property
+    def advance_gain(self):
+        """``J/(J0 u_r/ω)`` = 2π(1-w)/(D J0), s/m: thrust falls by this × ω u_r."""
+        return 2.0 * math.pi * (1.0 - self.wake_fraction) / (
+            self.diameter_m * self.zero_thrust_advance_ratio)
+
+    def thrust(self, omega_p, u_r):
+        """Thrust (N) at shaft speed ``omega_p`` (rad/s) and water-relative surge ``u_r``."""
+        return (1.0 - self.thrust_deduction) * self.thrust_coefficient * (
+            omega_p * abs(omega_p) - self.advance_gain * abs(omega_p) * u_r)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Actuators:
+    """Fin and motor limits and first-order lags."""
+
+    fin_limit_rad: float = param(unit='rad', lo=0.0, hi=1.0)
+    fin_time_constant_s: float = param(unit='s', lo=1e-3)
+    propeller_time_constant_s: float = param(unit='s', lo=1e-3)
+    propeller_max_rad_s: float = param(unit='rad/s', lo=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class JointEntry:
+    """A JointState mapping for one actuator (see ``msg_adapters.joints``)."""
+
+    joint: str = param()
+    field: str = param()
+    scale: float = param(1.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class VehicleParams:
+    """A vehicle YAML (``config/vehicles/*.yaml``) as used by the 6-DOF simulator."""
+
+    name: str = param()
+    rigid_body: RigidBody = param()
+    hydrodynamics: Dict[str, float] = param()
+    propeller: Propeller = param()
+    actuators: Actuators = param()
+    joints: Dict[str, JointEntry] = param()
+
+    def __post_init__(self):
+        missing = [c for c in HYDRO_COEFFICIENTS if c not in self.hydrodynamics]
+        unknown = [c for c in self.hydrodynamics if c not in HYDRO_COEFFICIENTS]
+        if missing or unknown:
+            raise ValueError(f'hydrodynamics: missing {missing}, unknown {unknown}')
+
+
+def load_vehicle(path, overrides=None):
+    """Load a vehicle YAML, applying a nested mapping of ``overrides`` (validated)."""
+    data = read_yaml(path) or {}
+    if overrides:
+        data = merge(data, overrides)
+    try:
+        return from_mapping(VehicleParams, data)
+    except ConfigError as err:
+        raise ConfigError(f'{path}: {err}') from None
+
+
+class ModelInputError(ValueError):
+    """A model input is missing or not finite (the message names which)."""
+
+
+class Inputs(NamedTuple):
+    """What drives the 3-DOF model over a step.
+
+    ``rudder_rad`` in the vehicle file's sign convention (the yaw moment is
+    ``N_uudr u_r² δ_r``), ``propeller_rad_s`` shaft speed, ``roll_rad`` and ``pitch_rad`` (the
+    restoring terms), ``current_b`` = (u_c, v_c), the current in body axes (m/s).
+    """
+
+    rudder_rad: float
+    propeller_rad_s: float
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    current_b: tuple = (0.0, 0.0)
+
+
+class KineticModel:
+    """Eq. (6) in surge, sway, yaw for a ``VehicleParams``; ``nu_r`` is ``(u_r, v_r, r)``."""
+
+    def __init__(self, params, max_step_s=0.05):
+        self.params = params
+        rb, h = params.rigid_body, params.hydrodynamics
+        self.h = h
+        m, xg = rb.mass_kg, rb.cg_m[0]
+        self.m, self.xg, self.yg = m, xg, rb.cg_m[1]
+        self.M = np.array([[m - h['X_udot'], 0.0, 0.0],
+                           [0.0, m - h['Y_vdot'], m * xg - h['Y_rdot']],
+                           [0.0, m * xg - h['N_vdot'], rb.inertia_kg_m2[2] - h['N_rdot']]])
+        self.M_inv = np.linalg.inv(self.M)
+        self.max_step_s = max_step_s
+
+    def forces(self, nu_r, inputs):
+        """Right-hand side of eq. (6), ``(X, Y, N)`` (N, N, N m)."""
+        h, m, xg, yg = self.h, self.m, self.xg, self.yg
+        ur, vr, r = nu_r
+        u, v = ur + inputs.current_b[0], vr + inputs.current_b[1]
+        rb = self.params.rigid_body
+        W, B = rb.weight_n, rb.buoyancy_n
+        # Body-frame direction of gravity (third row of R_n_b) from roll and pitch.
+        sx = -math.sin(inputs.pitch_rad)
+        sy = math.sin(inputs.roll_rad) * math.cos(inputs.pitch_rad)
+        delta = inputs.rudder_rad
+        thrust = self.params.propeller.thrust(inputs.propeller_rad_s, ur)
+        X = ((W - B) * sx + h['X_uu'] * ur * abs(ur) + h['X_u'] * ur + h['X_vr'] * vr * r
+             + h['X_rr'] * r * r + thrust + m * (v * r + xg * r * r))
+        Y = ((W - B) * sy + h['Y_vv'] * vr * abs(vr) + h['Y_rr'] * r * abs(r)
+             + h['Y_ur'] * ur * r + h['Y_uv'] * ur * vr + h['Y_uudr'] * ur * ur * delta
+             + m * (-u * r + yg * r * r))
+        N = ((xg * W * sy - yg * W * sx) + h['N_vv'] * vr * abs(vr) + h['N_rr'] * r * abs(r)
+             + h['N_ur'] * ur * r + h['N_uv'] * ur * vr + h['N_uudr'] * ur * ur * delta
+             + m * (-xg * u * r - yg * v * r))
+        return np.array([X, Y, N])
+
+    def derivative(self, nu_r, inputs):
+        """``ν̇_r`` (m/s², m/s², rad/s²)."""
+        return self.M_inv @ self.forces(nu_r, inputs)
+
+    def step(self, nu_r, inputs, dt, r_measured=None):
+        """Advance ``nu_r`` by ``dt`` s with RK4 (sub-steps of at most ``max_step_s``).
+
+        With ``r_measured`` (rad/s, the gyro's yaw rate over the step) the yaw row is not
+        integrated: r is held at the measurement and only u_r, v_r follow eq. (6). A
+        directionally unstable hull (REMUS 100 is one: it needs its heading loop to fly
+        straight) makes an open-loop yaw rate wander off in a minute from any small error,
+        and the sway with it; the measured rate keeps the translational model honest.
+        Raises ``ModelInputError`` for a non-finite state or input.
+        """
+        if r_measured is not None:
+            nu_r = (nu_r[0], nu_r[1], r_measured)
+        values = (*nu_r, inputs.rudder_rad, inputs.propeller_rad_s, inputs.roll_rad,
+                  inputs.pitch_rad, *inputs.current_b, dt)
+        if not all(math.isfinite(v) for v in values):
+            names = ('u_r', 'v_r', 'r', 'rudder_rad', 'propeller_rad_s', 'roll_rad',
+                     'pitch_rad', 'u_c', 'v_c', 'dt')
+            bad = [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)]
+            raise ModelInputError(f'non-finite model input: {", ".join(bad)}')
+        x = np.asarray(nu_r, dtype=float)
+        n = max(1, int(math.ceil(dt / self.max_step_s)))
+        h = dt / n
+        keep = np.array([1.0, 1.0, 0.0 if r_measured is not None else 1.0])
+
+        def f(state):
+            return keep * self.derivative(state, inputs)
+        for _ in range(n):
+            k1 = f(x)
+            k2 = f(x + 0.5 * h * k1)
+            k3 = f(x + 0.5 * h * k2)
+            k4 = f(x + h * k3)
+            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        return x
+
+    def steady_surge(self, propeller_rad_s):
+        """Water-relative surge (m/s) at which thrust balances drag in straight, level flight."""
+        h = self.h
+        lo, hi = 0.0, 10.0
+        for _ in range(80):  # bisection: the net force falls monotonically with speed
+            u = 0.5 * (lo + hi)
+            net = self.params.propeller.thrust(propeller_rad_s, u) + h['X_uu'] * u * u + \
+                h['X_u'] * u
+            lo, hi = (u, hi) if net > 0.0 else (lo, u)
+        return 0.5 * (lo + hi)
+
+
+def propeller_surge(k_p, shaft_speeds):
+    """DL paper eq. (15): ``û = k_p sqrt(Σ n|n|)``, negative when the sum is (astern)."""
+    total = sum(n * abs(n) for n in shaft_speeds)
+    return math.copysign(k_p * math.sqrt(abs(total)), total)

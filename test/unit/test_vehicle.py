@@ -1,0 +1,146 @@
+"""The 3-DOF kinetic model (paper eq. 6) and the propeller model (DL paper eq. 15)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from model_aided_nav.core import frames
+from model_aided_nav.core.vehicle import Inputs, KineticModel, ModelInputError, load_vehicle, \
+    propeller_surge
+from model_aided_nav.resources import find
+from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
+from model_aided_nav.sim.vehicle6dof import STATE, Remus6Dof, rk4_step
+
+REMUS = find('config/vehicles', 'remus100')
+NEUTRAL = {'rigid_body': {'buoyancy_n': 299.0}}  # weight = buoyancy
+
+
+def model(**overrides):
+    return KineticModel(load_vehicle(REMUS, {**NEUTRAL, **overrides}))
+
+
+def settle(kinetic, inputs, seconds, nu_r=(0.5, 0.0, 0.0), dt=0.1):
+    x = np.asarray(nu_r, dtype=float)
+    for _ in range(int(seconds / dt)):
+        x = kinetic.step(x, inputs, dt)
+    return x
+
+
+def test_steady_surge_is_the_thrust_drag_balance():
+    kinetic = model()
+    h, p = kinetic.params.hydrodynamics, kinetic.params.propeller
+    omega = 157.0
+    # k ω² - k g ω u + X_uu u² + X_u u = 0 (u > 0, ω > 0)
+    a, b = -h['X_uu'], -h['X_u'] + p.thrust_coefficient * p.advance_gain * omega
+    c = -p.thrust_coefficient * omega ** 2
+    balance = (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
+    assert kinetic.steady_surge(omega) == pytest.approx(balance, abs=1e-9)
+    x = settle(kinetic, Inputs(rudder_rad=0.0, propeller_rad_s=omega), 120.0)
+    assert x[0] == pytest.approx(balance, abs=1e-4)
+    assert abs(x[1]) < 1e-9 and abs(x[2]) < 1e-9
+    assert 1.4 < balance < 1.7  # REMUS 100 cruises at about 1.5 m/s at 1500 rpm
+
+
+@pytest.mark.parametrize('rudder_deg', [-15.0, 10.0])
+def test_yaw_responds_with_the_sign_of_the_configured_rudder_moment(rudder_deg):
+    kinetic = model()
+    delta = math.radians(rudder_deg)
+    x = settle(kinetic, Inputs(rudder_rad=delta, propeller_rad_s=157.0), 30.0,
+               nu_r=(1.5, 0.0, 0.0))
+    n_uudr = kinetic.params.hydrodynamics['N_uudr']
+    assert np.sign(x[2]) == np.sign(n_uudr * delta) and abs(x[2]) > math.radians(2.0)
+    flipped = model(hydrodynamics={**kinetic.params.hydrodynamics, 'N_uudr': -n_uudr,
+                                   'Y_uudr': -kinetic.params.hydrodynamics['Y_uudr']})
+    y = settle(flipped, Inputs(rudder_rad=delta, propeller_rad_s=157.0), 30.0,
+               nu_r=(1.5, 0.0, 0.0))
+    assert np.sign(y[2]) == -np.sign(x[2])
+
+
+def test_coriolis_uses_the_earth_relative_velocity_as_eq_7():
+    """c(ν, ν_r): only the rigid-body part sees the current, through ν = ν_r + v_c."""
+    kinetic = model()
+    nu_r = np.array([1.5, 0.1, 0.2])
+    still = Inputs(rudder_rad=0.05, propeller_rad_s=150.0)
+    moving = still._replace(current_b=(0.3, -0.2))
+    m, xg, yg = kinetic.m, kinetic.xg, kinetic.yg
+    u_c, v_c, r = 0.3, -0.2, nu_r[2]
+    expected = np.array([m * v_c * r, -m * u_c * r, -m * xg * u_c * r - m * yg * v_c * r])
+    np.testing.assert_allclose(kinetic.forces(nu_r, moving) - kinetic.forces(nu_r, still),
+                               expected, rtol=1e-12, atol=1e-12)
+
+
+def test_finite_for_any_input_in_range():
+    kinetic = model()
+    rng = np.random.default_rng(4)
+    a = kinetic.params.actuators
+    x = np.array([1.0, 0.0, 0.0])
+    for _ in range(600):  # a minute of random actuation, held for 0.1 s each
+        inputs = Inputs(rudder_rad=rng.uniform(-a.fin_limit_rad, a.fin_limit_rad),
+                        propeller_rad_s=rng.uniform(0.0, a.propeller_max_rad_s),
+                        roll_rad=rng.uniform(-0.2, 0.2), pitch_rad=rng.uniform(-0.4, 0.4),
+                        current_b=tuple(rng.uniform(-0.5, 0.5, 2)))
+        x = kinetic.step(x, inputs, 0.1)
+        assert np.all(np.isfinite(x)) and abs(x[0]) < 3.0 and abs(x[1]) < 1.0
+
+
+@pytest.mark.parametrize('field', ['rudder_rad', 'propeller_rad_s', 'pitch_rad'])
+def test_nan_inputs_are_rejected_by_name(field):
+    inputs = Inputs(rudder_rad=0.0, propeller_rad_s=150.0)._replace(**{field: float('nan')})
+    with pytest.raises(ModelInputError, match=field):
+        model().step((1.5, 0.0, 0.0), inputs, 0.1)
+
+
+def test_the_3dof_model_follows_the_6dof_truth_in_level_manoeuvres():
+    """Same coefficients, heave/roll/pitch neglected: the paper's assumption holds to cm/s.
+
+    REMUS 100 is directionally unstable, so the yaw rate comes from the (truth) gyro.
+    """
+    params = load_vehicle(REMUS, NEUTRAL)
+    truth, kinetic = Remus6Dof(params), KineticModel(params)
+    pilot = Autopilot(AutopilotConfig())
+    x = np.zeros(STATE.SIZE)
+    x[STATE.NU] = (1.5, 0, 0, 0, 0, 0)
+    x[STATE.LAT], x[STATE.H] = math.radians(59.5), -30.0
+    x[STATE.Q] = frames.euler_to_quat(0.0, 0.0, 0.0)
+    x[STATE.PROP] = 157.0
+    nu_r = np.array([1.5, 0.0, 0.0])
+    errors = []
+    for k in range(1800):  # 3 min at 10 Hz, heading steps of 90 deg every 45 s
+        yaw_cmd = math.radians(90.0) * ((k // 450) % 2)
+        roll, pitch, yaw = frames.quat_to_euler(x[STATE.Q])
+        command = pilot.command(0.1, yaw_cmd, 30.0, 1.5, yaw, pitch, -x[STATE.H], x[5], x[4])
+        inputs = Inputs(rudder_rad=x[STATE.RUDDER], propeller_rad_s=x[STATE.PROP],
+                        roll_rad=roll, pitch_rad=pitch)
+        nu_r = kinetic.step(nu_r, inputs, 0.1, r_measured=x[5])
+        for _ in range(10):
+            x, _ = rk4_step(lambda s, command=command: truth.derivative(
+                s, command, lambda *_: ((0, 0, 0), (0, 0, 0))), x, 0.01)
+            x[STATE.Q] /= np.linalg.norm(x[STATE.Q])
+        errors.append(nu_r[:2] - x[[0, 1]])
+    mae = np.abs(np.array(errors)).mean(axis=0)
+    print(f'3-DOF vs 6-DOF MAE: surge {mae[0]:.4f} m/s, sway {mae[1]:.4f} m/s')
+    assert mae[0] < 0.02 and mae[1] < 0.02, mae
+
+
+def test_open_loop_yaw_of_an_unstable_hull_wanders_off():
+    """Why ``r_measured`` exists: open loop, REMUS turns by itself from a tiny error.
+
+    With zero rudder and a 1e-4 rad/s initial yaw-rate error it turns within a minute.
+    """
+    kinetic = model()
+    x = settle(kinetic, Inputs(rudder_rad=0.0, propeller_rad_s=157.0), 60.0,
+               nu_r=(1.5, 0.0, 1e-4))
+    assert abs(x[2]) > math.radians(2.0)
+    held = np.array([1.5, 0.0, 1e-4])
+    for _ in range(600):
+        held = kinetic.step(held, Inputs(rudder_rad=0.0, propeller_rad_s=157.0), 0.1,
+                            r_measured=0.0)
+    assert abs(held[1]) < 1e-6 and held[2] == 0.0
+
+
+def test_propeller_model_single_and_multiple():
+    assert propeller_surge(0.01, [150.0]) == pytest.approx(1.5)
+    assert propeller_surge(0.01, [150.0, 150.0]) == pytest.approx(1.5 * math.sqrt(2.0))
+    assert propeller_surge(0.01, [-150.0]) == pytest.approx(-1.5)
+    assert propeller_surge(0.01, [0.0]) == 0.0
