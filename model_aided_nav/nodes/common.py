@@ -30,8 +30,6 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from model_aided_nav.core.config import ConfigError, from_mapping, to_mapping
 
 INT_MAX = 2 ** 63 - 1
-OUTPUT_DEPTH = 100
-"""Queue of every output publisher (reliable): a second of IMU-rate output for a slow reader."""
 
 
 def _leaves(cls, prefix=''):

@@ -25,7 +25,7 @@ from model_aided_nav.core.types import ERROR, HealthStatus
 from model_aided_nav.ingest import Ingest
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.ordering import ArrivalOrder
-from model_aided_nav.nodes.common import OUTPUT_DEPTH, declare_config, input_events, \
+from model_aided_nav.nodes.common import declare_config, input_events, \
     input_qos, log_config, seconds, spin
 from model_aided_nav.settings import NavConfig
 
@@ -45,6 +45,8 @@ class FusionRos:
     input_reliability: Literal['reliable', 'best_effort'] = param(
         'reliable', doc='QoS of every input subscription')
     input_depth: int = param(1000, lo=1, doc='queue depth of every input subscription')
+    output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
+                              'for a recorder that may fall behind')
     odometry_rate_hz: float = param(10.0, unit='Hz', lo=0.1, hi=1000.0,
                                     doc='nav/odometry and nav/fix')
     status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0,
@@ -87,8 +89,9 @@ class FusionNode(Node):
         self.internal_errors = 0
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
         self.last_imu_take_ns = 0
-        self.publishers_ = {topic: self.create_publisher(
-            self.kit.cls(topics.OUTPUTS[topic]), topic, OUTPUT_DEPTH) for topic in outputs.TOPICS}
+        self.publishers_ = {topic: self.create_publisher(self.kit.cls(topics.OUTPUTS[topic]),
+                                                         topic, ros.output_depth)
+                            for topic in outputs.TOPICS}
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
         for topic, sensor in INPUT_SENSORS.items():
             msgtype = INPUT_TYPES.get(topic) or topics.INPUTS[topic]

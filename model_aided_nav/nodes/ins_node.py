@@ -22,7 +22,7 @@ from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 from model_aided_nav.ingest import imu_reader
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import OUTPUT_DEPTH, declare_config, input_events, \
+from model_aided_nav.nodes.common import declare_config, input_events, \
     input_qos, log_config, seconds, spin
 from model_aided_nav.settings import Interfaces
 
@@ -35,6 +35,8 @@ class InsRos:
 
     input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
     input_depth: int = param(1000, lo=1)
+    output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
+                              'for a recorder that may fall behind')
     buffer_s: float = param(2.0, unit='s', lo=0.05, doc='IMU kept for re-integration')
     fused_timeout_s: float = param(1.0, unit='s', lo=0.01,
                                    doc='older fused state: free-inertial is reported')
@@ -72,9 +74,9 @@ class InsNode(Node):
                                                  'nav/fix': ros.fused_timeout_s},
                                     required={'imu/data_raw'})
         self.odometry_pub = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS['ins/odometry']), 'ins/odometry', OUTPUT_DEPTH)
+            self.kit.cls(topics.OUTPUTS['ins/odometry']), 'ins/odometry', ros.output_depth)
         self.diagnostics_pub = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', OUTPUT_DEPTH)
+            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
         self.create_subscription(self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw',
                                  self.on_imu, qos,

@@ -17,6 +17,7 @@ from model_aided_nav.settings import NavConfig
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 RATE = 2.0  # at 4x two cores saturate and the recorder of IMU-rate ins/odometry falls behind
+DEEP = ['-p', 'ros.output_depth:=20000']  # the test's recorder may lag; a vehicle's need not
 INPUTS = ['imu/data_raw', 'dvl/twist', 'pressure', 'fix', 'compass', 'actuators/joint_states']
 
 
@@ -32,8 +33,8 @@ def live(ros_context, launch):
     common = datum_args(FIXTURE)
     recorder, played, _ = replay_through(
         ros_context, launch,
-        {'fusion_node': [*common, '-r', 'aiding/ground_velocity:=dvl/twist'],
-         'ins_node': common},
+        {'fusion_node': [*common, *DEEP, '-r', 'aiding/ground_velocity:=dvl/twist'],
+         'ins_node': [*common, *DEEP]},
         FIXTURE, INPUTS, ['imu/data_raw:2', *INPUTS[1:]],
         ['nav/odometry', 'ins/odometry', 'diagnostics'], RATE)
     with BagReader(FIXTURE) as bag:
