@@ -34,19 +34,24 @@ class Track:
 
 
 def read_fixes(path, topic):
-    """Stamps (s), (lat, lon, h) and NED covariances of a NavSatFix topic."""
+    """Stamps (s), (lat, lon, h) and NED covariances (N, 3, 3; NaN if none) of a NavSatFix."""
     t, position, cov = [], [], []
     with BagReader(path) as bag:
         for record in bag.records({topic: 'sensor_msgs/msg/NavSatFix'}):
             fix = ad.fix_from_navsat(record.msg)
             t.append(fix.t)
             position.append((fix.lat, fix.lon, fix.h))
-            cov.append(np.diag(fix.cov_ned) if fix.cov_ned is not None else np.full(3, np.nan))
+            cov.append(fix.cov_ned if fix.cov_ned is not None else np.full((3, 3), np.nan))
     return np.array(t), np.array(position), np.array(cov)
 
 
 def track(estimate_bag, truth_bag=None):
     """``Track`` of ``nav/fix`` in ``estimate_bag`` against the truth (default: same bag)."""
+    return _track(estimate_bag, truth_bag)[0]
+
+
+def _track(estimate_bag, truth_bag):
+    """``Track`` and the estimate's full NED covariances at its stamps."""
     t, est, cov = read_fixes(estimate_bag, 'nav/fix')
     t_ref, ref, _ = read_fixes(truth_bag or estimate_bag, 'sim/ground_truth_fix')
     if len(t) == 0 or len(t_ref) < 2:
@@ -57,7 +62,7 @@ def track(estimate_bag, truth_bag=None):
     datum = earth.Datum(float(truth[0, 0]), float(truth[0, 1]), 0.0)
     error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - \
         earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
-    return Track(t, error, np.sqrt(cov))
+    return Track(t, error, np.sqrt(np.diagonal(cov, axis1=1, axis2=2))), cov
 
 
 def _odometry(path, topic):
@@ -89,14 +94,7 @@ class Consistency:
 def consistency(estimate_bag, truth_bag=None):
     """``Consistency`` of ``nav/fix`` and ``nav/odometry`` against the simulator's truth."""
     truth_bag = truth_bag or estimate_bag
-    t, est, _ = read_fixes(estimate_bag, 'nav/fix')
-    covariances = []
-    with BagReader(estimate_bag) as bag:
-        for record in bag.records({'nav/fix': 'sensor_msgs/msg/NavSatFix'}):
-            covariances.append(ad.fix_from_navsat(record.msg).cov_ned)
-    errors = track(estimate_bag, truth_bag)
-    keep = np.isin(t, errors.t)
-    P = np.array(covariances)[keep]
+    errors, P = _track(estimate_bag, truth_bag)
     e = errors.error_ned
     nees_p = np.einsum('ki,kij,kj->k', e, np.linalg.inv(P), e)
     t_v, v, P_v = _odometry(estimate_bag, 'nav/odometry')
