@@ -19,9 +19,9 @@ The propeller model of the DL paper (eq. 15), ``û = k_p sqrt(Σ n|n|)`` over th
 shaft speeds, is ``propeller_surge``.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
-from typing import Dict, NamedTuple
+from typing import Any, Dict, NamedTuple, Optional
 
 import numpy as np
 
@@ -95,8 +95,33 @@ class JointEntry:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ModelSpec:
+    """How the navigation's 3-DOF model reads the actuators, and how good it is.
+
+    ``propellers`` name the actuators (keys of ``joints``) whose shaft speeds each give the
+    ``propeller`` section's thrust; ``rudder`` mixes fin angles into the one effective rudder
+    angle of the 3-DOF model (``δ_r = Σ gain · fin``: a cruciform tail is ``{rudder: 1}``, an X
+    tail ``{fin_1: 0.25, fin_2: -0.25, …}`` with the signs of its layout). ``identify`` fills
+    the rest from data.
+    """
+
+    propellers: tuple[str, ...] = param(('propeller',))
+    rudder: Dict[str, float] = field(default_factory=lambda: {'rudder': 1.0},
+                                     metadata={'doc': 'effective rudder = Σ gain · fin angle'})
+    propeller_gain: Optional[float] = param(
+        None, unit='m/s per rad/s', lo=0.0, doc='k_p of the propeller model (eq. 15)')
+    sigma_m_s: tuple[float, float, float] = param(
+        (0.05, 0.05, 0.05), unit='m/s', lo=0.0,
+        doc='1σ error of the model output u_r, v_r, w_r = 0 (identify: validation error)')
+    propeller_range_rad_s: Optional[tuple[float, float]] = param(
+        None, unit='rad/s', doc='shaft speeds the model was identified over')
+    rudder_range_rad: Optional[tuple[float, float]] = param(
+        None, unit='rad', doc='effective rudder angles the model was identified over')
+
+
+@dataclass(frozen=True, kw_only=True)
 class VehicleParams:
-    """A vehicle YAML (``config/vehicles/*.yaml``) as used by the 6-DOF simulator."""
+    """A vehicle YAML (``config/vehicles/*.yaml``): the 6-DOF simulator uses all of it."""
 
     name: str = param()
     rigid_body: RigidBody = param()
@@ -104,12 +129,19 @@ class VehicleParams:
     propeller: Propeller = param()
     actuators: Actuators = param()
     joints: Dict[str, JointEntry] = param()
+    model: ModelSpec = param(ModelSpec())
+    identification: Dict[str, Any] = field(
+        default_factory=dict, metadata={'doc': 'what identify fitted, its errors and data'})
 
     def __post_init__(self):
         missing = [c for c in HYDRO_COEFFICIENTS if c not in self.hydrodynamics]
         unknown = [c for c in self.hydrodynamics if c not in HYDRO_COEFFICIENTS]
         if missing or unknown:
             raise ValueError(f'hydrodynamics: missing {missing}, unknown {unknown}')
+        unmapped = [a for a in (*self.model.propellers, *self.model.rudder)
+                    if a not in self.joints]
+        if unmapped:
+            raise ValueError(f'model: actuators {unmapped} are not in joints')
 
 
 def load_vehicle(path, overrides=None):
@@ -128,22 +160,38 @@ class ModelInputError(ValueError):
 
 
 class Inputs(NamedTuple):
-    """What drives the 3-DOF model over a step.
+    """What drives the 3-DOF model over a step (floats, or arrays of equal shape).
 
-    ``rudder_rad`` in the vehicle file's sign convention (the yaw moment is
-    ``N_uudr u_r² δ_r``), ``propeller_rad_s`` shaft speed, ``roll_rad`` and ``pitch_rad`` (the
-    restoring terms), ``current_b`` = (u_c, v_c), the current in body axes (m/s).
+    ``rudder_rad`` the effective rudder angle (``ModelSpec.rudder``) in the vehicle file's sign
+    convention (the yaw moment is ``N_uudr u_r² δ_r``); ``propeller_rad_s`` the shaft speed, or
+    a tuple with one per propeller; ``roll_rad`` and ``pitch_rad`` (the restoring terms);
+    ``current_b`` = (u_c, v_c), the current in body axes (m/s).
     """
 
     rudder_rad: float
-    propeller_rad_s: float
+    propeller_rad_s: Any
     roll_rad: float = 0.0
     pitch_rad: float = 0.0
     current_b: tuple = (0.0, 0.0)
 
+    def shafts(self):
+        """Return the shaft speeds as a tuple."""
+        p = self.propeller_rad_s
+        return tuple(p) if isinstance(p, (tuple, list)) else (p,)
+
+
+SURGE, SWAY, YAW = 0, 1, 2
+ALL_ROWS = (True, True, True)
+TRANSLATION = (True, True, False)
+"""Rows of eq. (6) to integrate: all (open loop), or surge and sway with the yaw rate measured."""
+
 
 class KineticModel:
-    """Eq. (6) in surge, sway, yaw for a ``VehicleParams``; ``nu_r`` is ``(u_r, v_r, r)``."""
+    """Eq. (6) in surge, sway, yaw for a ``VehicleParams``; ``nu_r`` is ``(u_r, v_r, r)``.
+
+    Every method takes floats or numpy arrays (one column per case), so identification
+    integrates hundreds of data segments in one call with the same equations the vehicle flies.
+    """
 
     def __init__(self, params, max_step_s=0.05):
         self.params = params
@@ -154,8 +202,8 @@ class KineticModel:
         self.M = np.array([[m - h['X_udot'], 0.0, 0.0],
                            [0.0, m - h['Y_vdot'], m * xg - h['Y_rdot']],
                            [0.0, m * xg - h['N_vdot'], rb.inertia_kg_m2[2] - h['N_rdot']]])
-        self.M_inv = np.linalg.inv(self.M)
         self.max_step_s = max_step_s
+        self._rows = {}
 
     def forces(self, nu_r, inputs):
         """Right-hand side of eq. (6), ``(X, Y, N)`` (N, N, N m)."""
@@ -165,10 +213,11 @@ class KineticModel:
         rb = self.params.rigid_body
         W, B = rb.weight_n, rb.buoyancy_n
         # Body-frame direction of gravity (third row of R_n_b) from roll and pitch.
-        sx = -math.sin(inputs.pitch_rad)
-        sy = math.sin(inputs.roll_rad) * math.cos(inputs.pitch_rad)
+        sx = -np.sin(inputs.pitch_rad)
+        sy = np.sin(inputs.roll_rad) * np.cos(inputs.pitch_rad)
         delta = inputs.rudder_rad
-        thrust = self.params.propeller.thrust(inputs.propeller_rad_s, ur)
+        propeller = self.params.propeller
+        thrust = sum(propeller.thrust(w, ur) for w in inputs.shafts())
         X = ((W - B) * sx + h['X_uu'] * ur * abs(ur) + h['X_u'] * ur + h['X_vr'] * vr * r
              + h['X_rr'] * r * r + thrust + m * (v * r + xg * r * r))
         Y = ((W - B) * sy + h['Y_vv'] * vr * abs(vr) + h['Y_rr'] * r * abs(r)
@@ -179,54 +228,116 @@ class KineticModel:
              + m * (-xg * u * r - yg * v * r))
         return np.array([X, Y, N])
 
-    def derivative(self, nu_r, inputs):
-        """``ν̇_r`` (m/s², m/s², rad/s²)."""
-        return self.M_inv @ self.forces(nu_r, inputs)
+    def _solver(self, free):
+        """(free indices, known indices, M_ff⁻¹, M_fk) for a row selection, cached."""
+        if free not in self._rows:
+            f = [i for i in range(3) if free[i]]
+            k = [i for i in range(3) if not free[i]]
+            self._rows[free] = (f, k, np.linalg.inv(self.M[np.ix_(f, f)]),
+                                self.M[np.ix_(f, k)])
+        return self._rows[free]
+
+    def derivative(self, nu_r, inputs, free=ALL_ROWS, known_rate=None):
+        """``ν̇_r`` (m/s², m/s², rad/s²) of the ``free`` rows; the others' are ``known_rate``.
+
+        With a row's rate known (e.g. ṙ from the gyro), the free rows solve
+        ``M_ff ν̇_f = F_f − M_fk ν̇_k``: the measured motion, not the model's, couples in.
+        """
+        F = self.forces(nu_r, inputs)
+        f, k, M_ff_inv, M_fk = self._solver(tuple(free))
+        rate = np.zeros_like(F) if known_rate is None else np.array(known_rate, dtype=float) \
+            * np.ones_like(F)
+        rate[f] = np.tensordot(M_ff_inv, F[f] - np.tensordot(M_fk, rate[k], axes=1), axes=1)
+        return rate
+
+    def integrate(self, nu_r, inputs, dt, free=ALL_ROWS, start=None, end=None):
+        """RK4 over ``dt`` s (sub-steps of at most ``max_step_s``), inputs held.
+
+        The ``free`` rows follow eq. (6); the others go linearly from ``start`` to ``end``
+        (their measured values at both ends of the step; their rate is the ramp's slope).
+        """
+        free = tuple(bool(x) for x in free)
+        x = np.array(nu_r, dtype=float)
+        mask = np.array(free).reshape((3,) + (1,) * (x.ndim - 1))
+        a = x if start is None else np.where(mask, x, np.asarray(start, dtype=float))
+        b = a if end is None else np.where(mask, a, np.asarray(end, dtype=float))
+        slope = (b - a) / dt
+        n = max(1, int(math.ceil(dt / self.max_step_s - 1e-9)))
+        h = dt / n
+        x = np.where(mask, x, a)
+
+        def f(state, s):
+            return self.derivative(np.where(mask, state, a + slope * s), inputs, free, slope)
+        for i in range(n):
+            s0 = i * h
+            k1 = f(x, s0)
+            k2 = f(x + 0.5 * h * k1, s0 + 0.5 * h)
+            k3 = f(x + 0.5 * h * k2, s0 + 0.5 * h)
+            k4 = f(x + h * k3, s0 + h)
+            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        return np.where(mask, x, b)
 
     def step(self, nu_r, inputs, dt, r_measured=None):
-        """Advance ``nu_r`` by ``dt`` s with RK4 (sub-steps of at most ``max_step_s``).
+        """Advance ``nu_r`` by ``dt`` s; raises ``ModelInputError`` for a non-finite input.
 
-        With ``r_measured`` (rad/s, the gyro's yaw rate over the step) the yaw row is not
-        integrated: r is held at the measurement and only u_r, v_r follow eq. (6). A
-        directionally unstable hull (REMUS 100 is one: it needs its heading loop to fly
-        straight) makes an open-loop yaw rate wander off in a minute from any small error,
-        and the sway with it; the measured rate keeps the translational model honest.
-        Raises ``ModelInputError`` for a non-finite state or input.
+        With ``r_measured`` (rad/s: the gyro's yaw rate, a float held over the step or the pair
+        at its start and end) the yaw row is not integrated: r follows the measurement and
+        only u_r, v_r follow eq. (6). A directionally unstable hull (REMUS 100 is one: it
+        needs its heading loop to fly straight) makes an open-loop yaw rate wander off in a
+        minute from any small error, and the sway with it; the measured rate keeps the
+        translational model honest.
         """
-        if r_measured is not None:
-            nu_r = (nu_r[0], nu_r[1], r_measured)
-        values = (*nu_r, inputs.rudder_rad, inputs.propeller_rad_s, inputs.roll_rad,
-                  inputs.pitch_rad, *inputs.current_b, dt)
-        if not all(math.isfinite(v) for v in values):
-            names = ('u_r', 'v_r', 'r', 'rudder_rad', 'propeller_rad_s', 'roll_rad',
-                     'pitch_rad', 'u_c', 'v_c', 'dt')
-            bad = [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)]
+        if r_measured is None:
+            r0 = r1 = nu_r[2]
+        elif isinstance(r_measured, (tuple, list)):
+            r0, r1 = r_measured
+        else:
+            r0 = r1 = r_measured
+        values = {'u_r': nu_r[0], 'v_r': nu_r[1], 'r': r0, 'r_end': r1,
+                  'rudder_rad': inputs.rudder_rad, 'roll_rad': inputs.roll_rad,
+                  'pitch_rad': inputs.pitch_rad, 'u_c': inputs.current_b[0],
+                  'v_c': inputs.current_b[1], 'dt': dt,
+                  **{f'propeller_rad_s[{i}]': w for i, w in enumerate(inputs.shafts())}}
+        bad = [name for name, v in values.items() if not math.isfinite(v)]
+        if bad:
             raise ModelInputError(f'non-finite model input: {", ".join(bad)}')
-        x = np.asarray(nu_r, dtype=float)
-        n = max(1, int(math.ceil(dt / self.max_step_s)))
-        h = dt / n
-        keep = np.array([1.0, 1.0, 0.0 if r_measured is not None else 1.0])
-
-        def f(state):
-            return keep * self.derivative(state, inputs)
-        for _ in range(n):
-            k1 = f(x)
-            k2 = f(x + 0.5 * h * k1)
-            k3 = f(x + 0.5 * h * k2)
-            k4 = f(x + h * k3)
-            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        return x
+        if r_measured is None:
+            return self.integrate(nu_r, inputs, dt)
+        return self.integrate((nu_r[0], nu_r[1], r0), inputs, dt, TRANSLATION,
+                              (0.0, 0.0, r0), (0.0, 0.0, r1))
 
     def steady_surge(self, propeller_rad_s):
         """Water-relative surge (m/s) at which thrust balances drag in straight, level flight."""
         h = self.h
+        shafts = Inputs(0.0, propeller_rad_s).shafts()
         lo, hi = 0.0, 10.0
         for _ in range(80):  # bisection: the net force falls monotonically with speed
             u = 0.5 * (lo + hi)
-            net = self.params.propeller.thrust(propeller_rad_s, u) + h['X_uu'] * u * u + \
-                h['X_u'] * u
+            net = sum(self.params.propeller.thrust(w, u) for w in shafts) + \
+                h['X_uu'] * u * u + h['X_u'] * u
             lo, hi = (u, hi) if net > 0.0 else (lo, u)
         return 0.5 * (lo + hi)
+
+
+def actuator_inputs(spec, values):
+    """``(rudder_rad, shaft speeds)`` of an actuator-value mapping through a ``ModelSpec``.
+
+    Raises ``ModelInputError`` naming an actuator the mapping lacks or has non-finite.
+    """
+    missing = [a for a in (*spec.propellers, *spec.rudder) if a not in values]
+    if missing:
+        raise ModelInputError(f'actuator sample lacks {", ".join(missing)}')
+    bad = [a for a in (*spec.propellers, *spec.rudder) if not math.isfinite(values[a])]
+    if bad:
+        raise ModelInputError(f'non-finite actuator value: {", ".join(bad)}')
+    return effective_rudder(spec, values), tuple(values[a] for a in spec.propellers)
+
+
+def effective_rudder(spec, values):
+    """Return the 3-DOF rudder angle ``Σ gain · fin`` over ``spec.rudder`` (None if one lacks)."""
+    if any(a not in values for a in spec.rudder):
+        return None
+    return sum(gain * values[a] for a, gain in spec.rudder.items())
 
 
 def propeller_surge(k_p, shaft_speeds):

@@ -1,0 +1,349 @@
+"""Identification of the 3-DOF model and the propeller model from a trial mission.
+
+Data: per bag, a ``Series`` on the actuator grid: the reference water-relative velocity and yaw
+rate (truth in simulation, the DVL-aided navigation minus its current estimate otherwise),
+roll, pitch, the current in body axes, the effective rudder angle and the shaft speeds.
+
+Fit (output error, one row of eq. 6 at a time): the data are cut into segments of
+``segment_s``; in each, the row's state is simulated from the measured value at the segment
+start with the same ``KineticModel.integrate`` the vehicle flies, the other two rows following
+their measurements, and the parameters minimise the simulated-minus-measured velocity over all
+segments (``scipy.optimize.least_squares``). Rows separate because the other rows are measured:
+surge (added mass, quadratic and linear drag, thrust coefficient, advance ratio), sway and yaw
+(added mass/inertia, cross-flow damping, lift, rudder). A weak prior (1σ = 100 % of the prior
+file's value) keeps a parameter the data do not determine at its prior instead of letting it
+wander, and its standard error then says so; a row whose excitation is absent (no turns, one
+speed) is not fitted at all and a warning says why. Standard errors come from the Jacobian,
+inflated by the residuals' correlation time (segment residuals are not independent samples).
+
+Parameters kept at their priors, and why: mass, inertia, weight, buoyancy and centre of gravity
+(weighed and measured on land); thrust deduction and wake fraction (only the products the
+thrust coefficient and advance ratio carry are observable from speed alone); X_vr, X_rr, Y_rr,
+Y_rdot, N_vdot, N_vv (second-order in sway or yaw rate, or coupling added masses one to two
+orders smaller than the terms fitted: their effect on velocity is below the data's noise).
+"""
+
+from dataclasses import dataclass, replace
+import math
+
+import numpy as np
+
+from model_aided_nav.core.vehicle import Inputs, KineticModel, SURGE, SWAY, TRANSLATION, YAW
+
+ROWS = {
+    'surge': (SURGE, ('X_udot', 'X_uu', 'X_u', 'propeller.thrust_coefficient',
+                      'propeller.zero_thrust_advance_ratio')),
+    'sway': (SWAY, ('Y_vdot', 'Y_vv', 'Y_uv', 'Y_ur', 'Y_uudr')),
+    'yaw': (YAW, ('N_rdot', 'N_uv', 'N_ur', 'N_uudr', 'N_rr')),
+}
+ADDED_MASS = {'X_udot': 'mass', 'Y_vdot': 'mass', 'N_rdot': 'inertia'}
+PRIOR_SIGMA = 1.0       # prior 1σ, as a fraction of the prior value
+IDENTIFIED_BELOW = 0.3  # standard error (fraction of the scale) under which data determined it
+MIN_TURN_RATE = math.radians(2.0)   # rad/s: no turn faster than this -> no sway/yaw fit
+MIN_SPEED_SPREAD = 0.1  # m/s: surge std below this -> one speed, surge terms not separable
+MAX_ANGLE_OF_ATTACK_DEG = 8.0  # deg: the 3-DOF model neglects heave; beyond this it is not
+MIN_SURGE_M_S = 0.3     # m/s: below this the vehicle is not in flight (hydrodynamic forces ~ u²)
+
+
+class IdentificationError(ValueError):
+    """The data cannot identify the model (the message says what is missing)."""
+
+
+@dataclass
+class Series:
+    """One bag's data on a uniform grid of ``dt`` s; ``valid`` marks samples with every input.
+
+    ``nu_r`` (N, 3) reference ``[u_r, v_r, r]``; ``w_r`` (N,) reference heave through the
+    water (its spread is the model's heave error); ``shafts`` (N, P) shaft speeds (rad/s).
+    """
+
+    source: str
+    t: np.ndarray
+    dt: float
+    valid: np.ndarray
+    nu_r: np.ndarray
+    w_r: np.ndarray
+    roll: np.ndarray
+    pitch: np.ndarray
+    current_b: np.ndarray
+    rudder: np.ndarray
+    shafts: np.ndarray
+
+
+@dataclass
+class Batch:
+    """Equal-length segments side by side: arrays (steps, …, S)."""
+
+    dt: float
+    nu_r: np.ndarray      # (L+1, 3, S)
+    rudder: np.ndarray    # (L, S)
+    shafts: np.ndarray    # (L, P, S)
+    roll: np.ndarray      # (L, S)
+    pitch: np.ndarray     # (L, S)
+    current_b: np.ndarray  # (L, 2, S)
+
+    @property
+    def size(self):
+        """Number of segments."""
+        return self.nu_r.shape[2]
+
+    def inputs(self, k):
+        """Return the ``Inputs`` held over step k (arrays over segments)."""
+        return Inputs(self.rudder[k], tuple(self.shafts[k]), self.roll[k], self.pitch[k],
+                      (self.current_b[k, 0], self.current_b[k, 1]))
+
+
+def in_flight(series, max_angle_of_attack_deg=MAX_ANGLE_OF_ATTACK_DEG,
+              min_surge_m_s=MIN_SURGE_M_S):
+    """Restrict the series to normal flight (the paper's 3-DOF assumption), and counts.
+
+    Samples with the angle of attack ``atan2(|w_r|, u_r)`` above the limit (the vehicle
+    holding depth on hull lift at low speed, steep depth changes) or surge below
+    ``min_surge_m_s`` become invalid: there heave and pitch dynamics the model leaves out
+    dominate, and fitting them would bend every coefficient.
+    """
+    out, counts = [], {'samples': 0, 'angle_of_attack': 0, 'slow': 0}
+    for s in series:
+        aoa = np.degrees(np.arctan2(np.abs(s.w_r), np.abs(s.nu_r[:, 0])))
+        steep = s.valid & (aoa > max_angle_of_attack_deg)
+        slow = s.valid & ~steep & (s.nu_r[:, 0] < min_surge_m_s)
+        counts['samples'] += int(np.sum(s.valid))
+        counts['angle_of_attack'] += int(np.sum(steep))
+        counts['slow'] += int(np.sum(slow))
+        out.append(replace(s, valid=s.valid & ~steep & ~slow))
+    return out, counts
+
+
+def runs(valid):
+    """``(start, stop)`` index pairs of the runs of True in ``valid``."""
+    edges = np.diff(np.concatenate([[0], valid.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
+
+
+def batch(series, length_s):
+    """Cut every valid run of every ``Series`` into segments of ``length_s`` (a ``Batch``)."""
+    dts = {round(s.dt, 9) for s in series}
+    if len(dts) != 1:
+        raise IdentificationError(f'bags have different actuator rates: dt {sorted(dts)} s')
+    dt = series[0].dt
+    L = max(2, int(round(length_s / dt)))
+    cuts = [(s, i) for s in series for a, b in runs(s.valid) for i in range(a, b - L, L)]
+    if not cuts:
+        raise IdentificationError(f'no stretch of {L * dt:.0f} s with every input in the data')
+
+    def stack(name, n):
+        return np.stack([getattr(s, name)[i:i + n] for s, i in cuts], axis=-1)
+    return Batch(dt=dt, nu_r=stack('nu_r', L + 1), rudder=stack('rudder', L),
+                 shafts=stack('shafts', L), roll=stack('roll', L),
+                 pitch=stack('pitch', L), current_b=stack('current_b', L))
+
+
+def whole(series):
+    """Each valid run of each series as its own one-segment ``Batch`` (for validation)."""
+    out = []
+    for s in series:
+        for a, b in runs(s.valid):
+            if b - a < 3:
+                continue
+            one = replace(s, valid=np.zeros_like(s.valid))
+            one.valid[a:b] = True
+            out.append(batch([one], (b - a - 1) * s.dt))
+    return out
+
+
+def simulate(model, data, free):
+    """Integrate the ``free`` rows over every segment; the others follow the data (L+1, 3, S)."""
+    x = data.nu_r[0].copy()
+    out = [x]
+    for k in range(data.nu_r.shape[0] - 1):
+        x = model.integrate(x, data.inputs(k), data.dt, free, data.nu_r[k], data.nu_r[k + 1])
+        out.append(x)
+    return np.stack(out)
+
+
+def with_values(params, values):
+    """``params`` with named coefficients replaced (``propeller.<field>`` or hydrodynamics)."""
+    hydro = dict(params.hydrodynamics)
+    propeller = {}
+    for name, value in values.items():
+        if name.startswith('propeller.'):
+            propeller[name.split('.', 1)[1]] = float(value)
+        else:
+            hydro[name] = float(value)
+    return replace(params, hydrodynamics=hydro,
+                   propeller=replace(params.propeller, **propeller))
+
+
+def value_of(params, name):
+    """Return a coefficient's value by the names of ``ROWS``."""
+    if name.startswith('propeller.'):
+        return getattr(params.propeller, name.split('.', 1)[1])
+    return params.hydrodynamics[name]
+
+
+def scale_of(params, name):
+    """Return a parameter's step unit: its prior, or a floor for small added masses."""
+    prior = abs(value_of(params, name))
+    kind = ADDED_MASS.get(name)
+    if kind == 'mass':
+        return max(prior, 0.05 * params.rigid_body.mass_kg)
+    if kind == 'inertia':
+        return max(prior, 0.05 * params.rigid_body.inertia_kg_m2[2])
+    return prior if prior > 0.0 else 1.0
+
+
+def correlation_time(residuals):
+    """Integrated autocorrelation time (in samples) of residuals (L, S), at least 1."""
+    r = residuals - residuals.mean(axis=0)
+    var = float(np.mean(r * r))
+    if var == 0.0:
+        return 1.0
+    tau = 1.0
+    for lag in range(1, r.shape[0] // 2):
+        rho = float(np.mean(r[lag:] * r[:-lag])) / var
+        if rho < 0.05:
+            break
+        tau += 2.0 * rho
+    return tau
+
+
+def excitation(series):
+    """Warnings about rows the data cannot identify: ``{row: reason}``."""
+    valid = np.concatenate([s.valid for s in series])
+    nu = np.concatenate([s.nu_r for s in series])[valid]
+    out = {}
+    if np.std(nu[:, 0]) < MIN_SPEED_SPREAD:
+        out['surge'] = (f'surge speed hardly varies (std {np.std(nu[:, 0]):.3f} m/s < '
+                        f'{MIN_SPEED_SPREAD}): fly several speeds to separate drag from thrust')
+    turn = np.max(np.abs(nu[:, 2]))
+    if turn < MIN_TURN_RATE:
+        reason = (f'no turns (max |r| {math.degrees(turn):.2f} deg/s < '
+                  f'{math.degrees(MIN_TURN_RATE):.0f}): sway and yaw terms are unidentifiable')
+        out['sway'] = out['yaw'] = reason
+    return out
+
+
+def fit_row(prior, data, row, names, free, max_nfev=60):
+    """Least-squares fit of one row's ``names``; returns (values, std_errors, residuals)."""
+    from scipy.optimize import least_squares  # the vehicle side never needs scipy.optimize
+
+    index = ROWS[row][0]
+    base = np.array([value_of(prior, n) for n in names])
+    scale = np.array([scale_of(prior, n) for n in names])
+
+    def residual_of(theta):
+        params = with_values(prior, dict(zip(names, base + scale * theta, strict=True)))
+        sim = simulate(KineticModel(params), data, free)
+        return (sim[1:, index] - data.nu_r[1:, index])
+
+    e0 = residual_of(np.zeros(len(names)))
+    sigma = max(float(np.sqrt(np.mean(e0 * e0))), 1e-6)
+    weight = 1.0
+    theta = np.zeros(len(names))
+    for _ in range(2):  # the second pass weights the prior with the first pass's residuals
+        def objective(th, noise=sigma * weight):
+            return np.concatenate([residual_of(th).ravel() / noise, th / PRIOR_SIGMA])
+        result = least_squares(objective, theta, method='trf', x_scale=1.0, diff_step=1e-4,
+                               max_nfev=max_nfev)
+        theta = result.x
+        e = residual_of(theta)
+        sigma = max(float(np.sqrt(np.mean(e * e))), 1e-9)
+        weight = math.sqrt(correlation_time(e))
+    J = result.jac
+    cov = np.linalg.pinv(J.T @ J)
+    se_theta = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return base + scale * theta, scale * se_theta, se_theta, e
+
+
+def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
+    """Fit ``prior`` (``VehicleParams``) to ``series``; returns ``(params, report dict)``."""
+    if not series:
+        raise IdentificationError('no data')
+    series, excluded = in_flight(series)
+    try:
+        data = batch(series, segment_s)
+    except IdentificationError as err:
+        raise IdentificationError(
+            f'{err} (of {excluded["samples"]} samples, {excluded["angle_of_attack"]} are above '
+            f'the {MAX_ANGLE_OF_ATTACK_DEG:.0f}° angle-of-attack limit and {excluded["slow"]} '
+            f'slower than {MIN_SURGE_M_S} m/s: the 3-DOF model needs level flight)') from None
+    skip = excitation(series)
+    params = prior
+    report = {'parameters': {}, 'residuals': {}, 'warnings': [], 'excluded': excluded,
+              'segments': {'count': data.size, 'length_s': (data.nu_r.shape[0] - 1) * data.dt}}
+    for i, row in enumerate(rows):
+        index, names = ROWS[row]
+        if row in skip:
+            report['warnings'].append(f'{row}: not fitted, kept at priors: {skip[row]}')
+            continue
+        free = tuple(j == index for j in range(3))
+        values, se, se_rel, e = fit_row(params, data, row, names, free)
+        params = with_values(params, dict(zip(names, values, strict=True)))
+        for name, v, s, rel in zip(names, values, se, se_rel, strict=True):
+            identified = bool(rel < IDENTIFIED_BELOW)
+            report['parameters'][name] = {'prior': float(value_of(prior, name)),
+                                          'value': float(v), 'std_error': float(s),
+                                          'identified': identified}
+            if not identified:
+                report['warnings'].append(
+                    f'{name}: weakly determined by the data (standard error {s:.3g}, '
+                    f'{100 * rel:.0f} % of its prior); the fit leans on the prior')
+        report['residuals'][row] = {'rms': float(np.sqrt(np.mean(e * e))),
+                                    'mae': float(np.mean(np.abs(e)))}
+        if progress is not None:
+            progress((i + 1) / len(rows))
+    return params, report
+
+
+def propeller_gain(series):
+    """Least-squares ``k_p`` of eq. (15) over the samples in flight: ``(k_p, std_error)``."""
+    series, _ = in_flight(series)
+    s = np.concatenate([np.sqrt(np.abs(np.sum(x.shafts * np.abs(x.shafts), axis=1)))[x.valid]
+                        for x in series])
+    u = np.concatenate([x.nu_r[x.valid, 0] for x in series])
+    if not np.any(s > 0.0):
+        raise IdentificationError('the propeller never turns in the data')
+    k = float(s @ u / (s @ s))
+    e = u - k * s
+    se = float(np.sqrt(np.mean(e * e) * correlation_time(e[:, None]) / (s @ s)))
+    return k, se
+
+
+def propeller_prediction(k_p, series):
+    """Eq. (15) over a series' samples (N,)."""
+    total = np.sum(series.shafts * np.abs(series.shafts), axis=1)
+    return np.sign(total) * k_p * np.sqrt(np.abs(total))
+
+
+def validate(params, series, segment_s=20.0):
+    """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
+
+    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, the yaw rate's MAE
+    (rad/s) when the yaw row is also integrated open loop over ``segment_s`` windows (REMUS-like
+    hulls are directionally unstable, so open-loop yaw is only meaningful over short spans),
+    the propeller model's surge MAE when ``params.model.propeller_gain`` is set, and the count.
+    """
+    model = KineticModel(params)
+    series, excluded = in_flight(series)
+    errors = []
+    for data in whole(series):
+        sim = simulate(model, data, TRANSLATION)
+        errors.append(sim[:, :2, 0] - data.nu_r[:, :2, 0])
+    e = np.concatenate(errors)
+    w = np.concatenate([s.w_r[s.valid] for s in series])
+    segments = batch(series, segment_s)
+    yaw = simulate(model, segments, (False, False, True))[:, YAW] - segments.nu_r[:, YAW]
+    out = {'surge_mae_m_s': float(np.mean(np.abs(e[:, 0]))),
+           'sway_mae_m_s': float(np.mean(np.abs(e[:, 1]))),
+           'surge_rms_m_s': float(np.sqrt(np.mean(e[:, 0] ** 2))),
+           'sway_rms_m_s': float(np.sqrt(np.mean(e[:, 1] ** 2))),
+           'heave_rms_m_s': float(np.sqrt(np.mean(w * w))),
+           'yaw_rate_mae_rad_s': float(np.mean(np.abs(yaw[1:]))),
+           'yaw_rate_window_s': (segments.nu_r.shape[0] - 1) * segments.dt,
+           'samples': int(len(e)), 'excluded': excluded}
+    k_p = params.model.propeller_gain
+    if k_p is not None:
+        u = np.concatenate([propeller_prediction(k_p, s)[s.valid] - s.nu_r[s.valid, 0]
+                            for s in series])
+        out['propeller_model_surge_mae_m_s'] = float(np.mean(np.abs(u)))
+    return out

@@ -1,0 +1,100 @@
+"""Identification on data the 3-DOF model generated itself: it must find the generator."""
+
+from dataclasses import replace
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from model_aided_nav.core import identification as ident
+from model_aided_nav.core.vehicle import Inputs, KineticModel, load_vehicle
+from model_aided_nav.resources import find
+from model_aided_nav.trials import read_series
+
+REMUS = load_vehicle(find('config/vehicles', 'remus100'))
+SPEED_STEPS_3MIN = Path(__file__).resolve().parents[2] / 'bags' / 'speed_steps_3min'
+
+
+def generated(params, seconds=900.0, dt=0.1, turns=True, seed=0):
+    """Fly the 3-DOF model open loop through speed steps (and rudder steps) into a Series."""
+    rng = np.random.default_rng(seed)
+    model = KineticModel(params)
+    n = int(seconds / dt)
+    t = dt * np.arange(n + 1)
+    shaft = np.repeat(rng.uniform(80.0, 160.0, n // 300 + 1), 300)[:n + 1]
+    rudder = (np.repeat(rng.uniform(-0.15, 0.15, n // 100 + 1), 100)[:n + 1] if turns
+              else np.zeros(n + 1))
+    current = np.column_stack([0.05 * np.cos(t / 200.0), 0.03 * np.ones(n + 1)])
+    nu = np.zeros((n + 1, 3))
+    nu[0] = (model.steady_surge(shaft[0]), 0.0, 0.0)
+    for k in range(n):
+        inputs = Inputs(rudder[k], shaft[k], 0.0, 0.0, tuple(current[k]))
+        nu[k + 1] = model.step(nu[k], inputs, dt)
+    return ident.Series(source='generated', t=t, dt=dt, valid=np.ones(n + 1, bool), nu_r=nu,
+                        w_r=np.zeros(n + 1), roll=np.zeros(n + 1), pitch=np.zeros(n + 1),
+                        current_b=current, rudder=rudder, shafts=shaft[:, None])
+
+
+def perturbed(params, factor):
+    names = [n for _, names in ident.ROWS.values() for n in names]
+    return ident.with_values(params, {n: factor * ident.value_of(params, n) for n in names})
+
+
+def test_recovers_the_generating_model_from_a_prior_30_percent_off():
+    truth = REMUS
+    data = generated(truth)
+    assert np.max(np.abs(data.nu_r[:, 2])) > math.radians(5.0)  # it turns
+    params, report = ident.identify(perturbed(truth, 1.3), [data])
+    fitted = report['parameters']
+    for name in ('X_uu', 'X_u', 'propeller.thrust_coefficient', 'Y_uv', 'Y_uudr', 'N_uudr'):
+        true = ident.value_of(truth, name)
+        assert fitted[name]['value'] == pytest.approx(true, rel=0.05), name
+        assert fitted[name]['identified'], name
+    check = ident.validate(params, [generated(truth, seconds=300.0, seed=5)])
+    assert check['surge_mae_m_s'] < 2e-3 and check['sway_mae_m_s'] < 2e-3
+    assert report['warnings'] == [w for w in report['warnings'] if 'weakly' in w]
+
+
+def test_no_turns_leaves_sway_and_yaw_at_the_prior_and_says_why():
+    prior = perturbed(REMUS, 1.3)
+    params, report = ident.identify(prior, [generated(REMUS, seconds=600.0, turns=False)])
+    assert any(w.startswith('yaw: not fitted') and 'no turns' in w for w in report['warnings'])
+    assert any(w.startswith('sway: not fitted') for w in report['warnings'])
+    for name in ident.ROWS['yaw'][1] + ident.ROWS['sway'][1]:
+        assert params.hydrodynamics[name] == prior.hydrodynamics[name]
+    assert report['parameters']['X_uu']['value'] == pytest.approx(
+        REMUS.hydrodynamics['X_uu'], rel=0.05)
+
+
+def test_one_speed_warns_that_drag_and_thrust_cannot_be_separated():
+    data = generated(REMUS, seconds=300.0)
+    data.shafts[:] = 150.0
+    data.nu_r[:, 0] = KineticModel(REMUS).steady_surge(150.0)
+    _, report = ident.identify(REMUS, [data], rows=('surge',))
+    assert any(w.startswith('surge: not fitted') and 'hardly varies' in w
+               for w in report['warnings'])
+
+
+def test_propeller_gain_is_the_least_squares_fit_of_eq_15():
+    data = generated(REMUS, seconds=300.0)
+    k, se = ident.propeller_gain([data])
+    s = data.shafts[:, 0]
+    assert k == pytest.approx(float(s @ data.nu_r[:, 0] / (s @ s)), rel=1e-12)
+    assert 0.0 < se < 0.1 * k
+
+
+def test_steep_flight_is_left_out_of_the_fit():
+    data = generated(REMUS, seconds=300.0)
+    data.w_r[:1000] = 0.5 * data.nu_r[:1000, 0]  # 27° angle of attack
+    flying, counts = ident.in_flight([data])
+    assert counts['angle_of_attack'] == 1000 and not flying[0].valid[:1000].any()
+    assert flying[0].valid[1000:].all()
+
+
+def test_a_bag_without_the_mapped_propeller_joint_is_named(tmp_path):
+    joints = dict(REMUS.joints)
+    joints['propeller'] = replace(joints['propeller'], joint='thruster_0')
+    vehicle = replace(REMUS, joints=joints)
+    with pytest.raises(ident.IdentificationError, match='thruster_0|propeller'):
+        read_series(SPEED_STEPS_3MIN, vehicle)
