@@ -1,0 +1,89 @@
+"""From trial bags to a vehicle file: read, fit, validate, write (``model-aided-nav identify``).
+
+``identify_bags`` returns the fitted ``VehicleParams`` (the prior file with fitted coefficients,
+the propeller model's ``k_p``, the model's error ``sigma_m_s`` and the actuator ranges it was
+identified over in its ``model`` section, and an ``identification`` summary) and the full
+report. ``write_vehicle`` writes it as YAML; ``load_vehicle`` reads it back.
+"""
+
+from dataclasses import replace
+import datetime
+import os
+
+import numpy as np
+import yaml
+
+from model_aided_nav.core import identification as ident
+from model_aided_nav.core.config import to_mapping
+from model_aided_nav.trials import read_series
+
+
+def _ranges(series):
+    flying, _ = ident.in_flight(series)
+    shafts = np.concatenate([s.shafts[s.valid] for s in flying])
+    rudder = np.concatenate([s.rudder[s.valid] for s in flying])
+    return ((float(shafts.min()), float(shafts.max())),
+            (float(rudder.min()), float(rudder.max())))
+
+
+def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
+                  segment_s=20.0, progress=None):
+    """Fit ``prior`` to ``bags``; validate on ``validate_bags`` (else in-sample)."""
+    def read(paths, what):
+        out, used = [], []
+        for i, path in enumerate(paths):
+            series, ref, streams = read_series(path, prior, reference, config)
+            out.append(series)
+            used.append({'bag': str(path), 'reference': ref, 'use': what,
+                         'samples': int(series.valid.sum()), 'duration_s': float(
+                             series.t[-1] - series.t[0]),
+                         'rejected_actuator_messages': streams.rejected_actuators})
+            if progress is not None:
+                progress(0.3 * (i + 1) / len(paths))
+        return out, used
+
+    train, data = read(bags, 'fit')
+    held_out, data_val = read(validate_bags, 'validation') if validate_bags else (train, [])
+    params, report = ident.identify(prior, train, segment_s, progress=None if progress is None
+                                    else lambda f: progress(0.3 + 0.6 * f))
+    k_p, k_p_se = ident.propeller_gain(train)
+    propeller_range, rudder_range = _ranges(train)
+    params = replace(params, model=replace(
+        params.model, propeller_gain=k_p, propeller_range_rad_s=propeller_range,
+        rudder_range_rad=rudder_range))
+    validation = ident.validate(params, held_out, segment_s)
+    validation['in_sample'] = not validate_bags
+    sigma = (validation['surge_rms_m_s'], validation['sway_rms_m_s'],
+             validation['heave_rms_m_s'])
+    params = replace(params, model=replace(params.model, sigma_m_s=sigma))
+    report.update({'propeller_model': {'k_p': k_p, 'std_error': k_p_se},
+                   'validation': validation, 'data': data + data_val,
+                   'prior': prior.name,
+                   'date_utc': datetime.datetime.now(datetime.timezone.utc).isoformat(
+                       timespec='seconds')})
+    summary = {'date_utc': report['date_utc'], 'prior': prior.name,
+               'bags': [d['bag'] for d in data], 'reference': sorted({d['reference']
+                                                                      for d in data}),
+               'standard_errors': {k: v['std_error'] for k, v in report['parameters'].items()},
+               'propeller_gain_std_error': k_p_se,
+               'validation': {k: validation[k] for k in ('surge_mae_m_s', 'sway_mae_m_s',
+                                                         'yaw_rate_mae_rad_s', 'in_sample')},
+               'warnings': list(report['warnings'])}
+    if progress is not None:
+        progress(1.0)
+    return replace(params, identification=summary), report
+
+
+def write_vehicle(params, path, force=False):
+    """Write ``params`` as a vehicle YAML (atomically; refuses to overwrite unless ``force``)."""
+    if os.path.exists(path) and not force:
+        raise FileExistsError(f'{path} exists (pass --force to replace it)')
+    header = ('# Vehicle file written by `model-aided-nav identify` '
+              f"({params.identification.get('date_utc', '')}).\n"
+              "# Fitted coefficients replace the prior's; identification: holds their "
+              'standard errors.\n# Units as in config/vehicles/remus100.yaml (SI, radians).\n')
+    text = header + yaml.safe_dump(to_mapping(params), sort_keys=False)
+    tmp = f'{path}.partial'
+    with open(tmp, 'w') as stream:
+        stream.write(text)
+    os.replace(tmp, path)

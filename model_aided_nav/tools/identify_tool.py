@@ -1,0 +1,87 @@
+"""``model-aided-nav identify BAG… --out VEHICLE.yaml``: fit the vehicle model to trial bags."""
+
+import json
+
+from model_aided_nav.core.config import ConfigError
+from model_aided_nav.core.identification import IdentificationError
+from model_aided_nav.core.vehicle import load_vehicle
+from model_aided_nav.identify import identify_bags, write_vehicle
+from model_aided_nav.resources import find
+from model_aided_nav.settings import load_nav_config
+from model_aided_nav.tools.errors import ToolError
+from model_aided_nav.tools.progress import Progress
+from model_aided_nav.trials import REFERENCES
+
+
+def add_parser(subparsers):
+    """Register the sub-command."""
+    parser = subparsers.add_parser(
+        'identify', help='fit the 3-DOF vehicle model and the propeller model to trial bags',
+        description=__doc__ + ' The bags need actuators/joint_states and either simulator '
+        'truth or a DVL (the DVL-aided navigation then gives the reference).')
+    parser.add_argument('bags', nargs='+', metavar='BAG', help='trial bags to fit')
+    parser.add_argument('--out', required=True, help='vehicle YAML to write')
+    parser.add_argument('--vehicle', default='remus100',
+                        help='prior vehicle file (name or path): rigid body, joints, priors')
+    parser.add_argument('--validate', nargs='+', default=[], metavar='BAG',
+                        help='held-out bags for the model error (default: the fit bags)')
+    parser.add_argument('--reference', default='auto', choices=REFERENCES,
+                        help='water-relative velocity reference (auto: truth if the bag has it)')
+    parser.add_argument('--config', help='navigation YAML for the DVL-aided reference run')
+    parser.add_argument('--segment-s', type=float, default=20.0,
+                        help='length of the output-error segments, s')
+    parser.add_argument('--report', help='write the full fit report as JSON')
+    parser.add_argument('--force', action='store_true', help='replace an existing --out')
+    parser.set_defaults(func=run)
+
+
+def run(args):
+    """Identify, write, summarize."""
+    if not args.segment_s > 0.5:
+        raise ToolError('--segment-s must be above 0.5 s')
+    try:
+        prior = load_vehicle(find('config/vehicles', args.vehicle))
+        config = load_nav_config(args.config) if args.config else None
+    except (ConfigError, ValueError) as err:
+        raise ToolError(str(err)) from None
+    progress = Progress('identify', 1.0)
+    try:
+        params, report = identify_bags(prior, args.bags, args.validate, args.reference,
+                                       config, args.segment_s, progress.update)
+        write_vehicle(params, args.out, args.force)
+    except (IdentificationError, ConfigError, FileExistsError) as err:
+        raise ToolError(str(err)) from None
+    finally:
+        progress.close()
+    if args.report:
+        with open(args.report, 'w') as stream:
+            json.dump(report, stream, indent=2)
+    print_summary(args.out, report)
+    return 0
+
+
+def print_summary(out, report):
+    """Print the fit in a few lines."""
+    print(f'{out}: fitted to {", ".join(d["bag"] for d in report["data"] if d["use"] == "fit")}'
+          f' (reference {", ".join(sorted({d["reference"] for d in report["data"]}))})')
+    ex = report['excluded']
+    print(f'  samples {ex["samples"]}, left out of the fit: {ex["angle_of_attack"]} above the '
+          f'angle-of-attack limit, {ex["slow"]} too slow; '
+          f'{report["segments"]["count"]} segments of {report["segments"]["length_s"]:.0f} s')
+    print(f'  {"parameter":36} {"prior":>10} {"fitted":>10} {"std err":>9}')
+    for name, p in report['parameters'].items():
+        mark = '' if p['identified'] else '  (weak)'
+        print(f'  {name:36} {p["prior"]:10.4g} {p["value"]:10.4g} {p["std_error"]:9.2g}{mark}')
+    pm = report['propeller_model']
+    print(f'  propeller model k_p {pm["k_p"]:.5g} ± {pm["std_error"]:.2g} m/s per rad/s')
+    for row, r in report['residuals'].items():
+        print(f'  {row:6} segment residual rms {r["rms"]:.4f}, mae {r["mae"]:.4f}')
+    v = report['validation']
+    where = 'in sample' if v['in_sample'] else 'held-out bags'
+    print(f'  validation ({where}): surge MAE {v["surge_mae_m_s"]:.4f} m/s, sway MAE '
+          f'{v["sway_mae_m_s"]:.4f} m/s, yaw rate MAE {v["yaw_rate_mae_rad_s"]:.5f} rad/s '
+          f'({v["yaw_rate_window_s"]:.0f}-s open-loop windows)')
+    if 'propeller_model_surge_mae_m_s' in v:
+        print(f'  propeller model alone: surge MAE {v["propeller_model_surge_mae_m_s"]:.4f} m/s')
+    for warning in report['warnings']:
+        print(f'  warning: {warning}')

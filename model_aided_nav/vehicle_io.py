@@ -1,0 +1,68 @@
+"""Messages in and out of ``core.model_velocity``: what vehicle_model_node and ``run`` share.
+
+``VehicleModelIO.handle(topic, msg)`` converts an ``actuators/joint_states`` (through the
+vehicle file's joint map), ``nav/odometry`` or ``nav/current`` message and returns the
+``model/velocity`` messages it releases; a message that cannot be converted is counted as
+invalid for its input and nothing raises.
+"""
+
+import msg_adapters as ad
+from model_aided_nav.core.model_velocity import ModelVelocity
+from model_aided_nav.core.vehicle import load_vehicle
+from model_aided_nav.resources import find
+
+INPUTS = ('actuators/joint_states', 'nav/odometry', 'nav/current')
+OUTPUT = 'model/velocity'
+
+
+def vehicle_of(interfaces):
+    """Load the vehicle file an ``Interfaces`` names (``ConfigError`` if it cannot)."""
+    return load_vehicle(find('config/vehicles', interfaces.vehicle))
+
+
+def joint_map(vehicle):
+    """Return the vehicle file's joints as ``msg_adapters`` JointSpecs."""
+    return {name: ad.JointSpec(j.joint, j.field, j.scale) for name, j in vehicle.joints.items()}
+
+
+class VehicleModelIO:
+    """One ``ModelVelocity`` behind message conversion for a vehicle and output convention."""
+
+    def __init__(self, kit, vehicle, config, interfaces):
+        self.kit = kit
+        self.core = ModelVelocity(vehicle, config)
+        self.joints = joint_map(vehicle)
+        self.convention = conv = ad.get_convention(interfaces.output_convention)
+        self.frame_id = conv.body_frame
+        self.invalid = {topic: 0 for topic in INPUTS}
+        self.last_error = ''
+        self.published = 0
+
+    def handle(self, topic, msg):
+        """Apply one input message; return the ``model/velocity`` messages now due."""
+        conv = self.convention
+        try:
+            if topic == 'actuators/joint_states':
+                sample = ad.actuators_from_joint_state(msg, self.joints)
+            elif topic == 'nav/odometry':
+                sample = ad.nav_solution_from_odometry(msg, conv.name)
+            else:
+                sample = ad.velocity_from_twist(msg, conv.name, 'world')
+        except (ad.MessageError, ValueError, AttributeError, TypeError) as err:
+            self.invalid[topic] += 1
+            self.last_error = f'{topic}: {err}'
+            return []
+        c = self.core
+        outputs = {'actuators/joint_states': c.actuators, 'nav/odometry': c.state,
+                   'nav/current': lambda s: c.current(s) or []}[topic](sample)
+        self.published += len(outputs)
+        return [ad.velocity_to_twist(self.kit, out, self.frame_id, conv.name) for out in outputs]
+
+    def health(self):
+        """Counters for diagnostics."""
+        out = self.core.health()
+        out.update({f'{topic}.unreadable': n for topic, n in self.invalid.items()})
+        out['published'] = self.published
+        if self.last_error:
+            out['last_unreadable'] = self.last_error
+        return out
