@@ -38,6 +38,7 @@ setup(
             'model-aided-nav = model_aided_nav.tools.cli:main',
             'fusion_node = model_aided_nav.nodes.fusion_node:main',
             'ins_node = model_aided_nav.nodes.ins_node:main',
+            'vehicle_model_node = model_aided_nav.nodes.vehicle_model_node:main',
         ],
     },
 )

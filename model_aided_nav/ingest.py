@@ -10,6 +10,9 @@ import math
 import msg_adapters as ad
 from model_aided_nav.core import frames
 from model_aided_nav.core.initialization import Initializer
+from model_aided_nav.core.types import ActuatorSample
+from model_aided_nav.core.vehicle import effective_rudder
+from model_aided_nav.vehicle_io import joint_map, vehicle_of
 
 DEG = math.pi / 180.0
 
@@ -46,10 +49,20 @@ class Ingest:
                                                       i.atmosphere_pa, i.gravity_m_s2),
             'fix': ad.fix_from_navsat,
             'heading': lambda m: ad.orientation_from_msg(m, i.compass_convention),
-            'model': lambda m: ad.velocity_from_twist(m, 'flu'),
-            'dl': lambda m: ad.velocity_from_twist(m, 'flu'),
-            'actuators': ad.actuators_from_joint_state,
+            'model': lambda m: ad.velocity_from_twist(m, i.output_convention),
+            'dl': lambda m: ad.velocity_from_twist(m, i.output_convention),
+            'actuators': self._actuators,
         }
+        self.vehicle = vehicle_of(i)
+        self.joints = joint_map(self.vehicle)
+
+    def _actuators(self, msg):
+        """Actuators through the vehicle's joint map, with the effective rudder (Algorithm 1)."""
+        sample = ad.actuators_from_joint_state(msg, self.joints)
+        rudder = effective_rudder(self.vehicle.model, sample.values)
+        if rudder is None:
+            return sample
+        return ActuatorSample(t=sample.t, values={**sample.values, 'rudder': rudder})
 
     def handle(self, sensor, msg):
         """Convert and apply one message of ``sensor`` (a name in ``ALL_SENSORS``)."""

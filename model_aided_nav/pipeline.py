@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import outputs, topics
+from model_aided_nav import outputs, topics, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import earth, frames, strapdown
 from model_aided_nav.core.fusion import Fusion
@@ -19,8 +19,10 @@ from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
 
 AIDING_SENSORS = {
     'dvl': {'imu', 'dvl', 'depth', 'fix', 'heading', 'actuators'},
+    'model': {'imu', 'depth', 'fix', 'heading', 'actuators', 'model'},
     'none': {'imu', 'depth', 'fix', 'heading', 'actuators'},
 }
+MODEL_AIDING = {'model'}  # modes that run the vehicle model (vehicle_model_node's core)
 OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
 
 
@@ -96,7 +98,10 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
     wanted = {**inputs, **topics.TRUTH}  # records() checks every type
     with BagReader(bag_path) as bag:
-        missing = bag.check(inputs, required={'imu/data_raw'})
+        produced = {vehicle_io.OUTPUT} if aiding in MODEL_AIDING else set()
+        required = {'imu/data_raw'} | ({'actuators/joint_states'} if produced else set())
+        missing = [t for t in bag.check(inputs, required=required)
+                   if SENSOR_OF_TOPIC[t] in AIDING_SENSORS[aiding] and t not in produced]
         start_ns = bag.start_ns
         datum = bag_datum(bag, config.interfaces)
         if init_from_truth:
@@ -124,10 +129,29 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         total = sum(bag.topics[topics.resolve(t)].count for t in wanted
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
-            for topic in (*outputs.TOPICS, 'aiding/source'):
+            written = (*outputs.TOPICS, 'aiding/source') + (
+                (vehicle_io.OUTPUT,) if aiding in MODEL_AIDING else ())
+            for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
-            nav_outputs = outputs.NavOutputs(ad.bag_kit(out.typestore), fusion,
-                                             config.interfaces, datum)
+            kit = ad.bag_kit(out.typestore)
+            nav_outputs = outputs.NavOutputs(kit, fusion, config.interfaces, datum)
+            model = vehicle_io.VehicleModelIO(
+                kit, vehicle_io.vehicle_of(config.interfaces), config.vehicle_model,
+                config.interfaces) if aiding in MODEL_AIDING else None
+
+            def dropped(sensor, stamp_ns):
+                stamp_s = (stamp_ns - start_ns) * 1e-9
+                return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s
+                           for o in outages)
+
+            def to_model(topic, msg):
+                """vehicle_model_node's part of the graph: its outputs go to the filter."""
+                for velocity in model.handle(topic, msg):
+                    stamp_ns = ad.stamp_to_ns(velocity.header.stamp)
+                    out.write(vehicle_io.OUTPUT, stamp_ns, velocity)
+                    if not dropped('model', stamp_ns):
+                        ingest.handle('model', velocity)
+
             source_written = False
             for i, record in enumerate(bag.records(wanted)):
                 topic = record.topic.lstrip('/')
@@ -135,17 +159,22 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     out.write(topic, record.t_recv_ns, record.msg)
                     continue
                 sensor = SENSOR_OF_TOPIC[topic]
-                stamp_s = ((record.t_stamp_ns or record.t_recv_ns) - start_ns) * 1e-9
-                if any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s for o in outages):
+                if topic in produced:
+                    continue  # the graph's own vehicle model replaces a recorded one
+                if dropped(sensor, record.t_stamp_ns or record.t_recv_ns):
                     continue
                 ingest.handle(sensor, record.msg)
+                if model is not None and sensor == 'actuators':
+                    to_model(topic, record.msg)
                 if sensor == 'imu' and fusion.initialized:
                     t_ns = ad.sec_to_ns(fusion.t)
                     if not source_written:
-                        out.write('aiding/source', t_ns, ad.string_msg(nav_outputs.kit, aiding))
+                        out.write('aiding/source', t_ns, ad.string_msg(kit, aiding))
                         source_written = True
                     for name, msg in nav_outputs.due(fusion.t):
                         out.write(name, t_ns, msg)
+                        if model is not None and name in vehicle_io.INPUTS:
+                            to_model(name, msg)
                 if progress is not None and i % 2000 == 0:
                     progress(i / max(total, 1))
             if not fusion.initialized:
@@ -153,5 +182,6 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                                  'a compass and a second of IMU, or --init-from-truth)')
             counts = dict(out.counts)
     return {'counts': counts, 'missing_inputs': missing,
+            'vehicle_model': model.health() if model is not None else None,
             'seeded_from_truth': bool(init_from_truth),
             'stats': {k: vars(v) for k, v in fusion.stats.items() if v.received}}

@@ -2,8 +2,9 @@
 
 The same YAML feeds the nodes (``--ros-args --params-file``, wrapped in ``/**:
 ros__parameters:``) and every bag tool (``--config``, either form). Sections:
-``interfaces`` (message conventions, mounting, water properties, map datum) and ``fusion``
-(``core.fusion.FusionConfig``).
+``interfaces`` (message conventions, mounting, water properties, map datum, vehicle file),
+``init``, ``fusion`` (``core.fusion.FusionConfig``) and ``vehicle_model`` (how the vehicle model
+runs as a velocity sensor).
 """
 
 from dataclasses import dataclass
@@ -14,6 +15,7 @@ from model_aided_nav.core import earth
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
 from model_aided_nav.core.fusion import FusionConfig
 from model_aided_nav.core.initialization import InitConfig
+from model_aided_nav.core.model_velocity import ModelVelocityConfig
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,6 +34,8 @@ class Interfaces:
                                 doc='for pressure to depth')
     datum_deg_m: Optional[tuple[float, float, float]] = param(
         None, doc="map origin lat (deg), lon (deg), h (m); default: the bag's, or the first fix")
+    vehicle: str = param('remus100', doc='vehicle file (config/vehicles name, or a path): '
+                         'actuator joint names and fin mixing, and the 3-DOF model')
 
     def datum(self):
         """Return the configured map origin as an ``earth.Datum``, or None."""
@@ -48,6 +52,7 @@ class NavConfig:
     interfaces: Interfaces = param(Interfaces())
     init: InitConfig = param(InitConfig())
     fusion: FusionConfig = param(FusionConfig())
+    vehicle_model: ModelVelocityConfig = param(ModelVelocityConfig())
 
 
 NODE_ONLY_KEYS = ('ros', 'use_sim_time')

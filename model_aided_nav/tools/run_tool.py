@@ -26,7 +26,8 @@ def add_parser(subparsers):
     parser.add_argument('--out', required=True, help='output bag folder (must not exist)')
     parser.add_argument('--config', help='navigation YAML (default: built-in defaults)')
     parser.add_argument('--aiding', default='dvl', choices=sorted(AIDING_SENSORS),
-                        help='velocity aiding: dvl (traditional aided INS) or none')
+                        help='velocity aiding: dvl (traditional aided INS), model (the vehicle '
+                        'model of interfaces.vehicle) or none')
     parser.add_argument('--outage', action='append', default=[], metavar='SENSOR:T0:T1',
                         help='drop a sensor in a window (s from the bag start); repeatable')
     parser.add_argument('--init-from-truth', action='store_true',
