@@ -28,8 +28,12 @@ def _ranges(series):
 
 def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
                   segment_s=20.0, progress=None):
-    """Fit ``prior`` to ``bags``; validate on ``validate_bags`` (else in-sample)."""
-    def read(paths, what):
+    """Fit ``prior`` to ``bags``; validate on ``validate_bags`` (else in-sample).
+
+    ``reference`` chooses the fit bags' water-velocity reference (``trials.REFERENCES``);
+    held-out bags use the best they have (``auto``).
+    """
+    def read(paths, what, reference):
         out, used = [], []
         for i, path in enumerate(paths):
             series, ref, streams = read_series(path, prior, reference, config)
@@ -38,12 +42,16 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
                          'samples': int(series.valid.sum()), 'duration_s': float(
                              series.t[-1] - series.t[0]),
                          'rejected_actuator_messages': streams.rejected_actuators})
+            if ref == 'nav':  # the constant current fitted from the headings flown
+                used[-1]['current_ne_m_s'] = [float(c) for c in streams.current_n[0, :2]]
             if progress is not None:
                 progress(0.3 * (i + 1) / len(paths))
         return out, used
 
-    train, data = read(bags, 'fit')
-    held_out, data_val = read(validate_bags, 'validation') if validate_bags else (train, [])
+    train, data = read(bags, 'fit', reference)
+    # Held-out bags are judged against the best reference they have (truth if simulated).
+    held_out, data_val = read(validate_bags, 'validation', 'auto') if validate_bags else \
+        (train, [])
     params, report = ident.identify(prior, train, segment_s, progress=None if progress is None
                                     else lambda f: progress(0.3 + 0.6 * f))
     k_p, k_p_se = ident.propeller_gain(train)

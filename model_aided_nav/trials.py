@@ -6,7 +6,8 @@ yaw rate, the current in body axes, and the reference water-relative velocity:
 
 - ``truth`` (simulated bags): ``sim/water_velocity``, ``sim/ground_truth``, ``sim/current``;
 - ``nav`` (any bag with a DVL): the offline pipeline runs DVL-aided first, and the reference is
-  the fused velocity minus the fused current, in body axes — what a user has on a real vehicle.
+  the fused velocity minus a constant current fitted from the headings flown
+  (``current_from_headings``), in body axes — what a user has on a real vehicle.
 
 ``auto`` takes truth when the bag has it. Samples where an input is missing (gaps, rejected
 messages) are marked invalid rather than bridged.
@@ -23,6 +24,7 @@ import msg_adapters as ad
 from model_aided_nav import topics
 from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import frames
+from model_aided_nav.core import identification as ident
 from model_aided_nav.core.identification import IdentificationError, Series
 from model_aided_nav.core.vehicle import ModelInputError, actuator_inputs
 from model_aided_nav.vehicle_io import joint_map
@@ -126,13 +128,56 @@ def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None
             current = _twists(bag, 'sim/current', stamped=True)
             water = _twists(bag, 'sim/water_velocity', stamped=True)
     if reference == 'nav':
-        state, current = _navigate(bag_path, config, progress)
+        state = _navigate(bag_path, config, progress)
+        current = current_from_headings(state, t_a, shafts)
         water = (None, None)
     return Streams(t_a, rudder, shafts, *state, *current, *water, rejected, error), reference
 
 
+MIN_HEADING_SPREAD = 0.5  # 1 - mean resultant length of the headings: 0 one way, 1 reciprocal
+
+
+def current_from_headings(state, actuator_t, shafts):
+    """Fit a constant current ``(t, c_n)`` to DVL-aided ground velocities at several headings.
+
+    A DVL-aided filter cannot see the current (nothing measures the water), so its estimate is
+    the prior. Flying through a current at different headings can: the ground velocity is
+    ``v_n = R(ψ) [f(û) cos θ, 0] + c_n`` with ``û = sqrt(Σ n|n|)`` (eq. 15's shape) and an
+    unknown speed map ``f(û) = a û + b û²``; least squares in (a, b, c_N, c_E) separates a
+    current fixed in n from a speed error fixed in b when the headings are spread (reciprocal
+    tracks, a lawn-mower). Raises ``IdentificationError`` when they are not.
+    """
+    t, euler, _, v_n = state
+    # Level flight only, as for the fit (ident.in_flight): steep or slow flight breaks f(û).
+    v_b = np.array([frames.euler_to_rotmat(*e).T @ v for e, v in zip(euler, v_n, strict=True)])
+    aoa = np.degrees(np.arctan2(np.abs(v_b[:, 2]), np.abs(v_b[:, 0])))
+    level = (aoa <= ident.MAX_ANGLE_OF_ATTACK_DEG) & (v_b[:, 0] >= ident.MIN_SURGE_M_S)
+    if np.sum(level) < 100:
+        raise IdentificationError(f'only {np.sum(level)} fused states in level flight: too '
+                                  'few to fit the current')
+    t_all, t, euler, v_n = t, t[level], euler[level], v_n[level]
+    i = np.clip(np.searchsorted(actuator_t, t), 0, len(actuator_t) - 1)
+    u = np.sqrt(np.abs(np.sum(shafts[i] * np.abs(shafts[i]), axis=1)))
+    cos_pitch, yaw = np.cos(euler[:, 1]), euler[:, 2]
+    spread = 1.0 - math.hypot(np.mean(np.cos(yaw)), np.mean(np.sin(yaw)))
+    if spread < MIN_HEADING_SPREAD:
+        raise IdentificationError(
+            f'the headings flown are too alike (spread {spread:.2f} < {MIN_HEADING_SPREAD}): '
+            'the current cannot be told from a speed error; fly reciprocal legs, or use '
+            '--reference truth on simulated data')
+    n = len(t)
+    A = np.zeros((2 * n, 4))
+    for k, axis in enumerate((np.cos(yaw), np.sin(yaw))):
+        rows = slice(k * n, (k + 1) * n)
+        A[rows, 0], A[rows, 1] = axis * cos_pitch * u, axis * cos_pitch * u * u
+        A[rows, 2 + k] = 1.0
+    b = np.concatenate([v_n[:, 0], v_n[:, 1]])
+    c_north, c_east = np.linalg.lstsq(A, b, rcond=None)[0][2:]
+    return t_all, np.tile([c_north, c_east, 0.0], (len(t_all), 1))
+
+
 def _navigate(bag_path, config, progress):
-    """Run the DVL-aided pipeline; the fused states and currents of its output."""
+    """Run the DVL-aided pipeline; return the fused states of its output."""
     from model_aided_nav.pipeline import run_offline
     from model_aided_nav.settings import load_nav_config
 
@@ -141,7 +186,7 @@ def _navigate(bag_path, config, progress):
         out = os.path.join(tmp, 'nav')
         run_offline(bag_path, out, config, aiding='dvl', progress=progress)
         with BagReader(out) as bag:
-            return _states(bag, 'nav/odometry'), _twists(bag, 'nav/current', stamped=False)
+            return _states(bag, 'nav/odometry')
 
 
 def _interp(t, t_src, values, max_gap):

@@ -155,9 +155,11 @@ def simulate(model, data, free):
     """Integrate the ``free`` rows over every segment; the others follow the data (L+1, 3, S)."""
     x = data.nu_r[0].copy()
     out = [x]
-    for k in range(data.nu_r.shape[0] - 1):
-        x = model.integrate(x, data.inputs(k), data.dt, free, data.nu_r[k], data.nu_r[k + 1])
-        out.append(x)
+    with np.errstate(over='ignore', invalid='ignore'):  # a trial step may diverge: see fit_row
+        for k in range(data.nu_r.shape[0] - 1):
+            x = model.integrate(x, data.inputs(k), data.dt, free, data.nu_r[k],
+                                data.nu_r[k + 1])
+            out.append(x)
     return np.stack(out)
 
 
@@ -234,7 +236,9 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
     def residual_of(theta):
         params = with_values(prior, dict(zip(names, base + scale * theta, strict=True)))
         sim = simulate(KineticModel(params), data, free)
-        return (sim[1:, index] - data.nu_r[1:, index])
+        # A diverging trial (an unstable parameter set) costs as much as a 10 m/s error.
+        return np.nan_to_num(sim[1:, index] - data.nu_r[1:, index], nan=10.0, posinf=10.0,
+                             neginf=-10.0).clip(-10.0, 10.0)
 
     e0 = residual_of(np.zeros(len(names)))
     sigma = max(float(np.sqrt(np.mean(e0 * e0))), 1e-6)

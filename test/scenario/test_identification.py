@@ -8,6 +8,7 @@ the same for a vehicle whose mass, drag and propeller differ by 30 % from the RE
 
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -74,3 +75,24 @@ def test_a_vehicle_30_percent_off_the_prior_is_recovered(simulated, tmp_path):
     check(report, vehicle)
     fitted = report['parameters']['propeller.thrust_coefficient']['value']
     assert abs(fitted - 1.3 * 2.695e-4) < abs(fitted - 2.695e-4)  # moved towards the truth
+
+
+def test_identified_from_the_dvl_aided_navigation_as_on_a_real_vehicle(simulated, tmp_path):
+    """Fit without truth, as on a real vehicle; judge against the held-out mission's truth.
+
+    The reference is the DVL-aided fused velocity minus a current fitted from the headings.
+    """
+    fit, _, _ = simulated('speed_steps', duration_s=FIT_S)
+    held_out, _, _ = simulated('square_current', duration_s=CHECK_S)
+    out, report_path = tmp_path / 'vehicle.yaml', tmp_path / 'report.json'
+    assert main(['identify', str(fit), '--reference', 'nav', '--validate', str(held_out),
+                 '--out', str(out), '--report', str(report_path)]) == 0
+    vehicle, report = load_vehicle(out), json.loads(report_path.read_text())
+    show('REMUS 100 from nav', report)
+    (fitted,) = [d for d in report['data'] if d['use'] == 'fit']
+    assert fitted['reference'] == 'nav'
+    error = np.hypot(*np.subtract(fitted['current_ne_m_s'], (0.02, 0.01)))
+    print(f"fitted current N/E {fitted['current_ne_m_s']} m/s (truth 0.02, 0.01): off by "
+          f"{error:.4f} m/s")
+    assert error < np.hypot(0.02, 0.01)  # better than taking the current as zero
+    check(report, vehicle)

@@ -10,7 +10,7 @@ import pytest
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.vehicle import Inputs, KineticModel, load_vehicle
 from model_aided_nav.resources import find
-from model_aided_nav.trials import read_series
+from model_aided_nav.trials import current_from_headings, read_series
 
 REMUS = load_vehicle(find('config/vehicles', 'remus100'))
 SPEED_STEPS_3MIN = Path(__file__).resolve().parents[2] / 'bags' / 'speed_steps_3min'
@@ -98,3 +98,20 @@ def test_a_bag_without_the_mapped_propeller_joint_is_named(tmp_path):
     vehicle = replace(REMUS, joints=joints)
     with pytest.raises(ident.IdentificationError, match='thruster_0|propeller'):
         read_series(SPEED_STEPS_3MIN, vehicle)
+
+
+def test_the_current_is_fitted_from_the_headings_flown():
+    """DVL-aided ground velocity on reciprocal legs at several speeds: current and speed map."""
+    t = np.arange(0.0, 1200.0, 0.1)
+    yaw = np.where((t // 200) % 2 == 0, 0.6, 0.6 + math.pi)
+    shaft = 90.0 + 15.0 * (t // 300)
+    u = 1.8 * np.tanh(shaft / 130.0)  # a speed map outside the fit's quadratic family
+    current = np.array([0.03, -0.02, 0.0])
+    v_n = np.column_stack([u * np.cos(yaw), u * np.sin(yaw), np.zeros_like(t)]) + current
+    euler = np.column_stack([np.zeros_like(t), np.zeros_like(t), yaw])
+    state = (t, euler, np.zeros((len(t), 3)), v_n)
+    _, c = current_from_headings(state, t, shaft[:, None])
+    np.testing.assert_allclose(c[0], current, atol=1e-3)
+    one_way = (t, np.column_stack([euler[:, :2], np.full_like(t, 0.6)]), state[2], v_n)
+    with pytest.raises(ident.IdentificationError, match='headings'):
+        current_from_headings(one_way, t, shaft[:, None])

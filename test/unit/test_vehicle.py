@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from model_aided_nav.core import frames
-from model_aided_nav.core.vehicle import Inputs, KineticModel, ModelInputError, load_vehicle, \
-    propeller_surge
+from model_aided_nav.core.config import ConfigError
+from model_aided_nav.core.vehicle import Inputs, KineticModel, ModelInputError, actuator_inputs, \
+    load_vehicle, propeller_surge
 from model_aided_nav.resources import find
 from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
 from model_aided_nav.sim.vehicle6dof import STATE, Remus6Dof, rk4_step
@@ -144,3 +145,26 @@ def test_propeller_model_single_and_multiple():
     assert propeller_surge(0.01, [150.0, 150.0]) == pytest.approx(1.5 * math.sqrt(2.0))
     assert propeller_surge(0.01, [-150.0]) == pytest.approx(-1.5)
     assert propeller_surge(0.01, [0.0]) == 0.0
+
+
+def test_an_x_tail_and_two_propellers_come_from_the_vehicle_file(tmp_path):
+    """Fin mixing and propeller list are data: an X tail's four fins make one rudder angle."""
+    fins = {f'fin_{i}': {'joint': f'tail_fin_{i}', 'field': 'position', 'scale': 1.0}
+            for i in range(1, 5)}
+    shafts = {side: {'joint': f'{side}_thruster', 'field': 'velocity', 'scale': 0.5}
+              for side in ('port', 'starboard')}
+    mix = {'fin_1': 0.25, 'fin_2': -0.25, 'fin_3': -0.25, 'fin_4': 0.25}
+    params = load_vehicle(REMUS, {'joints': {**fins, **shafts},
+                                  'model': {'propellers': ['port', 'starboard'], 'rudder': mix}})
+    values = {'fin_1': 0.1, 'fin_2': -0.1, 'fin_3': -0.1, 'fin_4': 0.1, 'port': 100.0,
+              'starboard': 120.0}
+    rudder, propellers = actuator_inputs(params.model, values)
+    assert rudder == pytest.approx(0.1) and propellers == (100.0, 120.0)
+    with pytest.raises(ModelInputError, match='fin_3'):
+        actuator_inputs(params.model, {k: v for k, v in values.items() if k != 'fin_3'})
+    # Two shafts each give the propeller section's thrust.
+    one = KineticModel(params).forces((1.0, 0.0, 0.0), Inputs(0.0, (100.0,)))
+    two = KineticModel(params).forces((1.0, 0.0, 0.0), Inputs(0.0, (100.0, 100.0)))
+    assert two[0] - one[0] == pytest.approx(params.propeller.thrust(100.0, 1.0))
+    with pytest.raises(ConfigError, match='not in joints'):
+        load_vehicle(REMUS, {'model': {'propellers': ['port']}})
