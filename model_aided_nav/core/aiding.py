@@ -124,16 +124,18 @@ def position(nominal, sample, r_b_fix, sigma, name='fix'):
 
 
 def heading(nominal, sample, sigma, offset_rad=0.0):
-    """Heading from a compass: ``z = ψ`` (rad, wrapped innovation).
+    """Heading from a compass: ``z = ψ + hb`` (rad, wrapped innovation).
 
-    ``offset_rad`` is added to the measurement (declination, a known mounting yaw).
+    ``offset_rad`` is added to the measurement (declination, a known mounting yaw); ``hb``
+    (``nominal.hb``) is the estimated unknown offset.
     """
     R = nominal.nav.R_n_b
-    psi = math.atan2(R[1, 0], R[0, 0])
+    psi = math.atan2(R[1, 0], R[0, 0]) + float(nominal.hb[0])
     measured = frames.quat_to_euler(sample.q_n_b)[2] + offset_rad
     y = math.atan2(math.sin(measured - psi), math.cos(measured - psi))
     horizontal = R[0, 0] ** 2 + R[1, 0] ** 2
     H = _H(1)
     H[0, LAYOUT.att] = [-R[0, 0] * R[2, 0] / horizontal, -R[1, 0] * R[2, 0] / horizontal, 1.0]
+    H[0, LAYOUT.hb] = 1.0
     var = sample.cov_att_n[2, 2] if sample.cov_att_n is not None else sigma ** 2
     return Measurement('heading', np.array([y]), H, np.array([[var]]))

@@ -2,7 +2,8 @@
 
 Nominal state (``Nominal``): the strapdown ``NavState`` plus gyro and accelerometer biases,
 the vehicle model's output error ``m`` (Δv_wb^b, body, m/s) and the sea current ``c``
-(v_ew^n, NED, m/s). Error state, 21 entries in named slices (``LAYOUT``):
+(v_ew^n, NED, m/s), the DVL's scale and misalignment and the compass offset. Error state,
+26 entries in named slices (``LAYOUT``):
 
 ======  =====  ===================================================================
 slice   size   meaning
@@ -15,6 +16,7 @@ slice   size   meaning
 ``m``   3      model output error Δv_wb^b, m/s (first-order Markov, paper eqs. 15, 17)
 ``c``   3      current v_ew^n, m/s (first-order Markov, paper eqs. 16, 18)
 ``dvl`` 4      DVL scale factor error and misalignment (rad, about the DVL axes)
+``hb``  1      compass heading offset, rad (declination error, deviation, mounting)
 ======  =====  ===================================================================
 
 Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude perturbation):
@@ -55,14 +57,15 @@ class Layout:
 
 
 LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3),
-                 ('dvl', 4)])
+                 ('dvl', 4), ('hb', 1)])
 
 
 class Nominal(NamedTuple):
     """Nominal (full) state: strapdown state and the slowly varying estimates.
 
     ``dvl`` is ``[scale error, misalignment x, y, z]``: the DVL measures
-    ``(1 + s) (I - S(θ)) R_dvl_b v`` for the configured alignment ``R_dvl_b``.
+    ``(1 + s) (I - S(θ)) R_dvl_b v`` for the configured alignment ``R_dvl_b``. ``hb`` is the
+    compass offset: it reads ``ψ + hb``.
     """
 
     nav: strapdown.NavState
@@ -71,6 +74,7 @@ class Nominal(NamedTuple):
     m: np.ndarray
     c: np.ndarray
     dvl: np.ndarray
+    hb: np.ndarray = np.zeros(1)  # never modified in place: inject builds a new one
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,7 @@ class ProcessNoise:
     current_sigma: tuple   # m/s per NED axis
     current_tau_s: tuple   # s per NED axis
     dvl_drift: tuple = (1e-5, 1e-5, 1e-5, 1e-5)  # 1σ growth per hour: scale, misalignment rad
+    compass_drift: float = 0.0  # rad, 1σ growth of the compass offset per hour
 
 
 def _markov(sigma, tau):
@@ -161,6 +166,7 @@ class ProcessModel:
                 self.Qc[block.start + i, block.start + i] = q
         for i, drift in enumerate(noise.dvl_drift):
             self.Qc[L.dvl.start + i, L.dvl.start + i] = _markov(drift, math.inf)[1]
+        self.Qc[L.hb, L.hb] = _markov(noise.compass_drift, math.inf)[1]
 
     def F(self, nominal, f_ib_b):
         """Continuous error dynamics at ``nominal`` with bias-corrected specific force."""
@@ -272,4 +278,5 @@ def inject(nominal, dx):
         nav.lon + dp[1] / ((R_E + nav.h) * math.cos(nav.lat)),
         nav.h - dp[2], nav.v_eb_n + dv, q)
     return Nominal(new_nav, nominal.b_g + dx[L.bg], nominal.b_a + dx[L.ba],
-                   nominal.m + dx[L.m], nominal.c + dx[L.c], nominal.dvl + dx[L.dvl])
+                   nominal.m + dx[L.m], nominal.c + dx[L.c], nominal.dvl + dx[L.dvl],
+                   nominal.hb + dx[L.hb])

@@ -96,6 +96,11 @@ class HeadingAiding:
     enabled: bool = param(True)
     sigma_deg: float = param(2.0, unit='deg', lo=1e-3, doc='when the message has none')
     offset_deg: float = param(0.0, unit='deg', doc='declination / mounting yaw to add')
+    offset_sigma_deg: float = param(
+        1.0, unit='deg', lo=0.0, doc='initial 1σ of an unknown constant compass offset, '
+        'estimated (fixes and DVL make heading observable in motion); 0: none')
+    offset_drift_deg_h: float = param(0.05, unit='deg', lo=0.0,
+                                      doc='1σ growth of that offset per hour')
     gate: Gate = param(Gate())
 
 
@@ -103,11 +108,15 @@ class HeadingAiding:
 class ColoredStates:
     """Markov models of the model output error (body) and the current (NED), paper eqs. 15-18."""
 
-    model_sigma_m_s: tuple[float, float, float] = param((0.05, 0.05, 0.1), unit='m/s', lo=0.0)
-    model_tau_s: tuple[float, float, float] = param((600.0, 600.0, 300.0), unit='s', lo=1.0)
-    current_sigma_m_s: tuple[float, float, float] = param((0.2, 0.2, 0.005), unit='m/s',
+    # Without a DVL, the model's water velocity measures v - c - R m: only the INS and these
+    # priors keep velocity, current and model error apart. Loose ones let the INS's velocity
+    # error leak into them: with (0.05 m/s, 600 s) and (0.2 m/s, 3 h), hugin_dropout's 30-min
+    # outage ended 243 m off; with these, 6 m (the identified REMUS model, compass offset on).
+    model_sigma_m_s: tuple[float, float, float] = param((0.02, 0.02, 0.1), unit='m/s', lo=0.0)
+    model_tau_s: tuple[float, float, float] = param((1800.0, 1800.0, 600.0), unit='s', lo=1.0)
+    current_sigma_m_s: tuple[float, float, float] = param((0.05, 0.05, 0.005), unit='m/s',
                                                           lo=0.0)
-    current_tau_s: tuple[float, float, float] = param((10800.0, 10800.0, 3600.0), unit='s',
+    current_tau_s: tuple[float, float, float] = param((21600.0, 21600.0, 3600.0), unit='s',
                                                       lo=1.0)
 
 
@@ -162,7 +171,8 @@ class FusionConfig:
             accel_bias_sigma=i.accel_bias_ug * 9.80665e-6, accel_bias_tau_s=i.accel_bias_tau_s,
             model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma_m_s,
             model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
-            current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s)
+            current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
+            compass_drift=self.heading.offset_drift_deg_h * DEG)
 
 
     def initial_covariance(self):
@@ -172,7 +182,8 @@ class FusionConfig:
                       [s.tilt_deg * DEG] * 2, [s.heading_deg * DEG],
                       [i.gyro_bias_deg_h * DEG / 3600.0] * 3, [i.accel_bias_ug * 9.80665e-6] * 3,
                       c.model_sigma_m_s, c.current_sigma_m_s, [self.dvl.scale_sigma],
-                      [self.dvl.misalignment_sigma_deg * DEG] * 3]
+                      [self.dvl.misalignment_sigma_deg * DEG] * 3,
+                      [self.heading.offset_sigma_deg * DEG]]
         return np.diag(sigma ** 2)
 
 
@@ -344,7 +355,7 @@ class Fusion:
             nav, c.b_g * math.exp(-dt / n.gyro_bias_tau_s),
             c.b_a * math.exp(-dt / n.accel_bias_tau_s),
             c.m * np.exp(-dt / np.asarray(n.model_tau_s)),
-            c.c * np.exp(-dt / np.asarray(n.current_tau_s)), c.dvl)
+            c.c * np.exp(-dt / np.asarray(n.current_tau_s)), c.dvl, c.hb)
 
     # -- measurements -----------------------------------------------------------------------
 

@@ -27,7 +27,7 @@ def nominal():
         frames.euler_to_quat(0.08, -0.05, 2.2))
     return eskf.Nominal(nav, np.array([2e-6, -1e-6, 3e-6]), np.array([1e-3, -2e-3, 5e-4]),
                         np.array([0.02, -0.01, 0.03]), np.array([0.05, -0.03, 0.002]),
-                        np.array([0.003, 0.002, -0.004, 0.001]))
+                        np.array([0.003, 0.002, -0.004, 0.001]), np.array([0.004]))
 
 
 def error_between(true, est):
@@ -41,7 +41,8 @@ def error_between(true, est):
     dx[L.att] = frames.quat_to_rotvec(frames.quat_multiply(
         true.nav.q_n_b, frames.quat_conjugate(est.nav.q_n_b)))
     for block, a, b in ((L.bg, true.b_g, est.b_g), (L.ba, true.b_a, est.b_a),
-                        (L.m, true.m, est.m), (L.c, true.c, est.c), (L.dvl, true.dvl, est.dvl)):
+                        (L.m, true.m, est.m), (L.c, true.c, est.c), (L.dvl, true.dvl, est.dvl),
+                        (L.hb, true.hb, est.hb)):
         dx[block] = a - b
     return dx
 
@@ -54,17 +55,17 @@ def propagate(state, dt):
         NOISE.current_tau_s))
     return eskf.Nominal(nav, state.b_g * math.exp(-dt / NOISE.gyro_bias_tau_s),
                         state.b_a * math.exp(-dt / NOISE.accel_bias_tau_s),
-                        state.m * decay[0], state.c * decay[1], state.dvl)
+                        state.m * decay[0], state.c * decay[1], state.dvl, state.hb)
 
 
 # Perturbation sizes per error block: big enough that float latitude (about 1e-9 m) is noise
 # far below the smallest entries (v/R ~ 1e-7 1/s), small enough to stay linear.
 SCALES = np.r_[[100.0] * 3, [1e-2] * 3, [1e-3] * 3, [1e-6] * 3, [1e-3] * 3, [1e-2] * 6,
-               [1e-3] * 4]
+               [1e-3] * 4, [1e-3]]
 # Float resolution of each error component (position: a float latitude on the ground;
 # velocity: eps times a few m/s; attitude: eps of a unit quaternion), with margin.
 RESOLUTION = np.r_[[2e-9] * 3, [1e-15] * 3, [4e-16] * 3, [1e-21] * 3, [1e-18] * 3, [1e-17] * 6,
-                   [1e-18] * 4]
+                   [1e-18] * 4, [1e-18]]
 
 
 def transition_fd(est, dt):
@@ -186,6 +187,6 @@ def test_joseph_correction_matches_the_textbook_form_and_stays_pd():
 def test_inject_then_error_between_round_trips():
     est = nominal()
     dx = RNG.normal(size=L.size) * np.r_[[1.0] * 3, [0.1] * 3, [1e-3] * 3, [1e-6] * 3,
-                                          [1e-3] * 3, [0.01] * 6, [1e-3] * 4]
+                                          [1e-3] * 3, [0.01] * 6, [1e-3] * 4, [1e-3]]
     np.testing.assert_allclose(error_between(eskf.inject(est, dx), est), dx, rtol=1e-6,
                                atol=1e-12)
