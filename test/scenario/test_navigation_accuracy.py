@@ -1,8 +1,10 @@
 """Accuracy of the aided INS on the hugin_dropout survey (navigation-grade IMU).
 
 20 minutes of the survey with a 10-minute fix outage (300-900 s): with DVL and fixes, with the
-DVL through the outage, and with neither (the paper's "traditional INS"). The full 95-minute
-experiment with the paper's 30-minute outage is reported in the issue notes.
+DVL through the outage, with neither (the paper's "traditional INS"), and with the vehicle model
+instead of the DVL (the model-aided INS; here the shipped REMUS 100 file, i.e. the simulator's
+own coefficients). The full 95-minute experiment with the paper's 30-minute outage, with a
+model identified from speed_steps, is reported in the issue notes.
 """
 
 import numpy as np
@@ -20,7 +22,8 @@ def runs(simulated, tmp_path_factory):
     path, scenario, _ = simulated('hugin_dropout', 1200.0)
     root = tmp_path_factory.mktemp('accuracy')
     cases = {'dvl': ('dvl', ()), 'dvl_outage': ('dvl', (Outage('fix', *OUTAGE),)),
-             'none_outage': ('none', (Outage('fix', *OUTAGE),))}
+             'none_outage': ('none', (Outage('fix', *OUTAGE),)),
+             'model_outage': ('model', (Outage('fix', *OUTAGE),))}
     out = {}
     for name, (aiding, outages) in cases.items():
         run_offline(path, root / name, NavConfig(), aiding=aiding, outages=outages)
@@ -65,3 +68,16 @@ def test_traditional_ins_drifts_without_velocity_aiding(runs):
     aided = float(in_outage(runs['dvl_outage']).horizontal.max())
     print(f'no DVL, no fixes for 10 min: max {free:.0f} m (DVL-aided {aided:.1f} m)')
     assert free > 20.0 * aided
+
+
+@pytest.mark.slow
+def test_model_aided_ins_through_a_fix_outage_without_dvl(runs):
+    outage = in_outage(runs['model_outage'])
+    model = float(outage.horizontal.max())
+    free = float(in_outage(runs['none_outage']).horizontal.max())
+    sigma = np.hypot(outage.sigma_ned[:, 0], outage.sigma_ned[:, 1])
+    inside = float(np.mean(outage.horizontal <= sigma))
+    print(f'model-aided, no DVL, no fixes for 10 min: max {model:.2f} m, inside 1 sigma '
+          f'{inside:.0%} (traditional INS {free:.0f} m, {free / model:.0f}x)')
+    assert model <= 10.0 and free >= 20.0 * model
+    assert inside >= 0.6
