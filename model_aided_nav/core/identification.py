@@ -226,7 +226,11 @@ def excitation(series):
 
 
 def fit_row(prior, data, row, names, free, max_nfev=60):
-    """Least-squares fit of one row's ``names``; returns (values, std_errors, residuals)."""
+    """Fit one row's ``names`` by least squares.
+
+    Returns the values, their standard errors, the standard errors as fractions of each
+    parameter's scale (``scale_of``), and the final residuals (steps, segments).
+    """
     from scipy.optimize import least_squares  # the vehicle side never needs scipy.optimize
 
     index = ROWS[row][0]
