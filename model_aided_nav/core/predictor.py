@@ -36,6 +36,7 @@ class OutputPredictor:
         self.b = np.zeros(6)
         self.anchor = None  # (earth.Datum at the fused point, its map position p_n)
         self.rejected = 0
+        self.superseded = 0  # samples older than a fused state that arrived before them
         self._last = None  # (previous raw, last raw) samples integrated up to ``t``
 
     @property
@@ -57,8 +58,11 @@ class OutputPredictor:
         self.samples.append((t, values))
         while self.samples[-1][0] - self.samples[0][0] > self.buffer_s:
             self.samples.popleft()
-        if self.nav is not None and t > self.t:
-            self._integrate(t, values)
+        if self.nav is not None:
+            if t > self.t:
+                self._integrate(t, values)
+            elif t < self.t:
+                self.superseded += 1
         return True
 
     def reset(self, t, nav, b_g, b_a, p_map_n):

@@ -89,6 +89,7 @@ class FusionNode(Node):
         self.internal_errors = 0
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
         self.last_imu_take_ns = 0
+        self.quiet_ns = int(max(ros.imu_timeout_s, ros.reorder_window_s) * 1e9)
         self.publishers_ = {topic: self.create_publisher(self.kit.cls(topics.OUTPUTS[topic]),
                                                          topic, ros.output_depth)
                             for topic in outputs.TOPICS}
@@ -111,8 +112,9 @@ class FusionNode(Node):
         # Only the IMU stream advances the horizon: behind a backlog, a newer measurement is
         # taken before older IMU samples that still wait in their queue.
         if sensor == 'imu':
-            self.last_imu_take_ns = time.monotonic_ns()
             self.release(info['received_timestamp'])
+            self.last_imu_take_ns = time.monotonic_ns()  # after the work: a long re-run of
+            # the history is not an IMU gap, and more samples may wait in the queue
 
     def release(self, now_ns):
         """Apply the held messages that are due at reception time ``now_ns`` (wall ns)."""
@@ -120,8 +122,14 @@ class FusionNode(Node):
             self.apply(topic, sensor, msg)
 
     def release_without_imu(self):
-        """While no IMU sample is taken, release by the wall clock (an IMU gap, no IMU yet)."""
-        if time.monotonic_ns() - self.last_imu_take_ns > self.order.window_ns:
+        """While no IMU sample is taken, release by the wall clock (an IMU gap, no IMU yet).
+
+        Only after ``imu_timeout_s``: a node that is descheduled for longer than the reorder
+        window still has IMU samples in its queue, and releasing by the wall clock would put
+        the measurements received after them first. Held measurements lose nothing meanwhile
+        (without an IMU sample nothing is published).
+        """
+        if time.monotonic_ns() - self.last_imu_take_ns > self.quiet_ns:
             self.release(time.time_ns())
 
     def apply(self, topic, sensor, msg):

@@ -96,10 +96,15 @@ class InsNode(Node):
 
     def _imu(self, msg):
         sample = self.read_imu(msg)
+        superseded = self.predictor.superseded
         advanced = self.predictor.imu(sample.t, (*sample.omega_ib_b, *sample.f_ib_b))
         # A sample at or before the latest fused state is inside it: nothing new to publish.
         if advanced and self.predictor.ready and self.predictor.t == sample.t:
             self.odometry_pub.publish(self.odometry())
+        elif self.predictor.superseded != superseded:
+            # This node fell behind fusion_node (a loaded computer): say so at once, since
+            # these samples get no ins/odometry of their own.
+            self.publish_diagnostics()
 
     def on_fused(self, topic, msg):
         """Collect a fused state; restart the predictor once odometry and fix agree in stamp."""
@@ -158,6 +163,7 @@ class InsNode(Node):
                 (WARN, f'free-inertial for {free:.1f} s')
             status = HealthStatus('ins_node: predictor', level, message, {
                 'free_inertial_s': free, 'imu_rejected': self.predictor.rejected,
+                'imu_superseded': self.predictor.superseded,
                 'messages_rejected': self.rejected})
         statuses = [status] + self.monitor.health(now)
         if self.monitor.timed_out('imu/data_raw', now):

@@ -102,10 +102,12 @@ def replay(args):
     """Run the sub-command."""
     if not args.rate > 0:
         raise ToolError(f'--rate must be positive, got {args.rate}')
+    if args.depth < 1:
+        raise ToolError(f'--depth must be at least 1, got {args.depth}')
     rclpy.init()
     try:
         with BagReader(args.bag) as bag:
-            player = BagPlayer(bag, args.topics)
+            player = BagPlayer(bag, args.topics, depth=args.depth)
             if args.wait_for:
                 player.wait_for_subscribers(parse_wait_for(args.wait_for), args.wait_timeout)
             progress = Progress('replay', 1.0)
@@ -131,4 +133,7 @@ def add_parser(subparsers):
     parser.add_argument('--wait-for', nargs='+', metavar='TOPIC[:N]', default=[],
                         help='start once each of these topics has a subscriber (or N)')
     parser.add_argument('--wait-timeout', type=float, default=30.0, metavar='S')
+    parser.add_argument('--depth', type=int, default=1000, metavar='N',
+                        help='queue of each (reliable) publisher: a subscriber that falls '
+                        'behind by more loses messages (default 1000)')
     parser.set_defaults(func=replay)

@@ -77,12 +77,19 @@ def stop(process, timeout=10.0):
     return process.returncode, out
 
 
+# Every queue of the graph holds a whole committed bag: on a loaded machine (CI) a node may
+# fall behind the replay and catch up afterwards, but it must not lose a message. Whether it
+# keeps up at 1x is the bench's business, not the tests'.
+QUEUE = 50000
+
+
 def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, rate):
     """Start ``nodes`` ({name: ros args}), replay ``inputs`` of the bag, record ``outputs``.
 
     Returns the recorder, the replay's printed counts and {node: (exit code, output)}.
     """
-    processes = {name: launch(name, '--ros-args', *args) for name, args in nodes.items()}
+    deep = ['-p', f'ros.input_depth:={QUEUE}']
+    processes = {name: launch(name, '--ros-args', *deep, *args) for name, args in nodes.items()}
     recorder = Recorder(context, outputs)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(recorder)
@@ -94,10 +101,10 @@ def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, 
             assert time.monotonic() < deadline, 'the nodes never advertised their outputs'
             time.sleep(0.05)
         player = launch('model-aided-nav', 'replay', str(bag_path), '--rate', str(rate),
-                        '--topics', *inputs, '--wait-for', *wait_for)
-        played = player.communicate(timeout=600)[0]
+                        '--depth', str(QUEUE), '--topics', *inputs, '--wait-for', *wait_for)
+        played = player.communicate(timeout=900)[0]
         assert player.returncode == 0, played
-        recorder.settle()
+        recorder.settle(timeout_s=600.0)
         codes = {name: stop(p) for name, p in processes.items()}
     finally:
         executor.shutdown()

@@ -53,7 +53,13 @@ def test_nodes_over_dds_match_the_offline_pipeline(offline, live):
     ins = odometry_positions(live['recorder'].messages('ins/odometry'))
     first_fused = min(ins)
     expected = {t for t in live['imu_stamps'] if t >= first_fused}
-    assert expected <= set(ins), f'ins/odometry missed {len(expected - set(ins))} IMU samples'
+    # Except the samples a loaded machine delivered after a newer fused state: ins_node
+    # counts those in its diagnostics the moment it skips one.
+    predictor = [statuses(m)['ins_node: predictor'] for m in live['recorder'].messages(
+        'diagnostics') if any(s.name == 'ins_node: predictor' for s in m.status)]
+    superseded = max(int(p.get('imu_superseded', 0)) for p in predictor)
+    assert len(expected - set(ins)) == superseded, \
+        f'ins/odometry missed {len(expected - set(ins))} IMU samples, {superseded} superseded'
     # It follows the fused solution: between fused states it differs by the corrections
     # applied since (a fix moves the estimate by decimetres), not by drift.
     settled = [t for t in common if t in ins and t - first_fused > 60e9]

@@ -64,6 +64,21 @@ def test_predictor_reproduces_the_filter_between_fused_states():
     assert 0.9 < moved[0] < 1.1 and 0.4 < moved[1] < 0.6  # 0.99 s at (1, 0.5) m/s
 
 
+def test_predictor_counts_samples_that_come_after_a_newer_fused_state():
+    """A lagging ins_node gets the fused state at 1.0 s before the IMU samples up to it."""
+    nav0 = strapdown.NavState.from_arrays(math.radians(59), math.radians(10), -30.0,
+                                          [1.0, 0.0, 0.0], [0, 0, 0, 1])
+    predictor = OutputPredictor()
+    stream = list(imu_stream(150))
+    for t, values in stream[:50]:
+        predictor.imu(t, values)
+    predictor.reset(1.0, nav0, np.zeros(3), np.zeros(3), np.zeros(3))
+    for t, values in stream[50:]:
+        assert predictor.imu(t, values)
+    assert predictor.superseded == 50  # 0.50 ... 0.99 s: inside the fused state
+    assert predictor.t == stream[-1][0]
+
+
 def test_predictor_rejects_bad_and_repeated_samples():
     predictor = OutputPredictor()
     assert predictor.imu(0.0, (0.0,) * 5 + (-9.8,))
