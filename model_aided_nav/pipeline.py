@@ -5,24 +5,20 @@ fusion core; the outputs of the node graph are written at their rates, stamped w
 time that produced them. Deterministic: the same bag, config and options give the same bag.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import outputs, topics, vehicle_io
+from model_aided_nav import outputs, switch_io, topics, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import earth, frames, strapdown
 from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.switch import MODES
 from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
 
-AIDING_SENSORS = {
-    'dvl': {'imu', 'dvl', 'depth', 'fix', 'heading', 'actuators'},
-    'model': {'imu', 'depth', 'fix', 'heading', 'actuators', 'model'},
-    'none': {'imu', 'depth', 'fix', 'heading', 'actuators'},
-}
-MODEL_AIDING = {'model'}  # modes that run the vehicle model (vehicle_model_node's core)
+ALWAYS = {'imu', 'depth', 'fix', 'heading', 'actuators'}  # whatever the aiding mode
 OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
 
 
@@ -91,17 +87,24 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
 
     Returns a summary dict (message counts, rejections, whether the start was seeded).
     """
-    if aiding not in AIDING_SENSORS:
-        raise ValueError(f'--aiding must be one of {sorted(AIDING_SENSORS)} for now, '
-                         f'got {aiding!r}')
+    if aiding not in MODES:
+        raise ValueError(f'--aiding must be one of {", ".join(MODES)}, got {aiding!r}')
+    switch_config = replace(config.switch, mode=aiding)
+    source = switch_config.model_topic_source()
+    if source == 'dl':
+        raise ValueError(f'--aiding {aiding} with the dl model source needs the surge '
+                         'estimator, which this version does not have yet')
+    kinetic = source == 'kinetic'  # the graph runs vehicle_model_node's core
+    used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
+        {'model'} if kinetic else set())
     fusion = Fusion(config.fusion)
     inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
     wanted = {**inputs, **topics.TRUTH}  # records() checks every type
     with BagReader(bag_path) as bag:
-        produced = {vehicle_io.OUTPUT} if aiding in MODEL_AIDING else set()
-        required = {'imu/data_raw'} | ({'actuators/joint_states'} if produced else set())
+        produced = {vehicle_io.OUTPUT} if kinetic else set()
+        required = {'imu/data_raw'} | ({'actuators/joint_states'} if kinetic else set())
         missing = [t for t in bag.check(inputs, required=required)
-                   if SENSOR_OF_TOPIC[t] in AIDING_SENSORS[aiding] and t not in produced]
+                   if SENSOR_OF_TOPIC[t] in used and t not in produced]
         start_ns = bag.start_ns
         datum = bag_datum(bag, config.interfaces)
         if init_from_truth:
@@ -118,7 +121,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                 b_g, b_a = -e['bg'], -e['ba']
             fusion.initialize(odometry.t, nav, b_g=b_g, b_a=b_a)
             fusion.seeded_from_truth = True
-        ingest = Ingest(fusion, config, use=AIDING_SENSORS[aiding])
+        ingest = Ingest(fusion, config, use=used)
         custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': aiding,
                   'model_aided_nav.seeded_from_truth': str(bool(init_from_truth)).lower(),
                   'model_aided_nav.outages': ';'.join(f'{o.sensor}:{o.start_s}:{o.end_s}'
@@ -129,30 +132,40 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         total = sum(bag.topics[topics.resolve(t)].count for t in wanted
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
-            written = (*outputs.TOPICS, 'aiding/source') + (
-                (vehicle_io.OUTPUT,) if aiding in MODEL_AIDING else ())
+            written = (*outputs.TOPICS, switch_io.SOURCE) + ((vehicle_io.OUTPUT,) if kinetic
+                                                             else ())
             for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
             kit = ad.bag_kit(out.typestore)
             nav_outputs = outputs.NavOutputs(kit, fusion, config.interfaces, datum)
             model = vehicle_io.VehicleModelIO(
                 kit, vehicle_io.vehicle_of(config.interfaces), config.vehicle_model,
-                config.interfaces) if aiding in MODEL_AIDING else None
+                config.interfaces) if kinetic else None
+            switch = switch_io.SwitchIO(kit, switch_config, config.interfaces)
 
             def dropped(sensor, stamp_ns):
                 stamp_s = (stamp_ns - start_ns) * 1e-9
                 return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s
                            for o in outages)
 
+            def to_switch(topic, msg):
+                """aiding_switch_node's part of the graph: what it selects goes to the filter."""
+                for name, selected in switch.handle(topic, msg):
+                    if name == switch_io.SOURCE:
+                        t_ns = ad.sec_to_ns(fusion.t) if fusion.initialized else \
+                            ad.stamp_to_ns(msg.header.stamp)
+                        out.write(name, t_ns, selected)
+                    else:
+                        ingest.handle('dvl' if name == switch_io.GROUND else 'model', selected)
+
             def to_model(topic, msg):
-                """vehicle_model_node's part of the graph: its outputs go to the filter."""
+                """vehicle_model_node's part of the graph: its outputs go to the switch."""
                 for velocity in model.handle(topic, msg):
                     stamp_ns = ad.stamp_to_ns(velocity.header.stamp)
                     out.write(vehicle_io.OUTPUT, stamp_ns, velocity)
                     if not dropped('model', stamp_ns):
-                        ingest.handle('model', velocity)
+                        to_switch(vehicle_io.OUTPUT, velocity)
 
-            source_written = False
             for i, record in enumerate(bag.records(wanted)):
                 topic = record.topic.lstrip('/')
                 if topic in topics.TRUTH:
@@ -163,14 +176,14 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     continue  # the graph's own vehicle model replaces a recorded one
                 if dropped(sensor, record.t_stamp_ns or record.t_recv_ns):
                     continue
-                ingest.handle(sensor, record.msg)
+                if topic in switch_io.INPUTS:
+                    to_switch(topic, record.msg)
+                else:
+                    ingest.handle(sensor, record.msg)
                 if model is not None and sensor == 'actuators':
                     to_model(topic, record.msg)
                 if sensor == 'imu' and fusion.initialized:
                     t_ns = ad.sec_to_ns(fusion.t)
-                    if not source_written:
-                        out.write('aiding/source', t_ns, ad.string_msg(kit, aiding))
-                        source_written = True
                     for name, msg in nav_outputs.due(fusion.t):
                         out.write(name, t_ns, msg)
                         if model is not None and name in vehicle_io.INPUTS:
@@ -183,5 +196,6 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             counts = dict(out.counts)
     return {'counts': counts, 'missing_inputs': missing,
             'vehicle_model': model.health() if model is not None else None,
+            'switch': {**switch.core.counts, 'invalid': sum(switch.invalid.values())},
             'seeded_from_truth': bool(init_from_truth),
             'stats': {k: vars(v) for k, v in fusion.stats.items() if v.received}}

@@ -16,6 +16,7 @@ from model_aided_nav.core.config import ConfigError, from_mapping, merge, param,
 from model_aided_nav.core.fusion import FusionConfig
 from model_aided_nav.core.initialization import InitConfig
 from model_aided_nav.core.model_velocity import ModelVelocityConfig
+from model_aided_nav.core.switch import SwitchConfig
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -53,6 +54,7 @@ class NavConfig:
     init: InitConfig = param(InitConfig())
     fusion: FusionConfig = param(FusionConfig())
     vehicle_model: ModelVelocityConfig = param(ModelVelocityConfig())
+    switch: SwitchConfig = param(SwitchConfig())
 
 
 NODE_ONLY_KEYS = ('ros', 'use_sim_time')

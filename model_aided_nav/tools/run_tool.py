@@ -1,7 +1,8 @@
 """``model-aided-nav run BAG --out OUT_BAG``: the offline pipeline (no DDS), deterministic."""
 
 from model_aided_nav.core.config import ConfigError
-from model_aided_nav.pipeline import AIDING_SENSORS, Outage, run_offline
+from model_aided_nav.core.switch import MODES
+from model_aided_nav.pipeline import Outage, run_offline
 from model_aided_nav.settings import load_nav_config
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
@@ -25,9 +26,11 @@ def add_parser(subparsers):
     parser.add_argument('bag', help='input bag (rosbag2 folder, .mcap or .db3)')
     parser.add_argument('--out', required=True, help='output bag folder (must not exist)')
     parser.add_argument('--config', help='navigation YAML (default: built-in defaults)')
-    parser.add_argument('--aiding', default='dvl', choices=sorted(AIDING_SENSORS),
+    parser.add_argument('--aiding', default='dvl', choices=MODES,
                         help='velocity aiding: dvl (traditional aided INS), model (the vehicle '
-                        'model of interfaces.vehicle) or none')
+                        'model of interfaces.vehicle), auto (DVL while it is valid, else the '
+                        'model), both (DVL and model together), none; dl needs the surge '
+                        'estimator')
     parser.add_argument('--outage', action='append', default=[], metavar='SENSOR:T0:T1',
                         help='drop a sensor in a window (s from the bag start); repeatable')
     parser.add_argument('--init-from-truth', action='store_true',
