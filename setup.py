@@ -39,6 +39,8 @@ setup(
             'fusion_node = model_aided_nav.nodes.fusion_node:main',
             'ins_node = model_aided_nav.nodes.ins_node:main',
             'vehicle_model_node = model_aided_nav.nodes.vehicle_model_node:main',
+            'aiding_switch_node = model_aided_nav.nodes.aiding_switch_node:main',
+            'nav_bringup = model_aided_nav.nodes.nav_bringup:main',
         ],
     },
 )

@@ -16,11 +16,16 @@ from model_aided_nav.core import earth
 
 @dataclass
 class Track:
-    """Errors along a run: stamps (s), NED error (m, estimate minus truth), NED σ (m)."""
+    """Errors along a run: stamps (s), NED error (m, estimate minus truth), NED σ (m).
+
+    ``truth_ned``: the truth position (NED m from the first truth point), for distances and
+    trajectory plots.
+    """
 
     t: np.ndarray
     error_ned: np.ndarray
     sigma_ned: np.ndarray
+    truth_ned: np.ndarray = None
 
     @property
     def horizontal(self):
@@ -30,7 +35,8 @@ class Track:
     def window(self, start, end):
         """Return the part of the track with ``start <= t < end``."""
         keep = (self.t >= start) & (self.t < end)
-        return Track(self.t[keep], self.error_ned[keep], self.sigma_ned[keep])
+        return Track(self.t[keep], self.error_ned[keep], self.sigma_ned[keep],
+                     None if self.truth_ned is None else self.truth_ned[keep])
 
 
 def read_fixes(path, topic):
@@ -60,9 +66,9 @@ def _track(estimate_bag, truth_bag):
     t, est, cov = t[keep], est[keep], cov[keep]
     truth = np.column_stack([np.interp(t, t_ref, ref[:, i]) for i in range(3)])
     datum = earth.Datum(float(truth[0, 0]), float(truth[0, 1]), 0.0)
-    error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - \
-        earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
-    return Track(t, error, np.sqrt(np.diagonal(cov, axis1=1, axis2=2))), cov
+    truth_ned = earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
+    error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - truth_ned
+    return Track(t, error, np.sqrt(np.diagonal(cov, axis1=1, axis2=2)), truth_ned), cov
 
 
 def _odometry(path, topic):
@@ -107,3 +113,123 @@ def consistency(estimate_bag, truth_bag=None):
     nees_v = np.einsum('ki,kij,kj->k', dv, np.linalg.inv(P_v), dv)
     sigma_h = np.sqrt(P[:, 0, 0] + P[:, 1, 1])
     return Consistency(errors.t, nees_p, nees_v, errors.horizontal <= sigma_h)
+
+
+# -- the evaluate report ------------------------------------------------------------------
+
+
+def summary(track):
+    """DESIGN §9 keys of a (part of a) ``Track``: max/RMS/final error, distance, 1σ/2σ share.
+
+    ``within_Nsigma`` is the share of stamps whose horizontal error is inside N times the
+    horizontal bound ``sqrt(σ_N² + σ_E²)``.
+    """
+    h = track.horizontal
+    if len(h) == 0:
+        return {'max_m': None, 'rms_m': None, 'final_m': None, 'distance_m': 0.0,
+                'within_1sigma': None, 'within_2sigma': None, 'n': 0}
+    bound = np.hypot(track.sigma_ned[:, 0], track.sigma_ned[:, 1])
+    steps = np.diff(track.truth_ned[:, :2], axis=0) if track.truth_ned is not None else []
+    return {'max_m': float(h.max()), 'rms_m': float(np.sqrt(np.mean(h ** 2))),
+            'final_m': float(h[-1]),
+            'distance_m': float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0,
+            'within_1sigma': float(np.mean(h <= bound)),
+            'within_2sigma': float(np.mean(h <= 2.0 * bound)), 'n': int(len(h))}
+
+
+def read_currents(path, topic):
+    """Stamps (s) and NED current (N, 3) of ``nav/current`` or ``sim/current`` (ENU map)."""
+    stamped = topic == 'sim/current'
+    kind = 'geometry_msgs/msg/TwistStamped' if stamped else \
+        'geometry_msgs/msg/TwistWithCovarianceStamped'
+    read = ad.velocity_from_twist_stamped if stamped else ad.velocity_from_twist
+    t, v = [], []
+    with BagReader(path) as bag:
+        if topic not in (name.lstrip('/') for name in bag.topics):
+            return np.zeros(0), np.zeros((0, 3))
+        for record in bag.records({topic: kind}):
+            sample = read(record.msg, 'enu', 'world')
+            t.append(sample.t)
+            v.append(sample.v)
+    return np.array(t), np.array(v).reshape(-1, 3)
+
+
+def current_errors(estimate_bag, truth_bag=None):
+    """Stamps, estimated and true NED current at the estimate's stamps (None without truth)."""
+    t, c = read_currents(estimate_bag, 'nav/current')
+    t_ref, c_ref = read_currents(truth_bag or estimate_bag, 'sim/current')
+    if len(t) == 0 or len(t_ref) < 2:
+        return None
+    keep = (t >= t_ref[0]) & (t <= t_ref[-1])
+    t, c = t[keep], c[keep]
+    truth = np.column_stack([np.interp(t, t_ref, c_ref[:, i]) for i in range(3)])
+    return t, c, truth
+
+
+def direction_deg(c_ned):
+    """Return the current direction of eq. 19, ``atan2(east, north)`` in [0, 360) degrees."""
+    return np.degrees(np.arctan2(c_ned[..., 1], c_ned[..., 0])) % 360.0
+
+
+def windows(bag_path, extra=()):
+    """{name: (t0, t1) absolute s}: the run's outages, the scenario's USBL outages, ``extra``.
+
+    Outage times in the output bag are seconds from the input bag's start (recorded by
+    ``run``); ``extra`` holds (name, t0, t1) in the same convention.
+    """
+    from model_aided_nav.sim.scenario import load_scenario  # only for simulated bags
+    with BagReader(bag_path) as bag:
+        custom = bag.custom_data
+        start = int(custom.get('model_aided_nav.start_ns', bag.start_ns)) * 1e-9
+    spans = []
+    for item in filter(None, custom.get('model_aided_nav.outages', '').split(';')):
+        sensor, t0, t1 = item.split(':')
+        spans.append((f'{sensor}_outage', float(t0), float(t1)))
+    name = custom.get('model_aided_nav.scenario')
+    if name:
+        try:
+            usbl = load_scenario(name).sensors.usbl
+            spans += [('usbl_outage', float(a), float(b)) for a, b in usbl.outages_s]
+        except Exception:  # noqa: B902 - a renamed or foreign scenario: no windows from it
+            pass
+    spans += list(extra)
+    out = {}
+    for label, t0, t1 in spans:
+        key, k = label, 2
+        while key in out:
+            key, k = f'{label}_{k}', k + 1
+        out[key] = (start + t0, start + t1)
+    return out
+
+
+def report(estimate_bag, truth_bag=None, extra_windows=()):
+    """Return the ``evaluate --json`` mapping of one output bag (DESIGN §9 keys and more)."""
+    errors = track(estimate_bag, truth_bag)
+    with BagReader(estimate_bag) as bag:
+        custom = bag.custom_data
+    out = {'bag': str(estimate_bag), 'aiding': custom.get('model_aided_nav.aiding'),
+           'overall': summary(errors), 'windows': {},
+           'seeded_from_truth': custom.get('model_aided_nav.seeded_from_truth') == 'true'}
+    current = current_errors(estimate_bag, truth_bag)
+    rms = None
+    if current is not None:
+        t_c, c, c_true = current
+        err = np.linalg.norm((c - c_true)[:, :2], axis=1)
+        rms = float(np.sqrt(np.mean(err ** 2)))
+    out['current'] = {'rms_error_m_s': rms}
+    for name, (t0, t1) in windows(estimate_bag, extra_windows).items():
+        part = summary(errors.window(t0, t1))
+        if not part['n']:
+            continue  # outside this run (a scenario outage after a shortened mission)
+        part['start_s'], part['end_s'] = t0 - errors.t[0], t1 - errors.t[0]
+        if current is not None:
+            before = (t_c >= t0 - 600.0) & (t_c < t0)  # the 10 min before the window
+            if before.any():
+                mag, mag_true = (np.linalg.norm(x[before][-1, :2]) for x in (c, c_true))
+                dirs = direction_deg(np.array([c[before][-1], c_true[before][-1]]))
+                part['current_before'] = {
+                    'error_m_s': float(np.linalg.norm((c - c_true)[before][-1, :2])),
+                    'magnitude_m_s': float(mag), 'true_magnitude_m_s': float(mag_true),
+                    'direction_error_deg': float((dirs[0] - dirs[1] + 180.0) % 360.0 - 180.0)}
+        out['windows'][name] = part
+    return out

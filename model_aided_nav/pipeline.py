@@ -123,6 +123,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             fusion.seeded_from_truth = True
         ingest = Ingest(fusion, config, use=used)
         custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': aiding,
+                  'model_aided_nav.start_ns': str(start_ns),
                   'model_aided_nav.seeded_from_truth': str(bool(init_from_truth)).lower(),
                   'model_aided_nav.outages': ';'.join(f'{o.sensor}:{o.start_s}:{o.end_s}'
                                                       for o in outages)}

@@ -57,9 +57,21 @@ class Recorder(Node):
         cls = self.kit.cls(topics.OUTPUTS[topic])
         return [deserialize_message(raw, cls) for raw in self.raw[topic]]
 
-    def settle(self, quiet_s=1.5, timeout_s=60.0):
-        """Wait until the nodes have worked off their queues: no output for ``quiet_s``."""
+    def messages_at(self, topic, index):
+        """Return one received message of ``topic``, deserialized."""
+        return deserialize_message(self.raw[topic][index], self.kit.cls(topics.OUTPUTS[topic]))
+
+    def settle(self, quiet_s=1.5, timeout_s=60.0, done=None):
+        """Wait until the nodes have worked off their queues: no output for ``quiet_s``.
+
+        With ``done`` (a predicate on the recorder), first wait until it holds: a loaded
+        process can pause for longer than ``quiet_s`` with work still queued.
+        """
         deadline = time.monotonic() + timeout_s
+        while done is not None and not done(self):
+            if time.monotonic() > deadline:
+                raise AssertionError('the nodes never finished the bag')
+            time.sleep(0.2)
         last = None
         while time.monotonic() < deadline:
             now = sum(len(m) for m in self.raw.values())
@@ -83,8 +95,20 @@ def stop(process, timeout=10.0):
 QUEUE = 50000
 
 
-def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, rate):
+def last_stamp(topic, stamp_ns):
+    """Return a ``settle`` predicate: ``topic`` has a message stamped at/after ``stamp_ns``."""
+    def done(recorder):
+        if not recorder.raw[topic]:
+            return False
+        return ad.stamp_to_ns(recorder.messages_at(topic, -1).header.stamp) >= stamp_ns
+    return done
+
+
+def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, rate,
+                   done=None):
     """Start ``nodes`` ({name: ros args}), replay ``inputs`` of the bag, record ``outputs``.
+
+    ``done``: see ``Recorder.settle``.
 
     Returns the recorder, the replay's printed counts and {node: (exit code, output)}.
     """
@@ -104,7 +128,7 @@ def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, 
                         '--depth', str(QUEUE), '--topics', *inputs, '--wait-for', *wait_for)
         played = player.communicate(timeout=900)[0]
         assert player.returncode == 0, played
-        recorder.settle(timeout_s=600.0)
+        recorder.settle(timeout_s=600.0, done=done)
         codes = {name: stop(p) for name, p in processes.items()}
     finally:
         executor.shutdown()

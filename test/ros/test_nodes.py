@@ -6,7 +6,8 @@ faster than real time; their outputs must match the offline pipeline's on the sa
 
 from pathlib import Path
 
-from graph import datum_args, odometry_positions, offline_outputs, replay_through, statuses
+from graph import datum_args, last_stamp, odometry_positions, offline_outputs, replay_through, \
+    statuses
 import numpy as np
 import pytest
 
@@ -29,14 +30,15 @@ def offline(tmp_path_factory):
 
 
 @pytest.fixture
-def live(ros_context, launch):
+def live(offline, ros_context, launch):
     common = datum_args(FIXTURE)
     recorder, played, _ = replay_through(
         ros_context, launch,
         {'fusion_node': [*common, *DEEP, '-r', 'aiding/ground_velocity:=dvl/twist'],
          'ins_node': [*common, *DEEP]},
         FIXTURE, INPUTS, ['imu/data_raw:2', *INPUTS[1:]],
-        ['nav/odometry', 'ins/odometry', 'diagnostics'], RATE)
+        ['nav/odometry', 'ins/odometry', 'diagnostics'], RATE,
+        done=last_stamp('nav/odometry', max(offline['nav'])))
     with BagReader(FIXTURE) as bag:
         imu_stamps = [ad.stamp_to_ns(r.msg.header.stamp) for r in bag.records(['imu/data_raw'])]
     return {'recorder': recorder, 'played': played, 'imu_stamps': imu_stamps}

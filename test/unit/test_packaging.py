@@ -1,5 +1,6 @@
 """The package builds with colcon as on a full ROS install, laid out as ``ros2 run`` expects."""
 
+import ast
 import configparser
 from pathlib import Path
 import shutil
@@ -58,3 +59,14 @@ def test_installed_tool_runs_from_the_install_space(workspace):
     assert result.returncode == 0, result.stderr
     assert 'usage: model-aided-nav' in result.stdout
     assert str(workspace / 'install') in result.stdout.splitlines()[-1]
+
+
+def test_launch_file_starts_registered_executables(workspace):
+    """launch/ cannot run here (no launch_ros); it must parse and name real executables."""
+    launch = workspace / 'install/model_aided_nav/share/model_aided_nav/launch/nav.launch.py'
+    tree = ast.parse(launch.read_text())
+    nodes = next(n.value for n in tree.body if isinstance(n, ast.Assign)
+                 and n.targets[0].id == 'NODES')
+    names = ast.literal_eval(nodes)
+    assert set(names) <= set(registered_scripts(workspace))
+    assert {'fusion_node', 'ins_node', 'aiding_switch_node'} <= set(names)

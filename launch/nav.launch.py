@@ -1,0 +1,25 @@
+"""The node graph of DESIGN §5 as separate processes (full ROS install: ``ros2 launch``).
+
+``ros2 launch model_aided_nav nav.launch.py params_file:=nav.yaml [use_sim_time:=true]``
+starts the same nodes as ``nav_bringup`` (one process), each with the same parameter file.
+vehicle_model_node is started too; with ``switch.mode`` dvl or none it only idles.
+"""
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+NODES = ('fusion_node', 'ins_node', 'aiding_switch_node', 'vehicle_model_node')
+
+
+def generate_launch_description():
+    """Declare the arguments and one Node per executable of the graph."""
+    params = LaunchConfiguration('params_file')
+    sim_time = LaunchConfiguration('use_sim_time')
+    return LaunchDescription([
+        DeclareLaunchArgument('params_file', description='navigation parameter file'),
+        DeclareLaunchArgument('use_sim_time', default_value='false'),
+        *[Node(package='model_aided_nav', executable=name, name=name, output='screen',
+               parameters=[params, {'use_sim_time': sim_time}]) for name in NODES],
+    ])

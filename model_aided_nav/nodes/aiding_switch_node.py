@@ -1,0 +1,119 @@
+"""aiding_switch_node: which velocity fusion_node is given, DVL or a model (DESIGN §8).
+
+Subscribes ``dvl/twist`` and the model source's topic (``model/velocity`` for
+``switch.model_source: kinetic``, ``dl/velocity`` for ``dl``); republishes the selected
+messages unchanged on ``aiding/ground_velocity`` (DVL) and ``aiding/water_velocity``
+(model), and ``aiding/source`` (transient local, so a late subscriber still learns it) each
+time the choice changes. The decisions are ``switch_io.SwitchIO``'s, the same object
+``model-aided-nav run --aiding MODE`` uses. Diagnostics: the source, whether the DVL is
+trusted, forwarded and dropped counts, and the inputs' arrival.
+"""
+
+from dataclasses import dataclass
+from typing import Literal
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+import msg_adapters as ad
+from model_aided_nav import switch_io, topics
+from model_aided_nav.core.config import param
+from model_aided_nav.core.switch import SwitchConfig
+from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
+from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.nodes.common import declare_config, input_events, input_qos, log_config, \
+    seconds, spin
+from model_aided_nav.settings import Interfaces
+
+NAME = 'aiding_switch_node'
+SOURCE_TOPIC = {'kinetic': 'model/velocity', 'dl': 'dl/velocity'}
+
+
+@dataclass(frozen=True, kw_only=True)
+class SwitchRos:
+    """aiding_switch_node's own parameters."""
+
+    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
+    input_depth: int = param(1000, lo=1)
+    output_depth: int = param(100, lo=1)
+    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
+    dvl_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='diagnostics only')
+    model_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='diagnostics only')
+
+
+@dataclass(frozen=True, kw_only=True)
+class SwitchNodeConfig:
+    """The navigation YAML's ``interfaces`` (DVL convention) and ``switch``."""
+
+    interfaces: Interfaces = param(Interfaces())
+    switch: SwitchConfig = param(SwitchConfig())
+    ros: SwitchRos = param(SwitchRos())
+
+
+class AidingSwitchNode(Node):
+    """Forwards the DVL and the model source as the switch selects them."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NAME, **kwargs)
+        self.config = config = declare_config(self, SwitchNodeConfig)
+        log_config(self, config)
+        ros = config.ros
+        self.kit = ad.rclpy_kit()
+        self.io = switch_io.SwitchIO(self.kit, config.switch, config.interfaces)
+        self.errors = 0
+        model_topic = SOURCE_TOPIC[config.switch.model_source]
+        self.inputs = ['dvl/twist', model_topic]
+        self.monitor = InputMonitor(NAME, {'dvl/twist': ros.dvl_timeout_s,
+                                           model_topic: ros.model_timeout_s})
+        kind = topics.OUTPUTS[switch_io.GROUND]
+        self.publishers_ = {
+            name: self.create_publisher(self.kit.cls(kind), name, ros.output_depth)
+            for name in (switch_io.GROUND, switch_io.WATER)}
+        self.publishers_[switch_io.SOURCE] = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS[switch_io.SOURCE]), switch_io.SOURCE,
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.diagnostics_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
+        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
+        for topic in self.inputs:
+            kind = topics.INPUTS.get(topic) or topics.OUTPUTS[topic]
+            self.create_subscription(self.kit.cls(kind), topic,
+                                     lambda msg, topic=topic: self.on_input(topic, msg), qos,
+                                     event_callbacks=input_events(self, topic, self.monitor))
+        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def on_input(self, topic, msg):
+        """Route one message; publish what the switch selects. Never raises."""
+        self.monitor.seen(topic, seconds(self))
+        try:
+            for name, out in self.io.handle(topic, msg):
+                self.publishers_[name].publish(out)
+                if name == switch_io.SOURCE:
+                    self.get_logger().info(f'aiding source: {out.data}')
+        except Exception as err:  # noqa: B902 - a defect costs the message, not the node
+            self.errors += 1
+            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
+                                    throttle_duration_sec=10.0)
+
+    def publish_diagnostics(self):
+        """Source, DVL trust, counts, and the inputs' arrival."""
+        now = seconds(self)
+        core = self.io.core
+        values = {**core.counts, 'source': core.source or 'none',
+                  'dvl_trusted': core.dvl_trusted(now), 'mode': core.config.mode,
+                  'invalid': sum(self.io.invalid.values()), 'internal_errors': self.errors}
+        if core.source is None:
+            level, message = WARN, 'no input yet'
+        elif core.source == 'none' and core.config.mode != 'none':
+            level, message = ERROR, 'no velocity aiding available'
+        else:
+            level, message = OK, f'aiding source: {core.source}'
+        statuses = [HealthStatus(f'{NAME}: switch', level, message, values)]
+        self.diagnostics_pub.publish(ad.diagnostic_array(
+            self.kit, now, statuses + self.monitor.health(now)))
+
+
+def main(args=None):
+    """Run aiding_switch_node (``ros2 run model_aided_nav aiding_switch_node``)."""
+    spin(AidingSwitchNode, args)

@@ -1,0 +1,53 @@
+"""nav_bringup: the whole node graph (DESIGN §5) in one process, from one parameter file.
+
+``ros2 run model_aided_nav nav_bringup --ros-args --params-file nav.yaml`` starts
+fusion_node, ins_node, aiding_switch_node and, when the switch's mode can use the kinetic
+model, vehicle_model_node, each reading its own section of the file (or ``/**``), and spins
+them on one executor. It is single-threaded on purpose: rclpy's MultiThreadedExecutor (2 or 4
+threads) fell behind a 2x replay of the 100-Hz IMU and stopped advancing nav/odometry at a
+third of a core (the GIL serializes the callbacks anyway, and its dispatch costs more than
+they do), where one thread keeps up. The nodes are the same classes the separate executables
+run; ``launch/nav.launch.py`` describes the same graph as separate processes for a full ROS
+install.
+"""
+
+import sys
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from model_aided_nav.core.config import ConfigError
+from model_aided_nav.nodes.aiding_switch_node import AidingSwitchNode
+from model_aided_nav.nodes.fusion_node import FusionNode
+from model_aided_nav.nodes.ins_node import InsNode
+from model_aided_nav.nodes.vehicle_model_node import VehicleModelNode
+
+
+def build():
+    """Construct the graph's nodes (rclpy initialized); the switch decides on the model."""
+    nodes = [FusionNode(), InsNode(), AidingSwitchNode()]
+    if nodes[-1].config.switch.model_topic_source() == 'kinetic':
+        nodes.append(VehicleModelNode())
+    return nodes
+
+
+def main(args=None):
+    """Run the graph until Ctrl-C; a configuration error exits 1 naming the parameter."""
+    rclpy.init(args=args)
+    nodes = []
+    try:
+        nodes = build()
+        executor = SingleThreadedExecutor()
+        for node in nodes:
+            executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, ParameterException) as err:
+        print(f'nav_bringup: {err}', file=sys.stderr)
+        raise SystemExit(1) from None
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()

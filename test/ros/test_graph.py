@@ -1,0 +1,78 @@
+"""The whole graph over Fast DDS, as separate processes and as nav_bringup, in ``auto`` mode.
+
+The committed bag, with its DVL silenced for a minute, is replayed into fusion_node, ins_node,
+aiding_switch_node and vehicle_model_node; the switch must go over to the vehicle model and
+back as ``run --aiding auto`` does on the same bag, and nav/odometry must stay within 0.5 m
+of the offline run (the model's output comes back over DDS later than offline, so the fused
+state at an output time may not yet hold it; once applied, it is applied at its stamp) with
+every IMU sample applied.
+"""
+
+from pathlib import Path
+
+from graph import datum_args, last_stamp, odometry_positions, offline_outputs, replay_through, \
+    statuses
+import numpy as np
+import pytest
+
+import msg_adapters as ad
+from model_aided_nav.bagio import BagReader, BagWriter
+from model_aided_nav.pipeline import Outage, run_offline
+from model_aided_nav.settings import NavConfig
+
+FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
+SILENT = (60.0, 120.0)  # s from the bag start: no DVL
+INPUTS = ['imu/data_raw', 'dvl/twist', 'pressure', 'fix', 'compass', 'actuators/joint_states']
+OUTPUTS = ['nav/odometry', 'aiding/source', 'diagnostics']
+NODES = ('fusion_node', 'ins_node', 'aiding_switch_node', 'vehicle_model_node')
+
+
+@pytest.fixture(scope='module')
+def bags(tmp_path_factory):
+    """Write the fixture without DVL in ``SILENT``, and run it offline in auto mode."""
+    root = tmp_path_factory.mktemp('graph')
+    with BagReader(FIXTURE) as bag, BagWriter(root / 'in', custom_data=bag.custom_data) as out:
+        for topic in INPUTS:
+            out.add_topic(topic, bag.topics['/' + topic].msgtype)
+        for r in bag.records(INPUTS):
+            t = (r.t_stamp_ns - bag.start_ns) * 1e-9
+            if not (r.topic == '/dvl/twist' and SILENT[0] <= t < SILENT[1]):
+                out.write(r.topic.lstrip('/'), r.t_recv_ns, r.msg)
+    run_offline(root / 'in', root / 'out', NavConfig(), aiding='auto')
+    with BagReader(root / 'out') as bag:
+        sources = [r.msg.data for r in bag.records(['aiding/source'])]
+    return root / 'in', offline_outputs(root / 'out'), sources
+
+
+def test_auto_run_without_dvl_matches_outage_option(bags, tmp_path):
+    """The silenced bag is what ``--outage dvl:60:120`` makes of the original."""
+    run_offline(FIXTURE, tmp_path / 'out', NavConfig(), aiding='auto',
+                outages=[Outage('dvl', *SILENT)])
+    assert offline_outputs(tmp_path / 'out')['nav'] == bags[1]['nav']
+
+
+@pytest.mark.parametrize('graph', ['processes', 'nav_bringup'])
+def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, ros_context, launch):
+    bag, offline, sources = bags
+    args = [*datum_args(bag), '-p', 'ros.output_depth:=20000']
+    nodes = {name: args for name in NODES} if graph == 'processes' else {'nav_bringup': args}
+    recorder, played, _ = replay_through(
+        ros_context, launch, nodes, bag, INPUTS,
+        ['imu/data_raw:2', 'dvl/twist', 'actuators/joint_states'], OUTPUTS, 2.0,
+        done=last_stamp('nav/odometry', max(offline['nav'])))
+
+    assert [m.data for m in recorder.messages('aiding/source')] == sources
+    assert sources == ['kinetic', 'dvl', 'kinetic', 'dvl']
+    nav = odometry_positions(recorder.messages('nav/odometry'))
+    common = sorted(set(nav) & set(offline['nav']))
+    assert len(common) >= 0.99 * len(offline['nav'])
+    errors = np.array([np.linalg.norm(np.subtract(nav[t], offline['nav'][t])) for t in common])
+    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, '
+          f'max {errors.max():.4f} m')
+    assert errors.max() < 0.5
+    last = [m for m in recorder.messages('diagnostics')
+            if any(s.name == 'fusion: imu' for s in m.status)][-1]
+    node, off = statuses(last), offline['diagnostics'][ad.stamp_to_ns(last.header.stamp)]
+    assert node['fusion: imu']['applied'] == off['fusion: imu']['applied']
+    assert node['fusion_node: imu/data_raw']['lost'] == '0'
+    assert int(node['fusion: model']['applied']) > 0

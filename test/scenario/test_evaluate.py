@@ -1,0 +1,61 @@
+"""``evaluate``: the DESIGN §9 JSON, windows from the run's outages, figures, clear errors."""
+
+import json
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+
+from model_aided_nav import evaluation
+from model_aided_nav.pipeline import Outage, run_offline
+from model_aided_nav.settings import NavConfig
+
+FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
+TOOL = [sys.executable, '-m', 'model_aided_nav.tools.cli']
+KEYS = {'max_m', 'rms_m', 'final_m', 'distance_m', 'within_1sigma', 'within_2sigma'}
+
+
+def test_evaluate_writes_the_report_and_the_figures(tmp_path):
+    run_offline(FIXTURE, tmp_path / 'auto', NavConfig(), aiding='auto',
+                outages=[Outage('fix', 40.0, 160.0), Outage('dvl', 40.0, 200.0)])
+    run_offline(FIXTURE, tmp_path / 'none', NavConfig(), aiding='none',
+                outages=[Outage('fix', 40.0, 160.0)])
+    result = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'auto'), '--json',
+                             str(tmp_path / 'a.json'), '--plots', str(tmp_path / 'plots'),
+                             '--window', 'late:100:160'], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    report = json.loads((tmp_path / 'a.json').read_text())
+    assert KEYS <= set(report['overall']) and report['seeded_from_truth'] is False
+    assert set(report['windows']) == {'fix_outage', 'dvl_outage', 'late'}
+    assert all(KEYS <= set(w) for w in report['windows'].values())
+    window = report['windows']['fix_outage']
+    assert abs(window['end_s'] - window['start_s'] - 120.0) < 0.5
+    # The numbers are the track's: recompute the window's max from evaluation.track.
+    track = evaluation.track(tmp_path / 'auto')
+    start = track.t[0] + window['start_s']
+    part = track.window(start, start + 120.0)
+    assert abs(window['max_m'] - part.horizontal.max()) < 1e-9
+    assert 150.0 < window['distance_m'] < 200.0  # 120 s at 1.5 m/s
+    assert 0.0 <= window['within_1sigma'] <= window['within_2sigma'] <= 1.0
+    assert report['current']['rms_error_m_s'] < 0.05
+    for name in ('fig8_trajectory_error.png', 'fig7_current.png'):
+        assert (tmp_path / 'plots' / name).stat().st_size > 20_000
+
+    compare = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'auto'), '--compare',
+                              str(tmp_path / 'none'), '--json', str(tmp_path / 'c.json')],
+                             capture_output=True, text=True)
+    assert compare.returncode == 0, compare.stderr
+    runs = json.loads((tmp_path / 'c.json').read_text())['runs']
+    assert [r['aiding'] for r in runs] == ['auto', 'none']
+    auto, none = (r['windows']['fix_outage']['max_m'] for r in runs)
+    assert none > 5.0 * auto  # the model keeps what the free INS loses
+    assert 'fix_outage' in compare.stdout and 'none' in compare.stdout
+    assert np.isfinite(auto)
+
+
+def test_evaluate_without_truth_names_the_topic(tmp_path):
+    result = subprocess.run([*TOOL, 'evaluate', str(FIXTURE), '--json', str(tmp_path / 'x')],
+                            capture_output=True, text=True)
+    assert result.returncode != 0
+    assert 'nav/fix' in result.stderr and not (tmp_path / 'x').exists()
