@@ -7,7 +7,12 @@ STAMP := $(VENV)/.installed
 SETUP_FILES := requirements/runtime.txt requirements/test.txt requirements/constraints.txt \
 	setup.py setup.cfg package.xml
 
-.PHONY: test lint venv clean
+.PHONY: demo test lint venv clean
+
+# The main job on a simulated survey: every aiding mode through the same outage, a table and
+# figures in demo/plots/ (see the README).
+demo: $(STAMP)
+	$(BIN)/model-aided-nav demo --out demo --force
 
 test: $(STAMP)
 	$(BIN)/ruff check .
@@ -27,4 +32,4 @@ $(STAMP): $(SETUP_FILES)
 	touch $@
 
 clean:
-	rm -rf $(VENV) build install log *.egg-info
+	rm -rf $(VENV) build install log demo *.egg-info

@@ -9,11 +9,11 @@ import argparse
 import sys
 
 from model_aided_nav.bagio import BagError
-from model_aided_nav.tools import evaluate_tool, identify_tool, inspect_bag, replay, run_tool, \
-    simulate_tool
+from model_aided_nav.tools import demo_tool, evaluate_tool, identify_tool, inspect_bag, replay, \
+    run_tool, simulate_tool
 from model_aided_nav.tools.errors import ToolError
 
-TOOLS = (simulate_tool, run_tool, replay, evaluate_tool, identify_tool, inspect_bag)
+TOOLS = (simulate_tool, run_tool, replay, evaluate_tool, identify_tool, inspect_bag, demo_tool)
 
 
 def build_parser():
