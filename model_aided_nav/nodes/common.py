@@ -22,7 +22,7 @@ import typing
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -142,22 +142,30 @@ def seconds(node):
     return node.get_clock().now().nanoseconds * 1e-9
 
 
-def spin(node_class, args=None):
-    """Jazzy ``main()``: init, construct, spin until Ctrl-C or shutdown, tear down.
+def spin_nodes(build, label, args=None):
+    """Init, ``build()`` a list of nodes, spin them on one executor until Ctrl-C, tear down.
 
-    A configuration error is reported in one line and exits with status 1.
+    A configuration error is reported in one line (``label: …``) and exits with status 1.
     """
     rclpy.init(args=args)
-    node = None
+    nodes = []
     try:
-        node = node_class()
-        rclpy.spin(node)
+        nodes = build()
+        executor = SingleThreadedExecutor()
+        for node in nodes:
+            executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ConfigError, ParameterException) as err:
-        print(f'{node_class.__name__}: {err}', file=sys.stderr)
+        print(f'{label}: {err}', file=sys.stderr)
         raise SystemExit(1) from None
     finally:
-        if node is not None:
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def spin(node_class, args=None):
+    """Jazzy ``main()`` of one node: ``spin_nodes`` with just it."""
+    spin_nodes(lambda: [node_class()], node_class.__name__, args)

@@ -11,14 +11,8 @@ run; ``launch/nav.launch.py`` describes the same graph as separate processes for
 install.
 """
 
-import sys
-
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-
-from model_aided_nav.core.config import ConfigError
 from model_aided_nav.nodes.aiding_switch_node import AidingSwitchNode
+from model_aided_nav.nodes.common import spin_nodes
 from model_aided_nav.nodes.fusion_node import FusionNode
 from model_aided_nav.nodes.ins_node import InsNode
 from model_aided_nav.nodes.vehicle_model_node import VehicleModelNode
@@ -34,20 +28,4 @@ def build():
 
 def main(args=None):
     """Run the graph until Ctrl-C; a configuration error exits 1 naming the parameter."""
-    rclpy.init(args=args)
-    nodes = []
-    try:
-        nodes = build()
-        executor = SingleThreadedExecutor()
-        for node in nodes:
-            executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ConfigError, ParameterException) as err:
-        print(f'nav_bringup: {err}', file=sys.stderr)
-        raise SystemExit(1) from None
-    finally:
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_nodes(build, 'nav_bringup', args)
