@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import msg_adapters as ad
+from model_aided_nav import topics
 from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth
 
@@ -137,21 +138,32 @@ def summary(track):
             'within_2sigma': float(np.mean(h <= 2.0 * bound)), 'n': int(len(h))}
 
 
-def read_currents(path, topic):
-    """Stamps (s) and NED current (N, 3) of ``nav/current`` or ``sim/current`` (ENU map)."""
-    stamped = topic == 'sim/current'
-    kind = 'geometry_msgs/msg/TwistStamped' if stamped else \
-        'geometry_msgs/msg/TwistWithCovarianceStamped'
-    read = ad.velocity_from_twist_stamped if stamped else ad.velocity_from_twist
+WORLD_TWISTS = ('sim/current', 'nav/current')  # map frame (ENU); the others are body (FLU)
+
+
+def read_twists(bag, topic):
+    """Read a TwistStamped or TwistWithCovarianceStamped topic of an open ``BagReader``.
+
+    Returns stamps (s) and velocities (N, 3): NED for map-frame topics, FRD for body ones.
+    """
+    kind = topics.CONTRACT[topic]
+    read = ad.velocity_from_twist_stamped if kind.endswith('/TwistStamped') else \
+        ad.velocity_from_twist
+    frame, axes = ('enu', 'world') if topic in WORLD_TWISTS else ('flu', 'body')
     t, v = [], []
-    with BagReader(path) as bag:
-        if topic not in (name.lstrip('/') for name in bag.topics):
-            return np.zeros(0), np.zeros((0, 3))
-        for record in bag.records({topic: kind}):
-            sample = read(record.msg, 'enu', 'world')
-            t.append(sample.t)
-            v.append(sample.v)
+    for record in bag.records({topic: kind}):
+        sample = read(record.msg, frame, axes)
+        t.append(sample.t)
+        v.append(sample.v)
     return np.array(t), np.array(v).reshape(-1, 3)
+
+
+def read_currents(path, topic):
+    """Stamps (s) and NED current (N, 3) of ``nav/current`` or ``sim/current`` (none: empty)."""
+    with BagReader(path) as bag:
+        if topics.resolve(topic) not in bag.topics:
+            return np.zeros(0), np.zeros((0, 3))
+        return read_twists(bag, topic)
 
 
 def current_errors(estimate_bag, truth_bag=None):

@@ -27,6 +27,7 @@ from model_aided_nav.core import frames
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.identification import IdentificationError, Series
 from model_aided_nav.core.vehicle import ModelInputError, actuator_inputs
+from model_aided_nav.evaluation import read_twists
 from model_aided_nav.vehicle_io import joint_map
 
 REFERENCES = ('auto', 'truth', 'nav')
@@ -91,22 +92,6 @@ def _states(bag, topic):
     return np.array(t), euler, np.array(omega), np.array(v)
 
 
-def _twists(bag, topic, stamped):
-    t, v = [], []
-    kind = 'geometry_msgs/msg/TwistStamped' if stamped else \
-        'geometry_msgs/msg/TwistWithCovarianceStamped'
-    for record in bag.records({topic: kind}):
-        if stamped:
-            frame = 'enu' if topic == 'sim/current' else 'flu'
-            axes = 'world' if topic == 'sim/current' else 'body'
-            sample = ad.velocity_from_twist_stamped(record.msg, frame, axes)
-        else:
-            sample = ad.velocity_from_twist(record.msg, 'enu', 'world')
-        t.append(sample.t)
-        v.append(sample.v)
-    return np.array(t), np.array(v).reshape(-1, 3)
-
-
 def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None):
     """``(Streams, reference used)`` of one bag."""
     if reference not in REFERENCES:
@@ -125,8 +110,8 @@ def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None
         t_a, rudder, shafts, rejected, error = _actuators(bag, vehicle)
         if reference == 'truth':
             state = _states(bag, 'sim/ground_truth')
-            current = _twists(bag, 'sim/current', stamped=True)
-            water = _twists(bag, 'sim/water_velocity', stamped=True)
+            current = read_twists(bag, 'sim/current')
+            water = read_twists(bag, 'sim/water_velocity')
     if reference == 'nav':
         state = _navigate(bag_path, config, progress)
         current = current_from_headings(state, t_a, shafts)
