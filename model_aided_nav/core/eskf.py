@@ -46,18 +46,15 @@ class Layout:
         start = 0
         for name, size in blocks:
             self.slices[name] = slice(start, start + size)
+            setattr(self, name, self.slices[name])  # a plain attribute: read at IMU rate
             start += size
         self.size = start
-
-    def __getattr__(self, name):
-        try:
-            return self.slices[name]
-        except KeyError:
-            raise AttributeError(name) from None
 
 
 LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3),
                  ('dvl', 4), ('hb', 1)])
+# ``ProcessModel.F`` writes the navigation blocks by index.
+assert [LAYOUT.slices[k].start for k in ('p', 'v', 'att', 'bg', 'ba')] == [0, 3, 6, 9, 12]
 
 
 class Nominal(NamedTuple):
@@ -107,13 +104,6 @@ def _markov(sigma, tau):
     return 1.0 / tau, 2.0 * sigma ** 2 / tau
 
 
-def transport_rate_jacobian(lat, h, R_N, R_E):
-    """``∂ω_en^n / ∂v_eb^n`` (3, 3)."""
-    return np.array([[0.0, 1.0 / (R_E + h), 0.0],
-                     [-1.0 / (R_N + h), 0.0, 0.0],
-                     [0.0, -math.tan(lat) / (R_E + h), 0.0]])
-
-
 def position_position(nav, R_N, R_E):
     """``F_pp``: rate of the NED-metre position error due to itself (order v/R, 1/s).
 
@@ -129,15 +119,6 @@ def position_position(nav, R_N, R_E):
         [-nav.ve * slope / (a * b), slope * nav.vn / (a * b) - nav.vd / (R_E + nav.h),
          nav.ve / (R_E + nav.h)],
         [0.0, 0.0, 0.0]])
-
-
-def _skew_into(M, rows, cols, v, sign=1.0):
-    """Write ``sign * S(v)`` into the 3x3 block of ``M`` at (rows.start, cols.start)."""
-    r, c = rows.start, cols.start
-    x, y, z = sign * v[0], sign * v[1], sign * v[2]
-    M[r, c + 1], M[r, c + 2] = -z, y
-    M[r + 1, c], M[r + 1, c + 2] = z, -x
-    M[r + 2, c], M[r + 2, c + 1] = -y, x
 
 
 class ProcessModel:
@@ -170,32 +151,42 @@ class ProcessModel:
 
     def F(self, nominal, f_ib_b):
         """Continuous error dynamics at ``nominal`` with bias-corrected specific force."""
-        L = LAYOUT
         nav = nominal.nav
+        lat, h, vn, ve, vd = nav.lat, nav.h, nav.vn, nav.ve, nav.vd
         R_n_b = np.array(strapdown.rotation(nav.qx, nav.qy, nav.qz, nav.qw))
-        w_ie, w_en, R_N, R_E = strapdown.frame_rates(nav.lat, nav.h, nav.vn, nav.ve)
-        f_n = R_n_b @ f_ib_b
-        dg_dlat, dg_dh = earth.normal_gravity_gradient(nav.lat, nav.h)
-        J_en = transport_rate_jacobian(nav.lat, nav.h, R_N, R_E)
+        w_ie, w_en, R_N, R_E = strapdown.frame_rates(lat, h, vn, ve)
+        fn, fe, fd = R_n_b @ f_ib_b
+        dg_dlat, dg_dh = earth.normal_gravity_gradient(lat, h)
         F = self.template.copy()
-        F[L.p, L.p] = position_position(nav, R_N, R_E)
-        _skew_into(F, L.v, L.att, f_n, -1.0)
-        # Coriolis and transport: δ[(2ω_ie + ω_en) × v] = (2ω_ie + ω_en) × δv + (J_en δv) × v.
-        coriolis = (2.0 * w_ie[0] + w_en[0], 2.0 * w_ie[1] + w_en[1], 2.0 * w_ie[2] + w_en[2])
-        _skew_into(F, L.v, L.v, coriolis, -1.0)
-        F[L.v, L.v] += frames.skew(nav.v_eb_n) @ J_en
-        F[L.v, L.ba] = -R_n_b
+        # Scalar writes: index constants of LAYOUT (p 0, v 3, att 6, bg 9, ba 12).
+        F[0:3, 0:3] = position_position(nav, R_N, R_E)
+        # -S(f^n) into (v, att)
+        F[3, 7], F[3, 8] = fd, -fe
+        F[4, 6], F[4, 8] = -fd, fn
+        F[5, 6], F[5, 7] = fe, -fn
+        # Coriolis and transport: δ[(2ω_ie + ω_en) × v] = (2ω_ie + ω_en) × δv + (J_en δv) × v,
+        # with J_en = ∂ω_en^n/∂v_eb^n: a = 1/(R_E+h) at (0, 1), -b = -1/(R_N+h) at (1, 0),
+        # t = -tan L/(R_E+h) at (2, 1).
+        cx, cy, cz = 2.0 * w_ie[0] + w_en[0], 2.0 * w_ie[1] + w_en[1], 2.0 * w_ie[2] + w_en[2]
+        a, b, t = 1.0 / (R_E + h), 1.0 / (R_N + h), -math.tan(lat) / (R_E + h)
+        # -S(c) + S(v) J_en
+        F[3, 3], F[3, 4], F[3, 5] = vd * b, cz + ve * t, -cy
+        F[4, 3], F[4, 4], F[4, 5] = -cz, vd * a - vn * t, cx
+        F[5, 3], F[5, 4], F[5, 5] = cy - vn * b, -cx - ve * a, 0.0
+        F[3:6, 12:15] = -R_n_b
         # Gravity varies with position: δg_D = ∂γ/∂L δL + ∂γ/∂h δh, δL = δp_N/(R_N+h),
         # δh = -δp_D.
-        F[L.v.start + 2, L.p.start] = dg_dlat / (R_N + nav.h)
-        F[L.v.start + 2, L.p.start + 2] = -dg_dh
-        _skew_into(F, L.att, L.att, (w_ie[0] + w_en[0], w_ie[1] + w_en[1], w_ie[2] + w_en[2]),
-                   -1.0)
-        F[L.att, L.v] = -J_en
-        sl, cl = math.sin(nav.lat), math.cos(nav.lat)
-        k = earth.OMEGA_IE / (R_N + nav.h)
-        F[L.att.start, L.p.start], F[L.att.start + 2, L.p.start] = k * sl, k * cl
-        F[L.att, L.bg] = -R_n_b
+        F[5, 0] = dg_dlat / (R_N + h)
+        F[5, 2] = -dg_dh
+        # -S(ω_in) into (att, att); -J_en into (att, v)
+        wx, wy, wz = w_ie[0] + w_en[0], w_ie[1] + w_en[1], w_ie[2] + w_en[2]
+        F[6, 7], F[6, 8] = wz, -wy
+        F[7, 6], F[7, 8] = -wz, wx
+        F[8, 6], F[8, 7] = wy, -wx
+        F[6, 4], F[7, 3], F[8, 4] = -a, b, -t
+        k = earth.OMEGA_IE / (R_N + h)
+        F[6, 0], F[8, 0] = k * math.sin(lat), k * math.cos(lat)
+        F[6:9, 9:12] = -R_n_b
         return F
 
 
@@ -216,11 +207,22 @@ def process_model(nominal, f_ib_b, noise):
 
 
 def discretize(F, Qc, dt):
-    """Transition ``Φ = exp(F dt)`` (second order) and ``Qd`` (trapezoid, Van Loan first order)."""
-    Fdt = F * dt
-    Phi = np.eye(F.shape[0]) + Fdt + 0.5 * Fdt @ Fdt
-    Qd = 0.5 * (Phi @ Qc @ Phi.T + Qc) * dt
+    """Transition ``Φ = exp(F dt)`` (second order) and ``Qd`` (trapezoid, Van Loan first order).
+
+    ``Qc`` is diagonal (white noise per state), which ``Φ Qc Φᵀ`` uses.
+    """
+    Phi = F * dt
+    second = Phi @ Phi
+    second *= 0.5
+    Phi[_DIAG] += 1.0
+    Phi += second
+    Qd = (Phi * Qc.diagonal()) @ Phi.T
+    Qd += Qc
+    Qd *= 0.5 * dt
     return Phi, Qd
+
+
+_DIAG = np.diag_indices(LAYOUT.size)
 
 
 def predict(P, Phi, Qd):

@@ -247,6 +247,7 @@ class Fusion:
         self.pending = []
         self.R_dvl_b = frames.euler_to_rotmat(*(a * DEG for a in config.dvl.alignment_rpy_deg))
         self._thresholds = {}
+        self._decays = {}
 
     # -- initialization -------------------------------------------------------------------
 
@@ -350,12 +351,18 @@ class Fusion:
 
     def _decay(self, nav, dt, n):
         """Nominal of the colored states follows their Markov means over ``dt``."""
+        key = (dt, n)  # the IMU period repeats: the factors are computed once per period
+        factors = self._decays.get(key)
+        if factors is None:
+            if len(self._decays) > 1000:  # a jittery clock: do not grow without bound
+                self._decays.clear()
+            factors = self._decays[key] = (
+                math.exp(-dt / n.gyro_bias_tau_s), math.exp(-dt / n.accel_bias_tau_s),
+                np.exp(-dt / np.asarray(n.model_tau_s)),
+                np.exp(-dt / np.asarray(n.current_tau_s)))
         c = self.nominal
-        return eskf.Nominal(
-            nav, c.b_g * math.exp(-dt / n.gyro_bias_tau_s),
-            c.b_a * math.exp(-dt / n.accel_bias_tau_s),
-            c.m * np.exp(-dt / np.asarray(n.model_tau_s)),
-            c.c * np.exp(-dt / np.asarray(n.current_tau_s)), c.dvl, c.hb)
+        return eskf.Nominal(nav, c.b_g * factors[0], c.b_a * factors[1], c.m * factors[2],
+                            c.c * factors[3], c.dvl, c.hb)
 
     # -- measurements -----------------------------------------------------------------------
 

@@ -85,24 +85,46 @@ def frame_rates(lat, h, vn, ve):
     return w_ie, w_en, R_N, R_E
 
 
+# Scalar constants of the Earth model for the derivative below: same floats, same operation
+# order as ``earth.radii_of_curvature`` and ``earth.normal_gravity``, inlined because the
+# derivative runs four times per IMU sample (a test checks that they agree to the last bit).
+_E2, _1_E2, _A = earth.E2, 1.0 - earth.E2, earth.A
+_W, _GE, _GK = earth.OMEGA_IE, earth.GAMMA_E, earth.K_SOMIGLIANA
+_H1, _H2, _H3, _A2 = 2.0 / earth.A, 1.0 + earth.F + earth.M_GRAVITY, 2.0 * earth.F, earth.A ** 2
+_sin, _cos, _sqrt = math.sin, math.cos, math.sqrt
+
+
 def derivative(s, w, f):
     """Time derivative of ``NavState`` ``s`` for body rate ``w`` and specific force ``f``.
 
     ``w`` = ω_ib^b (rad/s) and ``f`` = f_ib^b (m/s²), bias-corrected, as 3-sequences.
     """
     lat, lon, h, vn, ve, vd, qx, qy, qz, qw = s
-    w_ie, w_en, R_N, R_E = frame_rates(lat, h, vn, ve)
-    wx, wy, wz = w_ie[0] + w_en[0], w_ie[1] + w_en[1], w_ie[2] + w_en[2]
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation(qx, qy, qz, qw)
+    sl, cl = _sin(lat), _cos(lat)
+    s2 = sl ** 2
+    denom = 1.0 - _E2 * s2
+    R_E = _A / _sqrt(denom)
+    R_N = R_E * _1_E2 / denom
+    gravity = _GE * (1.0 + _GK * s2) / _sqrt(denom) * (
+        1.0 - _H1 * (_H2 - _H3 * s2) * h + 3.0 * h ** 2 / _A2)
+    w_ie0, w_ie2 = _W * cl, -_W * sl
+    w_en0, w_en1, w_en2 = ve / (R_E + h), -vn / (R_N + h), -ve * sl / cl / (R_E + h)
+    wx, wy, wz = w_ie0 + w_en0, w_en1, w_ie2 + w_en2
+    r00, r01, r02 = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qz * qw), \
+        2.0 * (qx * qz + qy * qw)
+    r10, r11, r12 = 2.0 * (qx * qy + qz * qw), 1.0 - 2.0 * (qx * qx + qz * qz), \
+        2.0 * (qy * qz - qx * qw)
+    r20, r21, r22 = 2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), \
+        1.0 - 2.0 * (qx * qx + qy * qy)
     p = w[0] - (r00 * wx + r10 * wy + r20 * wz)
     q = w[1] - (r01 * wx + r11 * wy + r21 * wz)
     r = w[2] - (r02 * wx + r12 * wy + r22 * wz)
-    c0, c1, c2 = 2.0 * w_ie[0] + w_en[0], 2.0 * w_ie[1] + w_en[1], 2.0 * w_ie[2] + w_en[2]
-    return (vn / (R_N + h), ve / ((R_E + h) * math.cos(lat)), -vd,
-            r00 * f[0] + r01 * f[1] + r02 * f[2] - (c1 * vd - c2 * ve),
-            r10 * f[0] + r11 * f[1] + r12 * f[2] - (c2 * vn - c0 * vd),
-            r20 * f[0] + r21 * f[1] + r22 * f[2] + earth.normal_gravity(lat, h)
-            - (c0 * ve - c1 * vn),
+    c0, c1, c2 = 2.0 * w_ie0 + w_en0, w_en1, 2.0 * w_ie2 + w_en2
+    f0, f1, f2 = f[0], f[1], f[2]
+    return (vn / (R_N + h), ve / ((R_E + h) * cl), -vd,
+            r00 * f0 + r01 * f1 + r02 * f2 - (c1 * vd - c2 * ve),
+            r10 * f0 + r11 * f1 + r12 * f2 - (c2 * vn - c0 * vd),
+            r20 * f0 + r21 * f1 + r22 * f2 + gravity - (c0 * ve - c1 * vn),
             0.5 * (qw * p + qy * r - qz * q), 0.5 * (qw * q + qz * p - qx * r),
             0.5 * (qw * r + qx * q - qy * p), -0.5 * (qx * p + qy * q + qz * r))
 
@@ -114,13 +136,8 @@ def midpoint(previous, a, b):
     midpoint: ``-previous/8 + 3a/4 + 3b/8``; linear when there is no previous sample.
     """
     if previous is None:
-        return tuple(0.5 * (x + y) for x, y in zip(a, b, strict=True))
-    return tuple(-0.125 * p + 0.75 * x + 0.375 * y for p, x, y in zip(previous, a, b,
-                                                                        strict=True))
-
-
-def _axpy(s, k, c):
-    return tuple(x + c * d for x, d in zip(s, k, strict=True))
+        return [0.5 * (x + y) for x, y in zip(a, b, strict=True)]
+    return [-0.125 * p + 0.75 * x + 0.375 * y for p, x, y in zip(previous, a, b, strict=True)]
 
 
 def step(s, a, mid, b, dt):
@@ -139,10 +156,11 @@ def step(s, a, mid, b, dt):
     NavState
         With the quaternion renormalized.
     """
+    w_mid, f_mid, half = mid[:3], mid[3:], 0.5 * dt
     k1 = derivative(s, a[:3], a[3:])
-    k2 = derivative(_axpy(s, k1, 0.5 * dt), mid[:3], mid[3:])
-    k3 = derivative(_axpy(s, k2, 0.5 * dt), mid[:3], mid[3:])
-    k4 = derivative(_axpy(s, k3, dt), b[:3], b[3:])
+    k2 = derivative([x + half * d for x, d in zip(s, k1, strict=True)], w_mid, f_mid)
+    k3 = derivative([x + half * d for x, d in zip(s, k2, strict=True)], w_mid, f_mid)
+    k4 = derivative([x + dt * d for x, d in zip(s, k3, strict=True)], b[:3], b[3:])
     c = dt / 6.0
     out = [x + c * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
            for x, d1, d2, d3, d4 in zip(s, k1, k2, k3, k4, strict=True)]

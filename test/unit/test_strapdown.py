@@ -37,6 +37,19 @@ def test_scalar_and_vector_earth_paths_agree():
         np.testing.assert_allclose(scalar, [v[i] for v in vector], rtol=1e-15)
 
 
+def test_the_derivative_uses_the_earth_model_to_the_last_bit():
+    # strapdown.derivative inlines the radii and normal gravity (IMU-rate hot path).
+    for lat, h in ((0.0, 0.0), (1.0382, -35.0), (-1.2, 812.5)):
+        R_N, R_E = earth.radii_of_curvature(lat)
+        at_rest = strapdown.derivative((lat, 0.3, h, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+                                       (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        assert at_rest[5] == earth.normal_gravity(lat, h)
+        moving = strapdown.derivative((lat, 0.3, h, 1.5, -0.7, 0.1, 0.0, 0.0, 0.0, 1.0),
+                                      (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        assert moving[0] == 1.5 / (R_N + h)
+        assert moving[1] == -0.7 / ((R_E + h) * math.cos(lat))
+
+
 def test_stationary_imu_stays_put():
     lat, h = math.radians(59.5), -30.0
     sample, q = at_rest_imu(lat, h)
