@@ -7,12 +7,16 @@ STAMP := $(VENV)/.installed
 SETUP_FILES := requirements/runtime.txt requirements/test.txt requirements/constraints.txt \
 	setup.py setup.cfg package.xml
 
-.PHONY: demo test lint venv clean
+.PHONY: demo test bench lint venv clean
 
 # The main job on a simulated survey: every aiding mode through the same outage, a table and
 # figures in demo/plots/ (see the README).
 demo: $(STAMP)
 	$(BIN)/model-aided-nav demo --out demo --force
+
+# What the pipeline costs on this machine (about half an hour; see the README).
+bench: $(STAMP)
+	$(BIN)/model-aided-nav bench --json bench.json
 
 test: $(STAMP)
 	$(BIN)/ruff check .

@@ -1,0 +1,435 @@
+"""What the pipeline costs on this machine: throughput, where the time goes, per-call cost, nodes.
+
+``model-aided-nav bench`` (``tools/bench_tool.py``) calls these on a deterministic simulated
+bag (the ``hugin_dropout`` survey, navigation-grade IMU at 100 Hz, USBL fixes at 1/3 Hz with
+their acoustic latency, DVL at 1 Hz). Nothing here asserts a time: the numbers are reported.
+
+- ``throughput``: the offline pipeline per aiding mode, wall time and × real time;
+- ``profile``: one instrumented run; seconds in each part of the work (timers wrapped around
+  the functions that do it, so each second is counted once);
+- ``per_call``: median and 99th percentile of single calls on a filter in a realistic state;
+- ``graph``: the node processes over Fast DDS with the bag replayed at 1×: CPU per process
+  from ``/proc``, resident memory, and IMU-to-``ins/odometry`` latency (both received by the
+  bench's own subscriber, so the latency is what a consumer on the same machine sees).
+"""
+
+from collections import defaultdict
+from contextlib import contextmanager
+import math
+import os
+from pathlib import Path
+import platform
+import shutil
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+
+from model_aided_nav import outputs, vehicle_io
+from model_aided_nav.bagio import BagReader, BagWriter
+from model_aided_nav.core import eskf, strapdown
+from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.types import DepthSample, FixSample, ImuSample, OrientationSample, \
+    VelocitySample
+from model_aided_nav.core.vehicle import Inputs, KineticModel
+from model_aided_nav.ingest import imu_reader
+from model_aided_nav.pipeline import Outage, run_offline
+from model_aided_nav.settings import NavConfig
+
+MODES = ('dvl', 'model', 'auto', 'both', 'none')
+
+
+def machine():
+    """CPU model, cores, OS and interpreter of this machine."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path('/proc/cpuinfo').read_text().splitlines():
+            if line.startswith('model name'):
+                model = line.split(':', 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {'cpu': model, 'cores': os.cpu_count(), 'os': platform.platform(),
+            'python': platform.python_version(), 'numpy': np.__version__}
+
+
+def bag_seconds(path):
+    """Length of a bag (first to last receive time), s."""
+    with BagReader(path) as bag:
+        return (bag.end_ns - bag.start_ns) * 1e-9
+
+
+def dvl_outage(seconds):
+    """Return the DVL outage the switching modes fly through: the middle third of the bag."""
+    return [Outage('dvl', seconds / 3.0, 2.0 * seconds / 3.0)]
+
+
+def _run(bag, out, mode, seconds):
+    outages = dvl_outage(seconds) if mode in ('auto', 'both') else []
+    if out.exists():
+        shutil.rmtree(out)
+    start = time.perf_counter()
+    run_offline(bag, out, NavConfig(), aiding=mode, outages=outages)
+    return time.perf_counter() - start
+
+
+def throughput(bag, work, modes=MODES, repeat=1, report=print):
+    """Wall time of ``run`` per mode (median of ``repeat``) and × real time."""
+    seconds = bag_seconds(bag)
+    result = {}
+    for mode in modes:
+        walls = []
+        for _ in range(repeat):
+            walls.append(_run(bag, Path(work) / f'run_{mode}', mode, seconds))
+        wall = float(np.median(walls))
+        result[mode] = {'wall_s': walls, 'median_wall_s': wall,
+                        'x_real_time': seconds / wall}
+        report(f'  {mode:<5} {wall:8.1f} s  {seconds / wall:7.1f}x real time')
+    result['bag_s'] = seconds
+    return result
+
+
+class _Timers:
+    """Seconds and calls per key, from wrappers put around functions for one run."""
+
+    def __init__(self):
+        self.seconds = defaultdict(float)
+        self.calls = defaultdict(int)
+        self.replaying = 0
+        self._restore = []
+
+    def wrap(self, owner, name, key):
+        """Time ``owner.name``; ``key`` is a string or ``f(args) -> string``."""
+        original = getattr(owner, name)
+        timers = self
+
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                k = key(args) if callable(key) else key
+                timers.seconds[k] += time.perf_counter() - start
+                timers.calls[k] += 1
+        setattr(owner, name, timed)
+        self._restore.append((owner, name, original))
+
+    def wrap_generator(self, owner, name, key):
+        """Time each item a generator method yields (the work is done in ``next``)."""
+        original = getattr(owner, name)
+        timers = self
+
+        def timed(*args, **kwargs):
+            items = original(*args, **kwargs)
+            while True:
+                start = time.perf_counter()
+                try:
+                    item = next(items)
+                except StopIteration:
+                    return
+                finally:
+                    timers.seconds[key] += time.perf_counter() - start
+                timers.calls[key] += 1
+                yield item
+        setattr(owner, name, timed)
+        self._restore.append((owner, name, original))
+
+    def restore(self):
+        """Undo every wrapper."""
+        for owner, name, original in reversed(self._restore):
+            setattr(owner, name, original)
+        self._restore = []
+
+
+@contextmanager
+def _instrumented():
+    timers = _Timers()
+    timers.wrap_generator(BagReader, 'records', 'bag reading and deserialization')
+    timers.wrap(BagWriter, 'write', 'bag writing (serialization)')
+    timers.wrap(strapdown, 'step', 'strapdown (RK4)')
+    for name in ('discretize', 'predict'):
+        timers.wrap(eskf, name, 'covariance propagation (F, Φ, Qd, P)')
+    timers.wrap(eskf.ProcessModel, 'F', 'covariance propagation (F, Φ, Qd, P)')
+    timers.wrap(Fusion, '_apply', lambda args: f'update: {args[1]}')
+    timers.wrap(vehicle_io.VehicleModelIO, 'handle', 'vehicle model (node core)')
+    timers.wrap(outputs.NavOutputs, 'due', 'output messages')
+    original_replay, original_advance = Fusion._replay, Fusion._advance
+
+    def replay(self, *args):
+        timers.replaying += 1
+        try:
+            return original_replay(self, *args)
+        finally:
+            timers.replaying -= 1
+
+    def advance(self, *args):
+        timers.calls['imu steps re-propagated' if timers.replaying else 'imu steps'] += 1
+        return original_advance(self, *args)
+    Fusion._replay, Fusion._advance = replay, advance
+    timers._restore.append((Fusion, '_replay', original_replay))
+    timers._restore.append((Fusion, '_advance', original_advance))
+    timers.wrap(Fusion, '_replay', 'history re-runs after late measurements (inclusive)')
+    try:
+        yield timers
+    finally:
+        timers.restore()
+
+
+def profile(bag, work, mode='auto'):
+    """One instrumented ``run``: seconds per part of the work, and the re-run share."""
+    seconds = bag_seconds(bag)
+    with _instrumented() as timers:
+        wall = _run(bag, Path(work) / 'run_profile', mode, seconds)
+    inclusive = 'history re-runs after late measurements (inclusive)'
+    parts = {k: v for k, v in timers.seconds.items() if k != inclusive}
+    parts['other (adapters, ingest, switch, filter bookkeeping, Python)'] = \
+        wall - sum(parts.values())
+    steps, again = timers.calls['imu steps'], timers.calls['imu steps re-propagated']
+    return {'mode': mode, 'wall_s': wall, 'bag_s': seconds,
+            'seconds': dict(sorted(parts.items(), key=lambda kv: -kv[1])),
+            'calls': {k: timers.calls[k] for k in parts if k in timers.calls},
+            'history_reruns_s': timers.seconds.get(inclusive, 0.0),
+            'imu_steps': steps, 'imu_steps_repropagated': again,
+            'note': 'timers add about 1 µs per wrapped call; the inclusive re-run time '
+                    'overlaps the parts'}
+
+
+def _stats(ns):
+    us = np.asarray(ns, dtype=float) * 1e-3
+    return {'median_us': float(np.median(us)), 'p99_us': float(np.percentile(us, 99)),
+            'calls': int(us.size)}
+
+
+def _time_calls(fn, n):
+    clock = time.perf_counter_ns
+    out = []
+    for _ in range(n):
+        start = clock()
+        fn()
+        out.append(clock() - start)
+    return out
+
+
+def _cruising_filter(config):
+    """Return a filter 5 s into a level run north at 1.5 m/s (realistic P and history)."""
+    fusion = Fusion(config.fusion)
+    lat, lon = math.radians(59.48), math.radians(10.47)
+    q = np.array([0.0, 0.0, 0.0, 1.0])
+    fusion.initialize(0.0, strapdown.NavState.from_arrays(lat, lon, -30.0, [1.5, 0.0, 0.0], q))
+    g = 9.819
+    for k in range(1, 501):
+        fusion.imu(ImuSample(t=0.01 * k, omega_ib_b=np.zeros(3),
+                             f_ib_b=np.array([0.0, 0.0, -g])))
+    return fusion
+
+
+def per_call(n=2000, bag=None):
+    """Median and 99th percentile (µs) of one call of each hot function."""
+    config = NavConfig()
+    fusion = _cruising_filter(config)
+    c = config.fusion
+    imu = (1e-5, -2e-5, 3e-5, 0.01, -0.02, -9.81)
+    nav, nominal = fusion.nominal.nav, fusion.nominal
+    process = fusion.processes[False]
+    f_b = np.array(imu[3:])
+    P = fusion.P.copy()
+
+    def predict():
+        F = process.F(nominal, f_b)
+        Phi, Qd = eskf.discretize(F, process.Qc, 0.01)
+        eskf.predict(P, Phi, Qd)
+
+    result = {
+        'strapdown step': _stats(_time_calls(
+            lambda: strapdown.step(nav, imu, imu, imu, 0.01), n)),
+        'filter predict (F, Φ, Qd, P)': _stats(_time_calls(predict, n)),
+    }
+    t = fusion.t
+    samples = {
+        'dvl': (VelocitySample(t=t, v=np.array([1.5, 0.0, 0.0]),
+                               cov_v=np.eye(3) * 1e-4), c.dvl.gate, None),
+        'depth': (DepthSample(t=t, depth=30.0 - 0.05, var=0.0025), c.depth.gate, None),
+        'fix': (FixSample(t=t, lat=nav.lat, lon=nav.lon, h=nav.h, cov_ned=np.eye(3) * 4.0),
+                c.fix.gate, None),
+        'heading': (OrientationSample(t=t, q_n_b=nav.q_n_b, cov_att_n=np.eye(3) * 1e-4),
+                    c.heading.gate, None),
+        'model': (VelocitySample(t=t, v=np.array([1.5, 0.0, 0.0]), cov_v=np.eye(3) * 1e-3,
+                                 omega=np.zeros(3), cov_omega=np.eye(3)), c.model.gate,
+                  c.model.sigma_m_s),
+    }
+    for name, (sample, gate, extra) in samples.items():
+        state = (fusion.nominal, fusion.P)
+
+        def update(name=name, sample=sample, gate=gate, extra=extra, state=state):
+            fusion.nominal, fusion.P = state  # the same prior every call
+            fusion._apply(name, sample, gate, extra, count=False)
+        result[f'update: {name}'] = _stats(_time_calls(update, n))
+    step = fusion.history[-1]
+
+    def imu_step():
+        fusion.nominal, fusion.P = step.nominal, step.P
+        fusion._advance(imu, imu, imu, 0.01)
+    result['filter IMU step (strapdown + predict + decay)'] = _stats(_time_calls(imu_step, n))
+    params = vehicle_io.vehicle_of(config.interfaces)
+    model = KineticModel(params)
+    inputs = Inputs(0.02, 100.0, 0.0, 0.01, (0.01, 0.02))  # rad, rad/s (1.5 m/s), rad, m/s
+    nu = np.array([1.5, 0.0, 0.0])
+    result['vehicle model step (0.1 s, 2 RK4 steps)'] = _stats(_time_calls(
+        lambda: model.step(nu, inputs, 0.1, r_measured=(0.0, 0.001)), max(n // 4, 10)))
+    if bag is not None:
+        result['IMU message: deserialize + adapt'] = _deserialize_cost(bag, config, n)
+    result['network forward'] = 'not available: the surge estimator is issue 7'
+    return result
+
+
+def _deserialize_cost(bag, config, n):
+    read = imu_reader(config.interfaces)
+    with BagReader(bag) as reader:
+        raws = []
+        for _, msgtype, _, raw in reader.serialized(['imu/data_raw']):
+            raws.append((msgtype, raw))
+            if len(raws) >= n:
+                break
+        deserialize = reader.typestore.deserialize_cdr
+        items = iter(raws)
+
+        def one():
+            msgtype, raw = next(items)
+            read(deserialize(raw, msgtype))
+        return _stats(_time_calls(one, len(raws)))
+
+
+# -- the node graph over DDS ------------------------------------------------------------------
+
+GRAPH_NODES = ('fusion_node', 'ins_node', 'aiding_switch_node', 'vehicle_model_node')
+GRAPH_INPUTS = ('imu/data_raw', 'dvl/twist', 'pressure', 'fix', 'compass',
+                'actuators/joint_states')
+
+
+def _executable(name):
+    here = Path(sys.executable).parent / name
+    if here.exists():
+        return str(here)
+    found = shutil.which(name)
+    if found is None:
+        raise FileNotFoundError(f'{name}: not next to {sys.executable} and not on PATH')
+    return found
+
+
+def _cpu_seconds(pid):
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def _memory_mb(pid):
+    values = {}
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        key, _, rest = line.partition(':')
+        if key in ('VmRSS', 'VmHWM'):
+            values[key] = int(rest.split()[0]) / 1024.0
+    return values.get('VmRSS', float('nan')), values.get('VmHWM', float('nan'))
+
+
+def _datum_args(bag):
+    with BagReader(bag) as reader:
+        lat, lon, h = (float(v) for v in reader.custom_data['model_aided_nav.datum'].split(','))
+    return ['-p', 'use_sim_time:=true',
+            '-p', f'interfaces.datum_deg_m:=[{lat!r}, {lon!r}, {h!r}]']
+
+
+def graph(bag, rate=1.0, report=print):
+    """Run the four node processes on the bag replayed at ``rate``: CPU, memory, latency."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.serialization import deserialize_message
+
+    import msg_adapters as ad
+    from model_aided_nav import topics
+    from model_aided_nav.nodes.common import input_qos
+
+    env = dict(os.environ)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    args = ['--ros-args', *_datum_args(bag)]  # switch.mode defaults to auto
+    processes = {name: subprocess.Popen([_executable(name), *args], stdout=subprocess.PIPE,
+                                        stderr=subprocess.STDOUT, text=True, env=env)
+                 for name in GRAPH_NODES}
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    received = {'imu/data_raw': [], 'ins/odometry': []}
+    node = Node('bench', context=context)
+    kit = ad.rclpy_kit()
+    types = {'imu/data_raw': topics.INPUTS['imu/data_raw'],
+             'ins/odometry': topics.OUTPUTS['ins/odometry']}
+    clock = time.perf_counter_ns
+    for topic, store in received.items():
+        node.create_subscription(kit.cls(types[topic]), topic,
+                                 lambda raw, store=store: store.append((clock(), raw)),
+                                 input_qos(True, 100000), raw=True)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    player = None
+    try:
+        deadline = time.monotonic() + 60.0
+        while node.count_publishers('ins/odometry') < 1 or node.count_publishers(
+                'nav/odometry') < 1:
+            if time.monotonic() > deadline:
+                raise RuntimeError('the nodes never advertised their outputs')
+            time.sleep(0.1)
+        player = subprocess.Popen(
+            [_executable('model-aided-nav'), 'replay', str(bag), '--rate', str(rate),
+             '--topics', *GRAPH_INPUTS, '--wait-for', 'imu/data_raw:3'],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+        while not received['imu/data_raw']:
+            if player.poll() is not None:
+                raise RuntimeError(f'replay ended early:\n{player.stdout.read()}')
+            time.sleep(0.01)
+        start_wall = time.perf_counter()
+        start_cpu = {n: _cpu_seconds(p.pid) for n, p in processes.items()}
+        report(f'  replaying {bag_seconds(bag):.0f} s at {rate:g}x into '
+               f'{", ".join(GRAPH_NODES)}...')
+        played = player.communicate(timeout=bag_seconds(bag) / rate * 3 + 120)[0]
+        if player.returncode != 0:
+            raise RuntimeError(f'replay failed:\n{played}')
+        time.sleep(1.0)  # the last messages
+        wall = time.perf_counter() - start_wall
+        cpu = {n: (_cpu_seconds(p.pid) - start_cpu[n]) / wall * 100.0
+               for n, p in processes.items()}
+        memory = {n: _memory_mb(p.pid) for n, p in processes.items()}
+    finally:
+        executor.shutdown()
+        spinner.join(5.0)
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        for p in processes.values():
+            if p.poll() is None:
+                p.send_signal(subprocess.signal.SIGINT)
+        for p in processes.values():
+            try:
+                p.wait(10.0)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        if player is not None and player.poll() is None:
+            player.kill()
+    imu_cls, odo_cls = kit.cls(types['imu/data_raw']), kit.cls(types['ins/odometry'])
+    sent = {ad.stamp_to_ns(deserialize_message(raw, imu_cls).header.stamp): t
+            for t, raw in received['imu/data_raw']}
+    latency = [t - sent[s] for t, s in (
+        (t, ad.stamp_to_ns(deserialize_message(raw, odo_cls).header.stamp))
+        for t, raw in received['ins/odometry']) if s in sent]
+    lat = np.asarray(latency, dtype=float) * 1e-6
+    return {
+        'rate': rate, 'bag_s': bag_seconds(bag), 'wall_s': wall,
+        'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu.values())},
+        'rss_mb': {n: m[0] for n, m in memory.items()},
+        'peak_rss_mb': {n: m[1] for n, m in memory.items()},
+        'imu_received': len(sent), 'ins_odometry_received': len(received['ins/odometry']),
+        'imu_to_ins_odometry_latency_ms': {
+            'median': float(np.median(lat)) if lat.size else float('nan'),
+            'p99': float(np.percentile(lat, 99)) if lat.size else float('nan'),
+            'max': float(lat.max()) if lat.size else float('nan'), 'matched': int(lat.size)},
+    }
