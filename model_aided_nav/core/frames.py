@@ -65,11 +65,45 @@ def skew(v):
 def quat_normalize(q):
     """Normalize to a unit quaternion with scalar part >= 0 (canonical sign), (..., 4)."""
     q = _vectors('q', q, 4)
+    if q.ndim == 1:
+        return np.array(_normalized(*q.tolist()))
     norm = np.linalg.norm(q, axis=-1, keepdims=True)
     if np.any(norm == 0.0) or not np.all(np.isfinite(norm)):
         raise ValueError('q must be finite and non-zero')
     q = q / norm
     return np.where(q[..., 3:4] < 0.0, -q, q)
+
+
+# Single items (the message adapters at 10-100 Hz) take these float paths: the same operations
+# in the same order as the stacked code, so both give the same bits (a test checks it).
+
+def _normalized(x, y, z, w):
+    norm = np.sqrt(x * x + y * y + z * z + w * w)
+    if norm == 0.0 or not np.isfinite(norm):
+        raise ValueError('q must be finite and non-zero')
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return (-x, -y, -z, -w) if w < 0.0 else (x, y, z, w)
+
+
+def _rotation(x, y, z, w):
+    return [[1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)],
+            [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)],
+            [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)]]
+
+
+def _shepperd(R):
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    trace = r00 + r11 + r22
+    cand = (1.0 + 2.0 * r00 - trace, 1.0 + 2.0 * r11 - trace, 1.0 + 2.0 * r22 - trace,
+            1.0 + trace)
+    k = max(range(4), key=cand.__getitem__)  # the first largest, as argmax
+    big = float(np.sqrt(max(cand[k], 0.0)))
+    s = 0.5 / big
+    q = ((0.5 * big, (r10 + r01) * s, (r02 + r20) * s, (r21 - r12) * s),
+         ((r10 + r01) * s, 0.5 * big, (r21 + r12) * s, (r02 - r20) * s),
+         ((r02 + r20) * s, (r21 + r12) * s, 0.5 * big, (r10 - r01) * s),
+         ((r21 - r12) * s, (r02 - r20) * s, (r10 - r01) * s, 0.5 * big))[k]
+    return _normalized(*q)
 
 
 def quat_multiply(q1, q2):
@@ -94,6 +128,9 @@ def quat_conjugate(q):
 
 def quat_to_rotmat(q):
     """Rotation matrix ``R_a_b`` of a unit xyzw quaternion ``q_a_b``; shape (..., 3, 3)."""
+    q = _vectors('q', q, 4)
+    if q.ndim == 1:
+        return np.array(_rotation(*_normalized(*q.tolist())))
     q = quat_normalize(q)
     x, y, z, w = np.moveaxis(q, -1, 0)
     R = np.empty(q.shape[:-1] + (3, 3))
@@ -116,6 +153,8 @@ def rotmat_to_quat(R):
     result is accurate for every rotation (no division by a small scalar part near 180°).
     """
     R = _matrices('R', R)
+    if R.ndim == 2:
+        return np.array(_shepperd(R.tolist()))
     trace = np.trace(R, axis1=-2, axis2=-1)
     # 4 * squared component, for x, y, z, w.
     cand = np.stack([

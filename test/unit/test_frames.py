@@ -109,3 +109,18 @@ def test_bad_shapes_name_the_argument(call, name):
 def test_zero_quaternion_is_rejected():
     with pytest.raises(ValueError, match='non-zero'):
         frames.quat_normalize([0.0, 0.0, 0.0, 0.0])
+
+
+def test_single_items_give_the_same_bits_as_stacks():
+    # One quaternion or matrix takes a float path (message adapters); a stack the numpy one.
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(200, 4))
+    q[:50, 3] = 0.0  # half turns: Shepperd picks x, y or z
+    R = frames.quat_to_rotmat(q)
+    assert all(np.array_equal(frames.quat_normalize(q[i]), frames.quat_normalize(q)[i])
+               for i in range(len(q)))
+    assert all(np.array_equal(frames.quat_to_rotmat(q[i]), R[i]) for i in range(len(q)))
+    stacked = frames.rotmat_to_quat(R)
+    assert all(np.array_equal(frames.rotmat_to_quat(R[i]), stacked[i]) for i in range(len(q)))
+    with pytest.raises(ValueError, match='finite and non-zero'):
+        frames.quat_to_rotmat([0.0, 0.0, 0.0, 0.0])
