@@ -207,14 +207,17 @@ class KineticModel:
 
     def forces(self, nu_r, inputs):
         """Right-hand side of eq. (6), ``(X, Y, N)`` (N, N, N m)."""
+        # Body-frame direction of gravity (third row of R_n_b) from roll and pitch.
+        sx = -np.sin(inputs.pitch_rad)
+        sy = np.sin(inputs.roll_rad) * np.cos(inputs.pitch_rad)
+        return np.array(self._forces(nu_r, inputs, sx, sy))
+
+    def _forces(self, nu_r, inputs, sx, sy):
         h, m, xg, yg = self.h, self.m, self.xg, self.yg
         ur, vr, r = nu_r
         u, v = ur + inputs.current_b[0], vr + inputs.current_b[1]
         rb = self.params.rigid_body
         W, B = rb.weight_n, rb.buoyancy_n
-        # Body-frame direction of gravity (third row of R_n_b) from roll and pitch.
-        sx = -np.sin(inputs.pitch_rad)
-        sy = np.sin(inputs.roll_rad) * np.cos(inputs.pitch_rad)
         delta = inputs.rudder_rad
         propeller = self.params.propeller
         thrust = sum(propeller.thrust(w, ur) for w in inputs.shafts())
@@ -226,7 +229,7 @@ class KineticModel:
         N = ((xg * W * sy - yg * W * sx) + h['N_vv'] * vr * abs(vr) + h['N_rr'] * r * abs(r)
              + h['N_ur'] * ur * r + h['N_uv'] * ur * vr + h['N_uudr'] * ur * ur * delta
              + m * (-xg * u * r - yg * v * r))
-        return np.array([X, Y, N])
+        return X, Y, N
 
     def _solver(self, free):
         """(free indices, known indices, M_ff⁻¹, M_fk) for a row selection, cached."""
@@ -303,8 +306,40 @@ class KineticModel:
             raise ModelInputError(f'non-finite model input: {", ".join(bad)}')
         if r_measured is None:
             return self.integrate(nu_r, inputs, dt)
+        if np.ndim(nu_r[0]) == 0 and all(np.ndim(v) == 0 for v in values.values()):
+            return self._translation_floats(float(nu_r[0]), float(nu_r[1]), inputs, dt,
+                                            float(r0), float(r1))
         return self.integrate((nu_r[0], nu_r[1], r0), inputs, dt, TRANSLATION,
                               (0.0, 0.0, r0), (0.0, 0.0, r1))
+
+    def _translation_floats(self, u, v, inputs, dt, r0, r1):
+        """``integrate`` of one case with the yaw rate measured, in floats (the node's path).
+
+        The same RK4 as ``integrate(..., TRANSLATION, ...)`` without numpy's per-call cost
+        (a test checks that both agree to 1e-12).
+        """
+        _, _, M_inv, M_fk = self._solver(TRANSLATION)
+        (m00, m01), (m10, m11) = M_inv.tolist()
+        c0, c1 = M_fk[:, 0].tolist()
+        sx = -math.sin(inputs.pitch_rad)
+        sy = math.sin(inputs.roll_rad) * math.cos(inputs.pitch_rad)
+        slope = (r1 - r0) / dt
+
+        def rate(u, v, s):
+            X, Y, _ = self._forces((u, v, r0 + slope * s), inputs, sx, sy)
+            a0, a1 = X - c0 * slope, Y - c1 * slope
+            return m00 * a0 + m01 * a1, m10 * a0 + m11 * a1
+        n = max(1, int(math.ceil(dt / self.max_step_s - 1e-9)))
+        h = dt / n
+        for i in range(n):
+            s0 = i * h
+            k1 = rate(u, v, s0)
+            k2 = rate(u + 0.5 * h * k1[0], v + 0.5 * h * k1[1], s0 + 0.5 * h)
+            k3 = rate(u + 0.5 * h * k2[0], v + 0.5 * h * k2[1], s0 + 0.5 * h)
+            k4 = rate(u + h * k3[0], v + h * k3[1], s0 + h)
+            u = u + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+            v = v + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        return np.array([u, v, r1])
 
     def steady_surge(self, propeller_rad_s):
         """Water-relative surge (m/s) at which thrust balances drag in straight, level flight."""

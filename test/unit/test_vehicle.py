@@ -7,8 +7,8 @@ import pytest
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import ConfigError
-from model_aided_nav.core.vehicle import Inputs, KineticModel, ModelInputError, actuator_inputs, \
-    load_vehicle, propeller_surge
+from model_aided_nav.core.vehicle import TRANSLATION, Inputs, KineticModel, ModelInputError, \
+    actuator_inputs, load_vehicle, propeller_surge
 from model_aided_nav.resources import find
 from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
 from model_aided_nav.sim.vehicle6dof import STATE, Remus6Dof, rk4_step
@@ -168,3 +168,21 @@ def test_an_x_tail_and_two_propellers_come_from_the_vehicle_file(tmp_path):
     assert two[0] - one[0] == pytest.approx(params.propeller.thrust(100.0, 1.0))
     with pytest.raises(ConfigError, match='not in joints'):
         load_vehicle(REMUS, {'model': {'propellers': ['port']}})
+
+
+def test_one_case_with_the_yaw_rate_measured_matches_the_array_path():
+    # step() takes a float path for one case (the vehicle-model node); identification the
+    # array path. Both are the same RK4.
+    kinetic = model()
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        nu = (rng.uniform(0.3, 2.0), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1))
+        inputs = Inputs(rng.uniform(-0.2, 0.2), (rng.uniform(30.0, 160.0),),
+                        rng.uniform(-0.1, 0.1), rng.uniform(-0.2, 0.2),
+                        (rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)))
+        r1 = nu[2] + rng.uniform(-0.02, 0.02)
+        dt = rng.uniform(0.05, 0.3)
+        fast = kinetic.step(nu, inputs, dt, r_measured=(nu[2], r1))
+        array = kinetic.integrate(nu, inputs, dt, TRANSLATION, (0.0, 0.0, nu[2]),
+                                  (0.0, 0.0, r1))
+        np.testing.assert_allclose(fast, array, rtol=0.0, atol=1e-12)
