@@ -244,7 +244,7 @@ def per_call(n=2000, bag=None):
     result = {
         'strapdown step': _stats(_time_calls(
             lambda: strapdown.step(nav, imu, imu, imu, 0.01), n)),
-        'filter predict (F, Φ, Qd, P)': _stats(_time_calls(predict, n)),
+        'covariance propagation (F, Φ, Qd, P)': _stats(_time_calls(predict, n)),
     }
     t = fusion.t
     samples = {
@@ -266,12 +266,12 @@ def per_call(n=2000, bag=None):
             fusion.nominal, fusion.P = state  # the same prior every call
             fusion._apply(name, sample, gate, extra, count=False)
         result[f'update: {name}'] = _stats(_time_calls(update, n))
-    step = fusion.history[-1]
+    prior = (fusion.nominal, fusion.P)
 
     def imu_step():
-        fusion.nominal, fusion.P = step.nominal, step.P
+        fusion.nominal, fusion.P = prior  # P just computed: this step does not propagate it
         fusion._advance(imu, imu, imu, 0.01)
-    result['filter IMU step (strapdown + predict + decay)'] = _stats(_time_calls(imu_step, n))
+    result['filter IMU step (strapdown + decay, no P)'] = _stats(_time_calls(imu_step, n))
     params = vehicle_io.vehicle_of(config.interfaces)
     model = KineticModel(params)
     inputs = Inputs(0.02, 100.0, 0.0, 0.01, (0.01, 0.02))  # rad, rad/s (1.5 m/s), rad, m/s

@@ -161,6 +161,9 @@ class FusionConfig:
     colored: ColoredStates = param(ColoredStates())
     initial: InitialSigma = param(InitialSigma())
     history_s: float = param(20.0, unit='s', lo=0.1, doc='oldest measurement that is applied')
+    covariance_period_s: float = param(
+        0.1, unit='s', lo=0.0, hi=1.0, doc='P is propagated over up to this long with one '
+        'transition matrix (and at every measurement); 0: at every IMU step')
 
     def process_noise(self, inflated=False):
         """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn."""
@@ -202,16 +205,32 @@ class SensorStats:
     notes: dict = field(default_factory=dict)
 
 
+class _Anchor:
+    """Where the covariance was last computed: ``P`` with the nominal state at that time.
+
+    The covariance of a later time is ``Φ P Φᵀ + Qd`` over the time elapsed since, with one
+    ``F`` built at ``nominal`` (``Fusion._propagated``). ``inflated`` is the noise level of the
+    steps that follow (None until the first one).
+    """
+
+    __slots__ = ('P', 'nominal', 'inflated')
+
+    def __init__(self, P, nominal, inflated=None):
+        self.P, self.nominal, self.inflated = P, nominal, inflated
+
+
 class _Step:
     """One IMU step of the history: the state after the step, before its measurements.
 
-    ``inflated`` is the noise level (Algorithm 1) in force over the step.
+    Its covariance is ``anchor`` propagated over ``elapsed`` seconds. ``inflated`` is the
+    noise level (Algorithm 1) in force over the step.
     """
 
-    __slots__ = ('t', 'imu', 'nominal', 'P', 'measurements', 'inflated')
+    __slots__ = ('t', 'imu', 'nominal', 'anchor', 'elapsed', 'measurements', 'inflated')
 
-    def __init__(self, t, imu, nominal, P, inflated=False):
-        self.t, self.imu, self.nominal, self.P = t, imu, nominal, P
+    def __init__(self, t, imu, nominal, anchor, elapsed, inflated=False):
+        self.t, self.imu, self.nominal = t, imu, nominal
+        self.anchor, self.elapsed = anchor, elapsed
         self.measurements = []
         self.inflated = inflated
 
@@ -237,8 +256,13 @@ class Fusion:
         self.stats = {name: SensorStats() for name in self.SENSORS}
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None
-        self.P = None
         self.t = None
+        # The covariance: an anchor, the time elapsed since (sum of IMU steps), the raw IMU
+        # sample at the state's time (its specific force enters F), and the last P computed.
+        self._anchor = None
+        self._elapsed = 0.0
+        self._imu_now = None
+        self._P_cache = (None, None, None)
         self._previous_imu = None
         self._last_imu = None
         self.seeded_from_truth = False
@@ -262,14 +286,51 @@ class Fusion:
         self.nominal = eskf.Nominal(nav, zeros if b_g is None else np.asarray(b_g, float),
                                     zeros if b_a is None else np.asarray(b_a, float),
                                     zeros.copy(), zeros.copy(), np.zeros(4))
-        self.P = self.config.initial_covariance() if P is None else np.array(P, dtype=float)
         self.t = float(t)
+        self._imu_now = None
+        self.P = self.config.initial_covariance() if P is None else np.array(P, dtype=float)
         self.history.clear()
         self.pending = []
         self._previous_imu = None
         self._last_imu = None
         # The initial state is the first history step: measurements may follow at once.
-        self.history.append(_Step(self.t, None, self.nominal, self.P))
+        self.history.append(_Step(self.t, None, self.nominal, self._anchor, 0.0))
+
+    # -- covariance -----------------------------------------------------------------------
+
+    @property
+    def P(self):
+        """Error-state covariance at the state's time (propagated from the anchor on demand)."""
+        anchor, elapsed = self._anchor, self._elapsed
+        if anchor is None:
+            return None
+        if elapsed == 0.0:
+            return anchor.P
+        cached_anchor, cached_elapsed, P = self._P_cache
+        if cached_anchor is not anchor or cached_elapsed != elapsed:
+            P = self._propagated(anchor, elapsed, self._imu_now)
+            self._P_cache = (anchor, elapsed, P)
+        return P
+
+    @P.setter
+    def P(self, value):
+        """Set the covariance at the state's time: a new anchor there."""
+        self._anchor = _Anchor(value, self.nominal)
+        self._elapsed = 0.0
+
+    def _propagated(self, anchor, elapsed, imu_raw):
+        """``anchor.P`` propagated over ``elapsed`` s, F at the anchor's state and this sample."""
+        nominal = anchor.nominal
+        process = self.processes[bool(anchor.inflated)]
+        f = np.array([imu_raw[3] - nominal.b_a[0], imu_raw[4] - nominal.b_a[1],
+                      imu_raw[5] - nominal.b_a[2]])
+        Phi, Qd = eskf.discretize(process.F(nominal, f), process.Qc, elapsed)
+        return eskf.predict(anchor.P, Phi, Qd)
+
+    def _reanchor(self):
+        """Compute P at the state's time and anchor there."""
+        if self._elapsed > 0.0:
+            self.P = self.P
 
     # -- IMU ------------------------------------------------------------------------------
 
@@ -313,7 +374,8 @@ class Fusion:
             self._advance(self._previous_imu, last, end, dt / n, inflated)
             self._previous_imu = last
             self.t = t_step
-            self.history.append(_Step(self.t, end, self.nominal, self.P, inflated))
+            self.history.append(_Step(self.t, end, self.nominal, self._anchor, self._elapsed,
+                                      inflated))
         self._last_imu = (sample.t, values)
         self.t = sample.t
         self._release_pending()
@@ -340,14 +402,25 @@ class Fusion:
         return self.config.model.switching and self.noise_level.inflated(t)
 
     def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False):
+        """One IMU step of the nominal state; the covariance when a period is full.
+
+        P is computed at the end of the step when ``covariance_period_s`` has elapsed since
+        the anchor (every step with 0), before the step when the noise level changes.
+        """
+        anchor = self._anchor
+        if anchor.inflated is None or self._elapsed == 0.0:
+            anchor.inflated = inflated
+        elif anchor.inflated != inflated:
+            self._reanchor()
+            self._anchor.inflated = inflated
         a, b = self._corrected(a_raw), self._corrected(b_raw)
         previous = None if previous_raw is None else self._corrected(previous_raw)
         nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
-        process = self.processes[inflated]
-        F = process.F(self.nominal, np.array(b[3:]))
-        Phi, Qd = eskf.discretize(F, process.Qc, dt)
-        self.P = eskf.predict(self.P, Phi, Qd)
         self.nominal = self._decay(nav, dt, self.noises[inflated])
+        self._elapsed += dt
+        self._imu_now = b_raw
+        if self._elapsed >= self.config.covariance_period_s - 1e-9:
+            self._reanchor()
 
     def _decay(self, nav, dt, n):
         """Nominal of the colored states follows their Markov means over ``dt``."""
@@ -481,14 +554,16 @@ class Fusion:
         """
         due_ids = {id(m) for m in due}
         step = self.history[index]
-        self.nominal, self.P = step.nominal, step.P
+        self.nominal, self._anchor, self._elapsed = step.nominal, step.anchor, step.elapsed
+        self._imu_now = step.imu
         for i in range(index, len(self.history)):
             step = self.history[i]
             if i > index:
                 previous = self.history[i - 2].imu if i >= 2 else None
                 self._advance(previous, self.history[i - 1].imu, step.imu,
                               step.t - self.history[i - 1].t, step.inflated)
-                step.nominal, step.P = self.nominal, self.P
+                step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, \
+                    self._elapsed
             for measurement in sorted(step.measurements, key=lambda m: m[1].t):
                 self._apply(*measurement, count=id(measurement) in due_ids,
                             inflated=step.inflated)

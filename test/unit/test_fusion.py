@@ -1,10 +1,11 @@
 """The fusion core's bookkeeping: what is applied, held, or rejected, and when."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
 
-from model_aided_nav.core import frames, strapdown
+from model_aided_nav.core import eskf, frames, strapdown
 from model_aided_nav.core.fusion import Fusion, FusionConfig
 from model_aided_nav.core.types import DepthSample, ImuSample, VelocitySample
 
@@ -109,3 +110,37 @@ def test_a_replay_uses_the_noise_level_each_step_had():
     assert late.stats['model'].applied == on_time.stats['model'].applied == 9
     np.testing.assert_allclose(late.P, on_time.P, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(late.nominal.nav, on_time.nominal.nav, rtol=0, atol=1e-12)
+
+
+def test_the_covariance_period_changes_p_by_little_and_zero_is_every_step():
+    # P over 10 s of free inertial with a DVL sample every 0.35 s: one transition matrix per
+    # 0.1 s against one per IMU step; 0 reproduces a step-by-step propagation.
+    runs = {}
+    for period in (0.0, 0.1):
+        fusion = started(config=replace(FusionConfig(), covariance_period_s=period))
+        for k in range(1, 1001):
+            fusion.imu(level_imu(0.01 * k))
+            if k % 35 == 0:  # inside a period: P is computed at the sample's step
+                fusion.dvl(VelocitySample(t=0.01 * k, v=np.array([1.5, 0.0, 0.0]),
+                                          cov_v=np.eye(3) * 1e-4))
+        runs[period] = fusion
+        assert fusion.stats['dvl'].applied == 28
+    every, blocks = runs[0.0], runs[0.1]
+    scale = np.sqrt(np.outer(np.diag(every.P), np.diag(every.P)))
+    assert (np.abs(blocks.P - every.P) / scale).max() < 1e-3
+    # Period 0: each step is its own anchor, P is Φ P Φᵀ + Qd of that step. The default
+    # (0.1 s) computes P once over the 10 steps, F at the start.
+    zero = started(config=replace(FusionConfig(), covariance_period_s=0.0))
+    period = started()
+    process = zero.processes[False]
+    P, start, f = zero.P, zero.nominal, np.array([0.0, 0.0, -9.82])
+    for k in range(1, 11):
+        nominal = zero.nominal
+        zero.imu(level_imu(0.01 * k))
+        period.imu(level_imu(0.01 * k))
+        dt = 0.01 * k - 0.01 * (k - 1)
+        P = eskf.predict(P, *eskf.discretize(process.F(nominal, f), process.Qc, dt))
+    np.testing.assert_array_equal(zero.P, P)
+    elapsed = sum(0.01 * k - 0.01 * (k - 1) for k in range(1, 11))
+    np.testing.assert_array_equal(period.P, eskf.predict(
+        started().P, *eskf.discretize(process.F(start, f), process.Qc, elapsed)))
