@@ -339,7 +339,7 @@ def _datum_args(bag):
             '-p', f'interfaces.datum_deg_m:=[{lat!r}, {lon!r}, {h!r}]']
 
 
-def graph(bag, rate=1.0, report=print):
+def graph(bag, rate=1.0, clock_hz=100.0, report=print):
     """Run the four node processes on the bag replayed at ``rate``: CPU, memory, latency."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -382,7 +382,8 @@ def graph(bag, rate=1.0, report=print):
             time.sleep(0.1)
         player = subprocess.Popen(
             [_executable('model-aided-nav'), 'replay', str(bag), '--rate', str(rate),
-             '--topics', *GRAPH_INPUTS, '--wait-for', 'imu/data_raw:3'],
+             '--clock-hz', str(clock_hz), '--topics', *GRAPH_INPUTS,
+             '--wait-for', 'imu/data_raw:3'],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
         while not received['imu/data_raw']:
             if player.poll() is not None:
@@ -423,7 +424,7 @@ def graph(bag, rate=1.0, report=print):
         for t, raw in received['ins/odometry']) if s in sent]
     lat = np.asarray(latency, dtype=float) * 1e-6
     return {
-        'rate': rate, 'bag_s': bag_seconds(bag), 'wall_s': wall,
+        'rate': rate, 'clock_hz': clock_hz, 'bag_s': bag_seconds(bag), 'wall_s': wall,
         'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu.values())},
         'rss_mb': {n: m[0] for n, m in memory.items()},
         'peak_rss_mb': {n: m[1] for n, m in memory.items()},

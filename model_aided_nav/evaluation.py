@@ -233,7 +233,9 @@ def report(estimate_bag, truth_bag=None, extra_windows=()):
         part = summary(errors.window(t0, t1))
         if not part['n']:
             continue  # outside this run (a scenario outage after a shortened mission)
-        part['start_s'], part['end_s'] = t0 - errors.t[0], t1 - errors.t[0]
+        # s from the run's first fused position; an open-ended outage ends with the run
+        part['start_s'] = max(t0, errors.t[0]) - errors.t[0]
+        part['end_s'] = min(t1, errors.t[-1]) - errors.t[0]
         if current is not None:
             before = (t_c >= t0 - 600.0) & (t_c < t0)  # the 10 min before the window
             if before.any():

@@ -59,7 +59,8 @@ def _table(result):
             lines.append(f'  {name:<46} {s}')
     g = result.get('graph')
     if g:
-        lines += ['', f"node graph over DDS, {g['bag_s']:.0f} s replayed at {g['rate']:g}x:"]
+        lines += ['', f"node graph over DDS, {g['bag_s']:.0f} s replayed at {g['rate']:g}x "
+                  f"(/clock at {g['clock_hz']:g} Hz):"]
         for name, cpu in g['cpu_percent_of_one_core'].items():
             rss = g['rss_mb'].get(name)
             memory = f'  {rss:6.0f} MB resident' if rss is not None else ''
@@ -92,7 +93,8 @@ def run_bench(args, report=print):
         result['per_call'] = bench.per_call(calls, bag)
         if not args.no_graph:
             report('node graph over DDS...')
-            result['graph'] = bench.graph(_bag(root, graph_s, report), report=report)
+            result['graph'] = bench.graph(_bag(root, graph_s, report), clock_hz=args.clock_hz,
+                                          report=report)
     return result
 
 
@@ -120,6 +122,8 @@ def add_parser(subparsers):
                         help='bag replayed into the nodes at 1x (default 120)')
     parser.add_argument('--repeat', type=int, default=1, metavar='N',
                         help='runs per aiding mode; the median is reported (default 1)')
+    parser.add_argument('--clock-hz', type=float, default=100.0, metavar='HZ',
+                        help="the replay's /clock rate for the graph (default 100)")
     parser.add_argument('--no-graph', action='store_true', help='skip the DDS part')
     parser.add_argument('--work', metavar='DIR',
                         help='keep the bags and runs here (a second bench reuses the bags)')

@@ -102,12 +102,14 @@ def replay(args):
     """Run the sub-command."""
     if not args.rate > 0:
         raise ToolError(f'--rate must be positive, got {args.rate}')
+    if not args.clock_hz > 0:
+        raise ToolError(f'--clock-hz must be positive, got {args.clock_hz}')
     if args.depth < 1:
         raise ToolError(f'--depth must be at least 1, got {args.depth}')
     rclpy.init()
     try:
         with BagReader(args.bag) as bag:
-            player = BagPlayer(bag, args.topics, depth=args.depth)
+            player = BagPlayer(bag, args.topics, clock_hz=args.clock_hz, depth=args.depth)
             if args.wait_for:
                 player.wait_for_subscribers(parse_wait_for(args.wait_for), args.wait_timeout)
             progress = Progress('replay', 1.0)
@@ -133,6 +135,9 @@ def add_parser(subparsers):
     parser.add_argument('--wait-for', nargs='+', metavar='TOPIC[:N]', default=[],
                         help='start once each of these topics has a subscriber (or N)')
     parser.add_argument('--wait-timeout', type=float, default=30.0, metavar='S')
+    parser.add_argument('--clock-hz', type=float, default=100.0, metavar='HZ',
+                        help='rate of /clock in bag time (default 100; a vehicle has none, '
+                        'and every node with use_sim_time pays for each message)')
     parser.add_argument('--depth', type=int, default=1000, metavar='N',
                         help='queue of each (reliable) publisher: a subscriber that falls '
                         'behind by more loses messages (default 1000)')
