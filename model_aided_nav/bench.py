@@ -332,7 +332,8 @@ def _memory_mb(pid):
     return values.get('VmRSS', float('nan')), values.get('VmHWM', float('nan'))
 
 
-def _datum_args(bag):
+def datum_args(bag):
+    """``--ros-args`` parameters: sim time and the bag's map datum (as ``run`` uses it)."""
     with BagReader(bag) as reader:
         lat, lon, h = (float(v) for v in reader.custom_data['model_aided_nav.datum'].split(','))
     return ['-p', 'use_sim_time:=true',
@@ -352,7 +353,7 @@ def graph(bag, rate=1.0, clock_hz=100.0, report=print):
 
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    args = ['--ros-args', *_datum_args(bag)]  # switch.mode defaults to auto
+    args = ['--ros-args', *datum_args(bag)]  # switch.mode defaults to auto
     processes = {name: subprocess.Popen([_executable(name), *args], stdout=subprocess.PIPE,
                                         stderr=subprocess.STDOUT, text=True, env=env)
                  for name in GRAPH_NODES}

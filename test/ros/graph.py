@@ -33,14 +33,6 @@ def offline_outputs(bag_path):
                                 for r in bag.records(['diagnostics'])}}
 
 
-def datum_args(bag_path):
-    """``--ros-args`` parameters: sim time and the bag's map datum (as ``run`` uses it)."""
-    with BagReader(bag_path) as bag:
-        lat, lon, h = (float(v) for v in bag.custom_data['model_aided_nav.datum'].split(','))
-    return ['-p', 'use_sim_time:=true',
-            '-p', f'interfaces.datum_deg_m:=[{lat!r}, {lon!r}, {h!r}]']
-
-
 class Recorder(Node):
     """Keeps every message of the given output topics, serialized (cheap in the callback)."""
 

@@ -10,13 +10,14 @@ every IMU sample applied.
 
 from pathlib import Path
 
-from graph import datum_args, last_stamp, odometry_positions, offline_outputs, replay_through, \
+from graph import last_stamp, odometry_positions, offline_outputs, replay_through, \
     statuses
 import numpy as np
 import pytest
 
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader, BagWriter
+from model_aided_nav.bench import datum_args
 from model_aided_nav.pipeline import Outage, run_offline
 from model_aided_nav.settings import NavConfig
 

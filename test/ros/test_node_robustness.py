@@ -7,9 +7,10 @@ keep running, and say in diagnostics that the pressure topic never came.
 """
 
 from faults import faulty_bag
-from graph import datum_args, odometry_positions, offline_outputs, replay_through, statuses
+from graph import odometry_positions, offline_outputs, replay_through, statuses
 import numpy as np
 
+from model_aided_nav.bench import datum_args
 from model_aided_nav.core.types import STALE
 from model_aided_nav.pipeline import Outage, run_offline
 from model_aided_nav.settings import NavConfig

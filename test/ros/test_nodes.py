@@ -6,13 +6,14 @@ faster than real time; their outputs must match the offline pipeline's on the sa
 
 from pathlib import Path
 
-from graph import datum_args, last_stamp, odometry_positions, offline_outputs, replay_through, \
+from graph import last_stamp, odometry_positions, offline_outputs, replay_through, \
     statuses
 import numpy as np
 import pytest
 
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader
+from model_aided_nav.bench import datum_args
 from model_aided_nav.pipeline import run_offline
 from model_aided_nav.settings import NavConfig
 
