@@ -416,19 +416,20 @@ class Fusion:
         a, b = self._corrected(a_raw), self._corrected(b_raw)
         previous = None if previous_raw is None else self._corrected(previous_raw)
         nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
-        self.nominal = self._decay(nav, dt, self.noises[inflated])
+        self.nominal = self._decay(nav, dt, inflated)
         self._elapsed += dt
         self._imu_now = b_raw
         if self._elapsed >= self.config.covariance_period_s - 1e-9:
             self._reanchor()
 
-    def _decay(self, nav, dt, n):
+    def _decay(self, nav, dt, inflated):
         """Nominal of the colored states follows their Markov means over ``dt``."""
-        key = (dt, n)  # the IMU period repeats: the factors are computed once per period
+        key = (dt, inflated)  # the IMU period repeats: the factors are computed once per period
         factors = self._decays.get(key)
         if factors is None:
             if len(self._decays) > 1000:  # a jittery clock: do not grow without bound
                 self._decays.clear()
+            n = self.noises[inflated]
             factors = self._decays[key] = (
                 math.exp(-dt / n.gyro_bias_tau_s), math.exp(-dt / n.accel_bias_tau_s),
                 np.exp(-dt / np.asarray(n.model_tau_s)),
