@@ -7,7 +7,9 @@ yaw rate, the current in body axes, and the reference water-relative velocity:
 - ``truth`` (simulated bags): ``sim/water_velocity``, ``sim/ground_truth``, ``sim/current``;
 - ``nav`` (any bag with a DVL): the offline pipeline runs DVL-aided first, and the reference is
   the fused velocity minus a constant current fitted from the headings flown
-  (``current_from_headings``), in body axes — what a user has on a real vehicle.
+  (``current_from_headings``), in body axes — what a user has on a real vehicle;
+- ``dvl``: the same without the current (the user says it is negligible, or the headings flown
+  cannot separate it).
 
 ``auto`` takes truth when the bag has it. Samples where an input is missing (gaps, rejected
 messages) are marked invalid rather than bridged.
@@ -30,7 +32,7 @@ from model_aided_nav.core.vehicle import ModelInputError, actuator_inputs
 from model_aided_nav.evaluation import read_twists
 from model_aided_nav.vehicle_io import joint_map
 
-REFERENCES = ('auto', 'truth', 'nav')
+REFERENCES = ('auto', 'truth', 'nav', 'dvl')
 MAX_GAP_S = {'state': 0.5, 'current': 5.0, 'water': 0.5}  # interpolate across at most this
 
 
@@ -51,11 +53,12 @@ class Streams:
     water_b: np.ndarray = None
     rejected_actuators: int = 0
     last_actuator_error: str = ''
+    actuator_values: list = None  # every mapped actuator's value per sample (dicts, core names)
 
 
 def _actuators(bag, vehicle):
     joints = joint_map(vehicle)
-    t, rudder, shafts = [], [], []
+    t, rudder, shafts, values = [], [], [], []
     rejected, error = 0, ''
     for record in bag.records({'actuators/joint_states': topics.INPUTS['actuators/joint_states']}):
         try:
@@ -67,6 +70,7 @@ def _actuators(bag, vehicle):
         t.append(sample.t)
         rudder.append(r)
         shafts.append(s)
+        values.append(sample.values)
     if not t:
         detail = f' ({rejected} rejected, last: {error})' if rejected else ''
         raise IdentificationError(f'{bag.path}: no usable actuators/joint_states messages'
@@ -74,7 +78,7 @@ def _actuators(bag, vehicle):
                                   f'{sorted(j.joint for j in vehicle.joints.values())}')
     order = np.argsort(t, kind='stable')
     return (np.asarray(t)[order], np.asarray(rudder)[order], np.asarray(shafts)[order],
-            rejected, error)
+            rejected, error, [values[i] for i in order])
 
 
 def _states(bag, topic):
@@ -104,19 +108,21 @@ def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None
         if reference == 'truth' and not has_truth:
             raise IdentificationError(f'{bag_path}: --reference truth needs sim/ground_truth '
                                       'and sim/water_velocity')
-        if reference == 'nav' and topics.resolve('dvl/twist') not in bag.topics:
+        if reference in ('nav', 'dvl') and topics.resolve('dvl/twist') not in bag.topics:
             raise IdentificationError(f'{bag_path}: identification needs a DVL (dvl/twist) '
                                       'or simulator truth; the bag has neither')
-        t_a, rudder, shafts, rejected, error = _actuators(bag, vehicle)
+        t_a, rudder, shafts, rejected, error, values = _actuators(bag, vehicle)
         if reference == 'truth':
             state = _states(bag, 'sim/ground_truth')
             current = read_twists(bag, 'sim/current')
             water = read_twists(bag, 'sim/water_velocity')
-    if reference == 'nav':
+    if reference in ('nav', 'dvl'):
         state = _navigate(bag_path, config, progress)
-        current = current_from_headings(state, t_a, shafts)
+        current = current_from_headings(state, t_a, shafts) if reference == 'nav' else \
+            (np.zeros(0), np.zeros((0, 3)))
         water = (None, None)
-    return Streams(t_a, rudder, shafts, *state, *current, *water, rejected, error), reference
+    return Streams(t_a, rudder, shafts, *state, *current, *water, rejected, error,
+                   values), reference
 
 
 MIN_HEADING_SPREAD = 0.5  # 1 - mean resultant length of the headings: 0 one way, 1 reciprocal

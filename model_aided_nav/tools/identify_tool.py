@@ -27,8 +27,9 @@ def add_parser(subparsers):
                         help='held-out bags for the model error (default: the fit bags)')
     parser.add_argument('--reference', default='auto', choices=REFERENCES,
                         help='water-relative velocity reference of the fit bags (auto: truth '
-                        'if the bag has it; nav: the DVL-aided navigation); --validate bags '
-                        'always use their best')
+                        'if the bag has it; nav: the DVL-aided navigation minus a current '
+                        'fitted from the headings; dvl: the same, current taken as zero); '
+                        '--validate bags always use their best')
     parser.add_argument('--config', help='navigation YAML for the DVL-aided reference run')
     parser.add_argument('--segment-s', type=float, default=20.0,
                         help='length of the output-error segments, s')
