@@ -57,5 +57,6 @@ def test_core_is_plain_numpy():
         for name in imported_modules(path.read_text()):
             top = name.split('.')[0]
             assert top in {'numpy', 'scipy', 'yaml', 'model_aided_nav', 'dataclasses',
-                           'typing', 'math', 'enum', 'functools', 'collections', 'bisect'}, \
+                           'typing', 'math', 'enum', 'functools', 'collections', 'bisect',
+                           'json'}, \
                 f'{path.name} imports {name}'
