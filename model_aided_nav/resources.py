@@ -1,7 +1,7 @@
 """Where the package's data files are: the source tree, or share/model_aided_nav when installed.
 
-A name such as ``hugin_dropout`` resolves to ``config/scenarios/hugin_dropout.yaml``; an
-existing path is taken as it is.
+A name such as ``hugin_dropout`` resolves to ``config/scenarios/hugin_dropout.yaml`` (a surge
+network's to ``models/NAME.npz``); an existing path is taken as it is.
 """
 
 from pathlib import Path
@@ -20,21 +20,21 @@ def data_roots():
     return roots
 
 
-def find(kind, name):
-    """Path of a data file ``kind/name(.yaml)`` (``kind`` like 'config/scenarios'), or the path.
+def find(kind, name, suffix='.yaml'):
+    """Path of a data file ``kind/name(suffix)`` (``kind`` like 'config/scenarios'), or the path.
 
     Raises ``ConfigError`` listing what is available when nothing matches.
     """
     path = Path(name)
     if path.is_file():
         return path
-    stem = name if name.endswith('.yaml') else name + '.yaml'
+    stem = name if name.endswith(suffix) else name + suffix
     available = set()
     for root in data_roots():
         candidate = root / kind / stem
         if candidate.is_file():
             return candidate
         if (root / kind).is_dir():
-            available.update(p.stem for p in (root / kind).glob('*.yaml'))
+            available.update(p.stem for p in (root / kind).glob('*' + suffix))
     raise ConfigError(f'{name}: no such file, and no {kind}/{stem} in the package '
                       f'(available: {", ".join(sorted(available)) or "none"})')
