@@ -114,6 +114,8 @@ class FeatureSampler:
     the other one is ``wait_s`` ahead), from the latest of each stamped at or before ``t_k``;
     the same rows come out whatever the arrival order within the histories. ``push_*`` return
     ``[(t_k, row or None, reason)]``; a row is None when an input is missing, stale or bad.
+    A sample stamped at or before the previous one of its input is dropped and counted in
+    ``stale``.
     """
 
     HISTORY = 64
@@ -123,18 +125,21 @@ class FeatureSampler:
         self.actuators = deque(maxlen=self.HISTORY)  # (t, values)
         self.states = deque(maxlen=self.HISTORY)     # (t, (p, q, r), pitch)
         self.next_k = None
+        self.stale = {'actuators': 0, 'state': 0}
 
     def push_actuators(self, t, values):
         """Add an actuator sample (core names → rad/s or rad)."""
-        return self._push(self.actuators, (t, values))
+        return self._push('actuators', self.actuators, (t, values))
 
     def push_state(self, t, omega_eb_b, pitch):
         """Add the attitude and rates of a navigation solution (FRD rad/s, rad)."""
-        return self._push(self.states, (t, tuple(float(w) for w in omega_eb_b), float(pitch)))
+        return self._push('state', self.states,
+                          (t, tuple(float(w) for w in omega_eb_b), float(pitch)))
 
-    def _push(self, history, entry):
+    def _push(self, name, history, entry):
         if history and entry[0] <= history[-1][0]:
-            return []  # stale or duplicate
+            self.stale[name] += 1
+            return []
         history.append(entry)
         if self.next_k is None:
             self.next_k = math.ceil(entry[0] / self.period - 1e-9)
@@ -310,8 +315,10 @@ class SurgeEstimatorConfig:
     """The surge network as a water-velocity sensor (``dl/velocity``)."""
 
     model: str = param('surge_default', doc='network file, or a name in share/…/models')
+    # 0.1 m/s: on 10 min of hugin_dropout without fixes or DVL, 5.1 m max error against 8.4 m
+    # at 0.3 m/s and 5.2 m at 0.03 m/s (REMUS sways a few cm/s in turns, ~0 on a leg).
     sigma_sway_heave_m_s: float = param(
-        0.3, unit='m/s', lo=0.0, doc='1σ given to the sway and heave outputs of 0 (Assumption 1)')
+        0.1, unit='m/s', lo=0.0, doc='1σ given to the sway and heave outputs of 0 (Assumption 1)')
     sigma_scale: float = param(1.0, lo=0.1, hi=100.0,
                                doc="surge 1σ = this × the network's validation RMS error")
     range_margin: float = param(0.1, lo=0.0, hi=10.0,
@@ -362,11 +369,13 @@ class SurgeEstimator:
         self.range = (lo - margin, hi + margin)
         self.counts = EstimatorCounters()
         self.outside = {}     # feature → rows outside the training range
+        self.invalid = {'actuators': 0, 'state': 0}  # non-finite stamp, attitude or rate
         self.last_reason = ''
 
     def actuators(self, sample):
         """Take an ``ActuatorSample``; return the ``VelocitySample`` outputs it releases."""
         if not math.isfinite(sample.t):
+            self.invalid['actuators'] += 1
             return []
         return self._take(self.sampler.push_actuators(sample.t, sample.values))
 
@@ -375,6 +384,7 @@ class SurgeEstimator:
         q = np.asarray(nav.q_n_b, dtype=float)
         w = np.asarray(nav.omega_eb_b, dtype=float)
         if not (math.isfinite(nav.t) and np.all(np.isfinite(q)) and np.all(np.isfinite(w))):
+            self.invalid['state'] += 1
             return []
         return self._take(self.sampler.push_state(nav.t, w, frames.quat_to_euler(q)[1]))
 
@@ -413,6 +423,8 @@ class SurgeEstimator:
         """Counters for diagnostics (flat name → value)."""
         out = {f'rows.{k}': v for k, v in vars(self.counts).items()}
         out.update({f'out_of_range.{k}': v for k, v in self.outside.items()})
+        out.update({f'{k}.invalid': v for k, v in self.invalid.items()})
+        out.update({f'{k}.stale': v for k, v in self.sampler.stale.items()})
         out['window_filled'] = len(self.rows)
         if self.last_reason:
             out['last_invalid_row'] = self.last_reason

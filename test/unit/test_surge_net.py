@@ -154,12 +154,15 @@ def test_estimator_windows_outputs_and_diagnostics(tmp_path):
     assert 26.0 in stamps
     assert np.all([o.v[1] == 0.0 and o.v[2] == 0.0 for o in out])
     assert out[0].cov_v[0, 0] == pytest.approx(0.02 ** 2)
-    assert out[0].cov_v[1, 1] == pytest.approx(0.3 ** 2)
+    assert out[0].cov_v[1, 1] == pytest.approx(0.1 ** 2)
     # From 27.1 s the shaft is outside the training range: the variance widens (×10 σ).
     assert [o.cov_v[0, 0] for o in out if o.t == 27.0] == [pytest.approx(0.02 ** 2)]
     assert all(o.cov_v[0, 0] == pytest.approx(0.2 ** 2) for o in out if o.t > 27.0)
+    est.state(nav(29.0))  # a duplicate
+    est.state(nav(float('nan')))
     health = est.health()
     assert health['rows.invalid_rows'] >= 1 and 'actuators' in health['last_invalid_row']
+    assert health['state.stale'] == 1 and health['state.invalid'] == 1
     assert health['out_of_range.shaft.propeller'] > 0
     assert 'out_of_range.prop_surge' not in health
     # The estimator's output is the forward pass of the rows it made.
