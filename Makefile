@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 SETUP_FILES := requirements/runtime.txt requirements/test.txt requirements/constraints.txt \
 	setup.py setup.cfg package.xml
 
-.PHONY: demo test bench lint venv clean
+.PHONY: demo test bench lint venv clean surge-model
 
 # The main job on a simulated survey: every aiding mode through the same outage, a table and
 # figures in demo/plots/ (see the README).
@@ -17,6 +17,15 @@ demo: $(STAMP)
 # What the pipeline costs on this machine (about half an hour; see the README).
 bench: $(STAMP)
 	$(BIN)/model-aided-nav bench --json bench.json
+
+# The shipped surge network (models/surge_default.npz): a CNN (Table 1; the best of the four in
+# the paper's Tables 2-3) trained on the simulator's speed_steps mission (about 5 min with the
+# simulation; needs the train extra, which the test set installs).
+SURGE_BAG := build/surge/speed_steps
+surge-model: $(STAMP)
+	test -e $(SURGE_BAG) || $(BIN)/model-aided-nav simulate speed_steps --out $(SURGE_BAG)
+	$(BIN)/model-aided-nav train-surge $(SURGE_BAG) --arch cnn --seed 0 \
+		--out models/surge_default.npz --force
 
 test: $(STAMP)
 	$(BIN)/ruff check .

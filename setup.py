@@ -25,8 +25,10 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
-    ] + share('config/**/*.yaml', 'launch/*.py'),
+    ] + share('config/**/*.yaml', 'launch/*.py', 'models/*.npz'),
     install_requires=['setuptools'],
+    # Training the surge networks (the vehicle needs only numpy): the CPU build, pinned.
+    extras_require={'train': ['torch==2.13.0']},
     zip_safe=True,
     maintainer='model_aided_nav developers',
     maintainer_email='dev@model-aided-nav.local',
@@ -39,6 +41,7 @@ setup(
             'fusion_node = model_aided_nav.nodes.fusion_node:main',
             'ins_node = model_aided_nav.nodes.ins_node:main',
             'vehicle_model_node = model_aided_nav.nodes.vehicle_model_node:main',
+            'surge_estimator_node = model_aided_nav.nodes.surge_estimator_node:main',
             'aiding_switch_node = model_aided_nav.nodes.aiding_switch_node:main',
             'nav_bringup = model_aided_nav.nodes.nav_bringup:main',
         ],

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import outputs, switch_io, topics, vehicle_io
+from model_aided_nav import outputs, surge_io, switch_io, topics, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import earth, frames, strapdown
 from model_aided_nav.core.fusion import Fusion
@@ -91,18 +91,17 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         raise ValueError(f'--aiding must be one of {", ".join(MODES)}, got {aiding!r}')
     switch_config = replace(config.switch, mode=aiding)
     source = switch_config.model_topic_source()
-    if source == 'dl':
-        raise ValueError(f'--aiding {aiding} with the dl model source needs the surge '
-                         'estimator, which this version does not have yet')
-    kinetic = source == 'kinetic'  # the graph runs vehicle_model_node's core
+    # The graph runs vehicle_model_node's or surge_estimator_node's core for the model source.
+    model_io = {'kinetic': vehicle_io, 'dl': surge_io}.get(source)
     used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
-        {'model'} if kinetic else set())
+        {'model'} if model_io else set())
     fusion = Fusion(config.fusion)
     inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
     wanted = {**inputs, **topics.TRUTH}  # records() checks every type
     with BagReader(bag_path) as bag:
-        produced = {vehicle_io.OUTPUT} if kinetic else set()
-        required = {'imu/data_raw'} | ({'actuators/joint_states'} if kinetic else set())
+        # The graph runs its own model source; model outputs recorded in the bag are not read.
+        produced = {vehicle_io.OUTPUT, surge_io.OUTPUT} if model_io else set()
+        required = {'imu/data_raw'} | ({'actuators/joint_states'} if model_io else set())
         missing = [t for t in bag.check(inputs, required=required)
                    if SENSOR_OF_TOPIC[t] in used and t not in produced]
         start_ns = bag.start_ns
@@ -122,7 +121,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             fusion.initialize(odometry.t, nav, b_g=b_g, b_a=b_a)
             fusion.seeded_from_truth = True
         ingest = Ingest(fusion, config, use=used)
-        custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': aiding,
+        label = f'{aiding}:dl' if aiding in ('auto', 'both') and source == 'dl' else aiding
+        custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': label,
                   'model_aided_nav.start_ns': str(start_ns),
                   'model_aided_nav.seeded_from_truth': str(bool(init_from_truth)).lower(),
                   'model_aided_nav.outages': ';'.join(f'{o.sensor}:{o.start_s}:{o.end_s}'
@@ -133,15 +133,20 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         total = sum(bag.topics[topics.resolve(t)].count for t in wanted
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
-            written = (*outputs.TOPICS, switch_io.SOURCE) + ((vehicle_io.OUTPUT,) if kinetic
+            written = (*outputs.TOPICS, switch_io.SOURCE) + ((model_io.OUTPUT,) if model_io
                                                              else ())
             for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
             kit = ad.bag_kit(out.typestore)
             nav_outputs = outputs.NavOutputs(kit, fusion, config.interfaces, datum)
-            model = vehicle_io.VehicleModelIO(
-                kit, vehicle_io.vehicle_of(config.interfaces), config.vehicle_model,
-                config.interfaces) if kinetic else None
+            model = None
+            if model_io is vehicle_io:
+                model = vehicle_io.VehicleModelIO(
+                    kit, vehicle_io.vehicle_of(config.interfaces), config.vehicle_model,
+                    config.interfaces)
+            elif model_io is surge_io:
+                model = surge_io.SurgeIO(kit, vehicle_io.vehicle_of(config.interfaces),
+                                         config.surge_estimator, config.interfaces)
             switch = switch_io.SwitchIO(kit, switch_config, config.interfaces)
 
             def dropped(sensor, stamp_ns):
@@ -160,12 +165,12 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                         ingest.handle('dvl' if name == switch_io.GROUND else 'model', selected)
 
             def to_model(topic, msg):
-                """vehicle_model_node's part of the graph: its outputs go to the switch."""
+                """Run the model node's part of the graph: its outputs go to the switch."""
                 for velocity in model.handle(topic, msg):
                     stamp_ns = ad.stamp_to_ns(velocity.header.stamp)
-                    out.write(vehicle_io.OUTPUT, stamp_ns, velocity)
-                    if not dropped('model', stamp_ns):
-                        to_switch(vehicle_io.OUTPUT, velocity)
+                    out.write(model_io.OUTPUT, stamp_ns, velocity)
+                    if not dropped(SENSOR_OF_TOPIC[model_io.OUTPUT], stamp_ns):
+                        to_switch(model_io.OUTPUT, velocity)
 
             for i, record in enumerate(bag.records(wanted)):
                 topic = record.topic.lstrip('/')
@@ -174,7 +179,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     continue
                 sensor = SENSOR_OF_TOPIC[topic]
                 if topic in produced:
-                    continue  # the graph's own vehicle model replaces a recorded one
+                    continue
                 if dropped(sensor, record.t_stamp_ns or record.t_recv_ns):
                     continue
                 if topic in switch_io.INPUTS:
@@ -187,7 +192,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     t_ns = ad.sec_to_ns(fusion.t)
                     for name, msg in nav_outputs.due(fusion.t):
                         out.write(name, t_ns, msg)
-                        if model is not None and name in vehicle_io.INPUTS:
+                        if model is not None and name in model_io.INPUTS:
                             to_model(name, msg)
                 if progress is not None and i % 2000 == 0:
                     progress(i / max(total, 1))
@@ -196,7 +201,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                                  'a compass and a second of IMU, or --init-from-truth)')
             counts = dict(out.counts)
     return {'counts': counts, 'missing_inputs': missing,
-            'vehicle_model': model.health() if model is not None else None,
+            'vehicle_model': model.health() if model_io is vehicle_io else None,
+            'surge_estimator': model.health() if model_io is surge_io else None,
             'switch': {**switch.core.counts, 'invalid': sum(switch.invalid.values())},
             'seeded_from_truth': bool(init_from_truth),
             'stats': {k: vars(v) for k, v in fusion.stats.items() if v.received}}

@@ -3,8 +3,8 @@
 The same YAML feeds the nodes (``--ros-args --params-file``, wrapped in ``/**:
 ros__parameters:``) and every bag tool (``--config``, either form). Sections:
 ``interfaces`` (message conventions, mounting, water properties, map datum, vehicle file),
-``init``, ``fusion`` (``core.fusion.FusionConfig``) and ``vehicle_model`` (how the vehicle model
-runs as a velocity sensor).
+``init``, ``fusion`` (``core.fusion.FusionConfig``), ``vehicle_model`` (how the vehicle model
+runs as a velocity sensor), ``surge_estimator`` (the surge network as one) and ``switch``.
 """
 
 from dataclasses import dataclass
@@ -16,6 +16,7 @@ from model_aided_nav.core.config import ConfigError, from_mapping, merge, param,
 from model_aided_nav.core.fusion import FusionConfig
 from model_aided_nav.core.initialization import InitConfig
 from model_aided_nav.core.model_velocity import ModelVelocityConfig
+from model_aided_nav.core.surge_net import SurgeEstimatorConfig
 from model_aided_nav.core.switch import SwitchConfig
 
 
@@ -54,6 +55,7 @@ class NavConfig:
     init: InitConfig = param(InitConfig())
     fusion: FusionConfig = param(FusionConfig())
     vehicle_model: ModelVelocityConfig = param(ModelVelocityConfig())
+    surge_estimator: SurgeEstimatorConfig = param(SurgeEstimatorConfig())
     switch: SwitchConfig = param(SwitchConfig())
 
 

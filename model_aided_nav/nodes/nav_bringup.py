@@ -1,28 +1,32 @@
 """nav_bringup: the whole node graph (DESIGN §5) in one process, from one parameter file.
 
-``ros2 run model_aided_nav nav_bringup --ros-args --params-file nav.yaml`` starts
-fusion_node, ins_node, aiding_switch_node and, when the switch's mode can use the kinetic
-model, vehicle_model_node, each reading its own section of the file (or ``/**``), and spins
-them on one executor. It is single-threaded on purpose: rclpy's MultiThreadedExecutor (2 or 4
-threads) fell behind a 2x replay of the 100-Hz IMU and stopped advancing nav/odometry at a
-third of a core (the GIL serializes the callbacks anyway, and its dispatch costs more than
-they do), where one thread keeps up. The nodes are the same classes the separate executables
-run; ``launch/nav.launch.py`` describes the same graph as separate processes for a full ROS
-install.
+``ros2 run model_aided_nav nav_bringup --ros-args --params-file nav.yaml`` starts fusion_node,
+ins_node, aiding_switch_node and the model source the switch's mode uses (vehicle_model_node
+for the kinetic model, surge_estimator_node for the network), each reading its own section of
+the file (or ``/**``), and spins them on one executor. It is single-threaded on purpose:
+rclpy's MultiThreadedExecutor (2 or 4 threads) fell behind a 2x replay of the 100-Hz IMU and
+stopped advancing nav/odometry at a third of a core (the GIL serializes the callbacks anyway,
+and its dispatch costs more than they do), where one thread keeps up. The nodes are the same
+classes the separate executables run; ``launch/nav.launch.py`` describes the same graph as
+separate processes for a full ROS install.
 """
 
 from model_aided_nav.nodes.aiding_switch_node import AidingSwitchNode
 from model_aided_nav.nodes.common import spin_nodes
 from model_aided_nav.nodes.fusion_node import FusionNode
 from model_aided_nav.nodes.ins_node import InsNode
+from model_aided_nav.nodes.surge_estimator_node import SurgeEstimatorNode
 from model_aided_nav.nodes.vehicle_model_node import VehicleModelNode
 
 
 def build():
     """Construct the graph's nodes (rclpy initialized); the switch decides on the model."""
     nodes = [FusionNode(), InsNode(), AidingSwitchNode()]
-    if nodes[-1].config.switch.model_topic_source() == 'kinetic':
+    source = nodes[-1].config.switch.model_topic_source()
+    if source == 'kinetic':
         nodes.append(VehicleModelNode())
+    elif source == 'dl':
+        nodes.append(SurgeEstimatorNode())
     return nodes
 
 

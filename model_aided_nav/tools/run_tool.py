@@ -29,8 +29,9 @@ def add_parser(subparsers):
     parser.add_argument('--aiding', default='dvl', choices=MODES,
                         help='velocity aiding: dvl (traditional aided INS), model (the vehicle '
                         'model of interfaces.vehicle), auto (DVL while it is valid, else the '
-                        'model), both (DVL and model together), none; dl needs the surge '
-                        'estimator')
+                        'model), both (DVL and model together), dl (the surge network of '
+                        'surge_estimator.model), none; switch.model_source picks the model of '
+                        'auto and both')
     parser.add_argument('--outage', action='append', default=[], metavar='SENSOR:T0:T1',
                         help='drop a sensor in a window (s from the bag start); repeatable')
     parser.add_argument('--init-from-truth', action='store_true',
@@ -66,6 +67,11 @@ def run(args):
         print(f"  {sensor:8} received {s['received']:7d} applied {s['applied']:7d} "
               f"invalid {s['rejected_invalid']:5d} gated {s['rejected_gate']:5d} "
               f"stale {s['rejected_stale']:5d}")
+    surge = summary['surge_estimator']
+    if surge:
+        print(f"  surge network {surge['model']}: {surge['published']} outputs, "
+              f"{surge['rows.invalid_rows']} grid rows not formed, "
+              f"{surge['rows.out_of_range']} outside the training range")
     if summary['missing_inputs']:
         print('  missing inputs: ' + ', '.join(summary['missing_inputs']))
     return 0

@@ -70,3 +70,13 @@ def test_launch_file_starts_registered_executables(workspace):
     names = ast.literal_eval(nodes)
     assert set(names) <= set(registered_scripts(workspace))
     assert {'fusion_node', 'ins_node', 'aiding_switch_node'} <= set(names)
+    optional = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+                and isinstance(n.value, str) and n.value.endswith('_node')} - set(names)
+    assert optional == {'surge_estimator_node'}
+    assert optional <= set(registered_scripts(workspace))
+
+
+def test_the_shipped_surge_network_is_installed(workspace):
+    share = workspace / 'install/model_aided_nav/share/model_aided_nav'
+    assert (share / 'models/surge_default.npz').read_bytes() == \
+        (ROOT / 'models/surge_default.npz').read_bytes()

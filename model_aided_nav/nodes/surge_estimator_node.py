@@ -1,0 +1,118 @@
+"""surge_estimator_node: the learned surge network as a water-relative velocity sensor (DESIGN §7).
+
+Subscribes ``actuators/joint_states`` (through the vehicle file's joint map: every fin angle and
+shaft speed the network was trained on) and fusion_node's ``nav/odometry`` (pitch and the
+bias-corrected body rates); puts them on the network's grid (1 Hz by default, the network's
+own rate), runs the numpy forward pass over the last ``window`` samples and publishes
+``dl/velocity`` — ``[u, 0, 0]`` in the body frame, the surge variance from the network's
+validation error, sway and heave with ``surge_estimator.sigma_sway_heave_m_s`` (the DL
+paper's Assumption 1). The computation is ``surge_io.SurgeIO``, the same object
+``run --aiding dl`` uses. Diagnostics: the inputs' rates and timeouts, unreadable messages,
+grid rows that could not be formed (and why), and features outside the training range.
+"""
+
+from dataclasses import dataclass
+from typing import Literal
+
+from rclpy.node import Node
+
+import msg_adapters as ad
+from model_aided_nav import surge_io, topics, vehicle_io
+from model_aided_nav.core.config import param
+from model_aided_nav.core.surge_net import SurgeEstimatorConfig
+from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
+from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.nodes.common import declare_config, input_events, input_qos, log_config, \
+    seconds, spin
+from model_aided_nav.settings import Interfaces
+
+NAME = 'surge_estimator_node'
+
+
+@dataclass(frozen=True, kw_only=True)
+class SurgeEstimatorRos:
+    """surge_estimator_node's own parameters."""
+
+    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
+    input_depth: int = param(1000, lo=1)
+    output_depth: int = param(100, lo=1)
+    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
+    actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
+    state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
+
+
+@dataclass(frozen=True, kw_only=True)
+class SurgeEstimatorNodeConfig:
+    """The navigation YAML's ``interfaces`` (vehicle file, conventions) and ``surge_estimator``."""
+
+    interfaces: Interfaces = param(Interfaces())
+    surge_estimator: SurgeEstimatorConfig = param(SurgeEstimatorConfig())
+    ros: SurgeEstimatorRos = param(SurgeEstimatorRos())
+
+
+class SurgeEstimatorNode(Node):
+    """Publishes ``dl/velocity`` from the actuators and the fused state."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NAME, **kwargs)
+        self.config = config = declare_config(self, SurgeEstimatorNodeConfig)
+        log_config(self, config)
+        ros = config.ros
+        self.kit = ad.rclpy_kit()
+        vehicle = vehicle_io.vehicle_of(config.interfaces)
+        self.io = surge_io.SurgeIO(self.kit, vehicle, config.surge_estimator, config.interfaces)
+        meta = self.io.net.metadata
+        self.get_logger().info(
+            f'surge network {self.io.path}: {meta["arch"]}, {meta["rate_hz"]:g} Hz, window '
+            f'{meta["window"]}, validation MAE {meta["validation"]["mae_m_s"]:.4f} m/s, '
+            f'trained on {", ".join(meta["training"]["bags"])}')
+        self.errors = 0
+        self.last_out_of_range = 0
+        self.monitor = InputMonitor(NAME, {'actuators/joint_states': ros.actuator_timeout_s,
+                                           'nav/odometry': ros.state_timeout_s},
+                                    required=set(surge_io.INPUTS))
+        self.velocity_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS[surge_io.OUTPUT]), surge_io.OUTPUT, ros.output_depth)
+        self.diagnostics_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
+        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
+        for topic in surge_io.INPUTS:
+            kind = topics.INPUTS.get(topic) or topics.OUTPUTS[topic]
+            self.create_subscription(self.kit.cls(kind), topic,
+                                     lambda msg, topic=topic: self.on_input(topic, msg), qos,
+                                     event_callbacks=input_events(self, topic, self.monitor))
+        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def on_input(self, topic, msg):
+        """Hand one message to the estimator; publish what it releases. Never raises."""
+        self.monitor.seen(topic, seconds(self))
+        try:
+            for velocity in self.io.handle(topic, msg):
+                self.velocity_pub.publish(velocity)
+        except Exception as err:  # noqa: B902 - a defect costs the message, not the node
+            self.errors += 1
+            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
+                                    throttle_duration_sec=10.0)
+
+    def publish_diagnostics(self):
+        """Estimator state, rejected rows, features outside the training range, input arrival."""
+        now = seconds(self)
+        health = self.io.health()
+        health['internal_errors'] = self.errors
+        level, message = OK, 'publishing'
+        if not health['published']:
+            level, message = WARN, 'filling the window: waiting for actuators and nav/odometry'
+        elif health['rows.out_of_range'] > self.last_out_of_range:
+            level, message = WARN, 'inputs outside the training range'
+        self.last_out_of_range = health['rows.out_of_range']
+        for topic in surge_io.INPUTS:
+            if self.monitor.timed_out(topic, now):
+                level, message = ERROR, f'no {topic}'
+        statuses = [HealthStatus(f'{NAME}: network', level, message, health)]
+        self.diagnostics_pub.publish(ad.diagnostic_array(
+            self.kit, now, statuses + self.monitor.health(now)))
+
+
+def main(args=None):
+    """Run surge_estimator_node (``ros2 run model_aided_nav surge_estimator_node``)."""
+    spin(SurgeEstimatorNode, args)
