@@ -50,7 +50,11 @@ def run(args):
         for name in args.model:
             path = find('models', name, suffix='.npz')
             net = SurgeNet.load(path)
-            nets[f'{net.arch} ({Path(path).stem})' if len(args.model) > 1 else net.arch] = net
+            stem = Path(path).stem
+            label = net.arch if stem == net.arch else f'{net.arch} ({stem})'
+            while label in nets:  # the same file name twice
+                label += "'"
+            nets[label] = net
     except (ConfigError, SurgeNetError, ValueError) as err:
         raise ToolError(str(err)) from None
     window = None
