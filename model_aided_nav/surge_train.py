@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from model_aided_nav import surge_data
+from model_aided_nav.core import identification as ident
 from model_aided_nav.core.surge_net import ARCHITECTURES, FeatureSpec
 
 
@@ -226,18 +227,23 @@ def _stack(missions_windows, masks):
 
 
 def propeller_gain_of(vehicle, missions):
-    """Return the vehicle file's k_p, else eq. (15) least squares over the missions' valid rows.
+    """Return the vehicle file's k_p, else eq. (15) fitted as ``identify`` fits it.
 
-    ``missions`` carry the unit-gain ``û`` feature. Every valid row counts (identification
-    keeps to level flight; here k_p only scales a feature the network corrects anyway).
+    That is least squares over level flight (``identification.in_flight``); a mission with
+    no level flight at all falls back to every valid row (k_p then only scales a feature).
     """
     if vehicle.model.propeller_gain is not None:
         return float(vehicle.model.propeller_gain), 'vehicle file'
+    try:
+        return ident.propeller_gain([m.series for m in missions])[0], \
+            'fitted to the training bags (level flight)'
+    except ident.IdentificationError:
+        pass
     s = np.concatenate([m.X[m.valid, 0] for m in missions])
     u = np.concatenate([m.y[m.valid] for m in missions])
     if not np.any(np.abs(s) > 0.0):
         raise TrainingError('the propellers never turn in the training bags')
-    return float(s @ u / (s @ s)), 'fitted to the training bags'
+    return float(s @ u / (s @ s)), 'fitted to the training bags (no level flight: every row)'
 
 
 def read_missions(bags, vehicle, rate_hz, reference, config=None):

@@ -79,7 +79,7 @@ def test_training_is_deterministic_and_beats_the_propeller_model(tmp_path):
     for name in w_a:
         np.testing.assert_array_equal(w_a[name], w_b[name])
     assert meta_a['validation'] == meta_b['validation']
-    assert meta_a['propeller_gain_source'] == 'fitted to the training bags'
+    assert meta_a['propeller_gain_source'].startswith('fitted to the training bags')
     assert meta_a['validation']['split']['kind'] == 'blocks'
     # On its validation blocks the network is better than eq. 15 with the same k_p.
     spec = FeatureSpec.of_vehicle(REMUS, meta_a['propeller_gain'])
