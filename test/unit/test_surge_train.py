@@ -145,3 +145,18 @@ def test_the_shipped_network_runs_on_the_default_vehicle_and_equals_torch():
         x_n = (x - net.x_mean) / net.x_std
         expected = module(torch.tensor(x_n, dtype=torch.float32)).double().numpy()
     np.testing.assert_allclose(net.forward(x), expected * net.y_std + net.y_mean, atol=1e-5)
+
+
+def test_grid_search_reports_every_configuration_and_keeps_the_best(tmp_path):
+    out = tmp_path / 'grid.npz'
+    assert main(['train-surge', str(FIXTURE), '--arch', 'mlp', '--grid', '--folds', '2',
+                 '--epochs', '3', '--out', str(out)]) == 0
+    meta = SurgeNet.load(out).metadata
+    rows = meta['grid']
+    assert [r['layers'] for r in rows] == [{'fc': [n] * k} for k in (1, 2, 3)
+                                           for n in (16, 64, 256)]  # the paper's Fig. 6
+    for r in rows:
+        assert len(r['folds']) == 2 and r['mae_mean_m_s'] == pytest.approx(np.mean(r['folds']))
+        assert r['mae_std_m_s'] == pytest.approx(np.std(r['folds']))
+    best = min(rows, key=lambda r: r['mae_mean_m_s'])
+    assert meta['layers']['fc'] == best['layers']['fc']
