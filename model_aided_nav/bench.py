@@ -7,10 +7,13 @@ their acoustic latency, DVL at 1 Hz). Nothing here asserts a time: the numbers a
 - ``throughput``: the offline pipeline per aiding mode, wall time and × real time;
 - ``profile``: one instrumented run; seconds in each part of the work (timers wrapped around
   the functions that do it, so each second is counted once);
-- ``per_call``: median and 99th percentile of single calls on a filter in a realistic state;
+- ``per_call``: median and 99th percentile of single calls on a filter in a realistic state,
+  and of one forward pass of each surge network (Table 1 sizes, one 10-s window);
 - ``graph``: the node processes over Fast DDS with the bag replayed at 1×: CPU per process
   from ``/proc``, resident memory, and IMU-to-``ins/odometry`` latency (both received by the
   bench's own subscriber, so the latency is what a consumer on the same machine sees).
+  surge_estimator_node runs beside the four (its output unused by the default switch) so its
+  cost at its real rate is measured too; ``total`` is the four-node graph's.
 """
 
 from collections import defaultdict
@@ -29,7 +32,7 @@ import numpy as np
 
 from model_aided_nav import outputs, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
-from model_aided_nav.core import eskf, strapdown
+from model_aided_nav.core import eskf, strapdown, surge_net
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.types import DepthSample, FixSample, ImuSample, OrientationSample, \
     VelocitySample
@@ -280,8 +283,42 @@ def per_call(n=2000, bag=None):
         lambda: model.step(nu, inputs, 0.1, r_measured=(0.0, 0.001)), max(n // 4, 10)))
     if bag is not None:
         result['IMU message: deserialize + adapt'] = _deserialize_cost(bag, config, n)
-    result['network forward'] = 'not available: the surge estimator is issue 7'
+    window = np.zeros((1, 10, 8))
+    for arch in surge_net.ARCHITECTURES:
+        net = random_network(arch, window.shape[2])
+        result[f'network forward: {arch}'] = _stats(_time_calls(
+            lambda net=net: net.forward(window[:, -net.window:]), n))
     return result
+
+
+def random_network(arch, n_features, seed=0):
+    """Build a ``SurgeNet`` of ``arch``'s Table 1 layers with random weights (for cost)."""
+    rng = np.random.default_rng(seed)
+    layers = surge_net.ARCHITECTURES[arch]
+    weights, width, steps = {}, n_features, layers['window']
+    for i, c in enumerate(layers['conv']):
+        weights[f'conv{i}.weight'] = rng.normal(size=(c, width, layers['kernel']))
+        weights[f'conv{i}.bias'] = rng.normal(size=c)
+        width, steps = c, steps - layers['kernel'] + 1
+    steps //= layers['pool'] or 1
+    for i, h in enumerate(layers['lstm']):
+        weights[f'lstm{i}.weight_ih'] = rng.normal(size=(4 * h, width))
+        weights[f'lstm{i}.weight_hh'] = rng.normal(size=(4 * h, h))
+        weights[f'lstm{i}.bias'] = rng.normal(size=4 * h)
+        width = h
+    flat = width if layers['lstm'] else width * steps
+    for i, n in enumerate((*layers['fc'], 1)):
+        name = f'fc{i}' if i < len(layers['fc']) else 'out'
+        weights[f'{name}.weight'], weights[f'{name}.bias'] = rng.normal(size=(n, flat)), \
+            rng.normal(size=n)
+        flat = n
+    metadata = {'arch': arch, 'layers': layers, 'window': layers['window'], 'rate_hz': 1.0,
+                'features': [f'x{i}' for i in range(n_features)],
+                'x_mean': [0.0] * n_features, 'x_std': [1.0] * n_features,
+                'y_mean': 0.0, 'y_std': 1.0}
+    net = surge_net.SurgeNet(metadata, weights)
+    net.check_shapes(arch)
+    return net
 
 
 def _deserialize_cost(bag, config, n):
@@ -304,6 +341,7 @@ def _deserialize_cost(bag, config, n):
 # -- the node graph over DDS ------------------------------------------------------------------
 
 GRAPH_NODES = ('fusion_node', 'ins_node', 'aiding_switch_node', 'vehicle_model_node')
+EXTRA_NODES = ('surge_estimator_node',)  # measured, not counted in the graph's total
 GRAPH_INPUTS = ('imu/data_raw', 'dvl/twist', 'pressure', 'fix', 'compass',
                 'actuators/joint_states')
 
@@ -356,7 +394,7 @@ def graph(bag, rate=1.0, clock_hz=100.0, report=print):
     args = ['--ros-args', *datum_args(bag)]  # switch.mode defaults to auto
     processes = {name: subprocess.Popen([_executable(name), *args], stdout=subprocess.PIPE,
                                         stderr=subprocess.STDOUT, text=True, env=env)
-                 for name in GRAPH_NODES}
+                 for name in (*GRAPH_NODES, *EXTRA_NODES)}
     context = rclpy.Context()
     rclpy.init(context=context)
     received = {'imu/data_raw': [], 'ins/odometry': []}
@@ -393,7 +431,7 @@ def graph(bag, rate=1.0, clock_hz=100.0, report=print):
         start_wall = time.perf_counter()
         start_cpu = {n: _cpu_seconds(p.pid) for n, p in processes.items()}
         report(f'  replaying {bag_seconds(bag):.0f} s at {rate:g}x into '
-               f'{", ".join(GRAPH_NODES)}...')
+               f'{", ".join(processes)}...')
         played = player.communicate(timeout=bag_seconds(bag) / rate * 3 + 120)[0]
         if player.returncode != 0:
             raise RuntimeError(f'replay failed:\n{played}')
@@ -426,7 +464,7 @@ def graph(bag, rate=1.0, clock_hz=100.0, report=print):
     lat = np.asarray(latency, dtype=float) * 1e-6
     return {
         'rate': rate, 'clock_hz': clock_hz, 'bag_s': bag_seconds(bag), 'wall_s': wall,
-        'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu.values())},
+        'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu[n] for n in GRAPH_NODES)},
         'rss_mb': {n: m[0] for n, m in memory.items()},
         'peak_rss_mb': {n: m[1] for n, m in memory.items()},
         'imu_received': len(sent), 'ins_odometry_received': len(received['ins/odometry']),

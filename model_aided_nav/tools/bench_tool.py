@@ -64,7 +64,8 @@ def _table(result):
         for name, cpu in g['cpu_percent_of_one_core'].items():
             rss = g['rss_mb'].get(name)
             memory = f'  {rss:6.0f} MB resident' if rss is not None else ''
-            lines.append(f'  {name:<20} {cpu:6.1f} % of one core{memory}')
+            label = 'total (four nodes)' if name == 'total' else name
+            lines.append(f'  {label:<20} {cpu:6.1f} % of one core{memory}')
         lat = g['imu_to_ins_odometry_latency_ms']
         lines.append(f"  IMU -> ins/odometry latency: median {lat['median']:.2f} ms, "
                      f"p99 {lat['p99']:.2f} ms, max {lat['max']:.1f} ms "

@@ -10,7 +10,7 @@ import os
 import subprocess
 import sys
 
-from model_aided_nav.bench import GRAPH_NODES, MODES
+from model_aided_nav.bench import EXTRA_NODES, GRAPH_NODES, MODES
 
 
 def test_quick_bench_writes_every_part(tmp_path):
@@ -29,10 +29,11 @@ def test_quick_bench_writes_every_part(tmp_path):
     assert profile['seconds']['strapdown (RK4)'] > 0.0
     assert profile['imu_steps'] > 2000  # 30 s at 100 Hz
     for name, cost in result['per_call'].items():
-        if name != 'network forward':
-            assert 0.0 < cost['median_us'] <= cost['p99_us'], name
+        assert 0.0 < cost['median_us'] <= cost['p99_us'], name
+    assert {f'network forward: {a}' for a in ('mlp', 'lstm', 'cnn', 'clstm')} <= \
+        set(result['per_call'])
     graph = result['graph']
-    assert set(graph['cpu_percent_of_one_core']) == {*GRAPH_NODES, 'total'}
+    assert set(graph['cpu_percent_of_one_core']) == {*GRAPH_NODES, *EXTRA_NODES, 'total'}
     assert all(v > 0.0 for v in graph['cpu_percent_of_one_core'].values())
     assert all(v > 10.0 for v in graph['rss_mb'].values())  # MB: a live Python process
     latency = graph['imu_to_ins_odometry_latency_ms']
