@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from model_aided_nav import evaluation, surge_data
+from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth, frames
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.surge_net import FeatureSpec
@@ -47,7 +48,7 @@ def scores(predicted, reference):
 
 
 def dead_reckoning(bag, mission, surge, window):
-    """Eq. (5) over ``window`` (s from the first grid time): max and final horizontal error.
+    """Eq. (5) over ``window`` (s from the bag start): max and final horizontal error.
 
     ``surge`` (K,) on the mission's grid; a missing output holds the last one.
     """
@@ -57,7 +58,8 @@ def dead_reckoning(bag, mission, surge, window):
                          'which the bag does not have')
     datum = earth.Datum(*geo[0])
     truth = earth.geodetic_to_ned(geo[:, 0], geo[:, 1], geo[:, 2], datum)
-    t = mission.t - mission.t[0]
+    with BagReader(bag) as reader:
+        t = mission.t - reader.start_ns * 1e-9
     k = np.flatnonzero((t >= window[0]) & (t <= window[1]))
     if len(k) < 2:
         raise ValueError(f'{bag}: the dead-reckoning window {window} s is outside the bag')

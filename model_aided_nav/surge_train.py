@@ -280,8 +280,7 @@ def train_from_bags(bags, vehicle, arch, val_bags=(), reference='auto', rate_hz=
         raise TrainingError(f'no window of {window} valid rows in {", ".join(map(str, bags))}')
     grid_rows = None
     if use_grid:
-        grid_rows = grid(per_mission, arch, window, folds, seed,
-                         **{k: v for k, v in fit_args.items() if k != 'progress'})
+        grid_rows = grid(per_mission, arch, window, folds, seed, **fit_args)
         best = min(grid_rows, key=lambda r: r['mae_mean_m_s'])
         layers = layers_of(arch, window=window, **best['layers'])
     if held:
@@ -312,7 +311,7 @@ def train_from_bags(bags, vehicle, arch, val_bags=(), reference='auto', rate_hz=
         'training': {'bags': [str(b) for b in bags], 'reference': sorted({m.reference for m in
                                                                          missions}),
                      'samples': int(len(train[1])), 'seed': seed, 'torch': torch.__version__,
-                     **{k: v for k, v in fit_args.items()}},
+                     **fit_args},
     }
     if grid_rows is not None:
         metadata['grid'] = grid_rows
