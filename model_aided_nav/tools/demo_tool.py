@@ -1,19 +1,22 @@
 """``model-aided-nav demo --out DIR``: the product's main job on a simulated survey, end to end.
 
 Simulates the ``demo`` scenario (deterministic: 25 min of the hugin_dropout survey with a
-12-min USBL outage), then runs the same bag four ways through the offline node graph:
+12-min USBL outage), then runs the same bag five ways through the offline node graph:
 
 - ``dvl``: DVL-aided INS (the DVL works throughout);
 - ``none``: traditional INS without a DVL (fixes and depth only);
 - ``auto`` and ``both``: the DVL fails when the fixes stop; ``auto`` goes over to the
-  vehicle model then, ``both`` has fused the model all along.
+  vehicle model then, ``both`` has fused the model all along;
+- ``auto:dl``: as ``auto``, over to the shipped surge network instead of the kinetic model.
 
 and prints ``evaluate``'s table and writes its figures. The vehicle model is the shipped
-REMUS 100 file, the simulator's own vehicle; for a model identified from a trial mission
-see the README (``identify``).
+REMUS 100 file, the simulator's own vehicle, and the network the shipped one (trained on the
+simulator's speed_steps); for a model identified and a network trained from a trial mission
+see the README (``identify``, ``train-surge``).
 """
 
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 import os
 from pathlib import Path
 import shutil
@@ -26,13 +29,16 @@ from model_aided_nav.sim.simulate import simulate
 from model_aided_nav.tools import evaluate_tool
 from model_aided_nav.tools.errors import ToolError
 
-RUNS = ('dvl', 'none', 'auto', 'both')
+RUNS = ('dvl', 'none', 'auto', 'both', 'auto:dl')  # mode[:model source]
 
 
-def _run(bag, out, mode, outage_start_s):
+def _run(bag, out, run, outage_start_s):
+    mode, _, source = run.partition(':')
+    config = NavConfig()
+    config = replace(config, switch=replace(config.switch, model_source=source or 'kinetic'))
     outages = [Outage('dvl', outage_start_s, 1e9)] if mode in ('auto', 'both') else []
-    run_offline(bag, out, NavConfig(), aiding=mode, outages=outages)
-    return mode
+    run_offline(bag, out, config, aiding=mode, outages=outages)
+    return run
 
 
 def demo(args):
@@ -47,7 +53,7 @@ def demo(args):
     if not bag.exists():
         print(f'simulating {scenario.duration_s / 60:.0f} min of {scenario.name} -> {bag}')
         simulate(scenario, bag)
-    outs = {mode: root / f'run_{mode}' for mode in RUNS}
+    outs = {run: root / f'run_{run.replace(":", "_")}' for run in RUNS}
     for path in outs.values():
         if path.exists():
             shutil.rmtree(path)
@@ -57,7 +63,7 @@ def demo(args):
         for mode in pool.map(_run, [bag] * len(RUNS), outs.values(), RUNS,
                              [start] * len(RUNS)):
             print(f'  {mode} done')
-    bags = [outs[m] for m in ('none', 'auto', 'both', 'dvl')]
+    bags = [outs[m] for m in ('none', 'auto', 'both', 'auto:dl', 'dvl')]
     results = [evaluation.report(b) for b in bags]
     print()
     print(evaluate_tool.table(results))
