@@ -24,10 +24,14 @@ import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+import msg_adapters as ad
+from model_aided_nav import topics, vehicle_io
 from model_aided_nav.core.config import ConfigError, from_mapping, to_mapping
+from model_aided_nav.monitor import InputMonitor
 
 INT_MAX = 2 ** 63 - 1
 
@@ -135,6 +139,54 @@ def input_events(node, topic, monitor):
     def message_lost(status):
         monitor.loss(topic, status.total_count_change)
     return SubscriptionEventCallbacks(incompatible_qos=incompatible, message_lost=message_lost)
+
+
+class VelocitySourceNode(Node):
+    """Base of the model-source nodes (vehicle_model_node, surge_estimator_node).
+
+    One ``*_io`` object behind a subscription per input, its velocity output and diagnostics.
+    A subclass sets ``NAME``, ``CONFIG`` (a config class with ``interfaces`` and ``ros``, the
+    latter with ``input_reliability``, ``input_depth``, ``output_depth``, ``status_rate_hz``)
+    and ``IO`` (the module: ``INPUTS``, ``OUTPUT``), and defines ``make_io(vehicle)``,
+    ``timeouts()`` (input → s), ``REQUIRED`` and ``publish_diagnostics()``.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(self.NAME, **kwargs)
+        self.config = config = declare_config(self, self.CONFIG)
+        log_config(self, config)
+        ros = config.ros
+        self.kit = ad.rclpy_kit()
+        self.io = self.make_io(vehicle_io.vehicle_of(config.interfaces))
+        self.errors = 0
+        self.monitor = InputMonitor(self.NAME, self.timeouts(), required=self.REQUIRED)
+        self.velocity_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS[self.IO.OUTPUT]), self.IO.OUTPUT, ros.output_depth)
+        self.diagnostics_pub = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
+        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
+        for topic in self.IO.INPUTS:
+            kind = topics.INPUTS.get(topic) or topics.OUTPUTS[topic]
+            self.create_subscription(self.kit.cls(kind), topic,
+                                     lambda msg, topic=topic: self.on_input(topic, msg), qos,
+                                     event_callbacks=input_events(self, topic, self.monitor))
+        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def on_input(self, topic, msg):
+        """Hand one message to the IO object; publish what it releases. Never raises."""
+        self.monitor.seen(topic, seconds(self))
+        try:
+            for velocity in self.io.handle(topic, msg):
+                self.velocity_pub.publish(velocity)
+        except Exception as err:  # noqa: B902 - a defect costs the message, not the node
+            self.errors += 1
+            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
+                                    throttle_duration_sec=10.0)
+
+    def publish_status(self, status, now):
+        """Publish ``status`` with the inputs' arrival statuses."""
+        self.diagnostics_pub.publish(ad.diagnostic_array(
+            self.kit, now, [status] + self.monitor.health(now)))
 
 
 def seconds(node):

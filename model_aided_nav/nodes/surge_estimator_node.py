@@ -14,16 +14,11 @@ grid rows that could not be formed (and why), and features outside the training 
 from dataclasses import dataclass
 from typing import Literal
 
-from rclpy.node import Node
-
-import msg_adapters as ad
-from model_aided_nav import surge_io, topics, vehicle_io
+from model_aided_nav import surge_io
 from model_aided_nav.core.config import param
 from model_aided_nav.core.surge_net import SurgeEstimatorConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
-from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import declare_config, input_events, input_qos, log_config, \
-    seconds, spin
+from model_aided_nav.nodes.common import VelocitySourceNode, seconds, spin
 from model_aided_nav.settings import Interfaces
 
 NAME = 'surge_estimator_node'
@@ -50,49 +45,32 @@ class SurgeEstimatorNodeConfig:
     ros: SurgeEstimatorRos = param(SurgeEstimatorRos())
 
 
-class SurgeEstimatorNode(Node):
+class SurgeEstimatorNode(VelocitySourceNode):
     """Publishes ``dl/velocity`` from the actuators and the fused state."""
 
+    NAME, CONFIG, IO = NAME, SurgeEstimatorNodeConfig, surge_io
+    REQUIRED = set(surge_io.INPUTS)
+
     def __init__(self, **kwargs):
-        super().__init__(NAME, **kwargs)
-        self.config = config = declare_config(self, SurgeEstimatorNodeConfig)
-        log_config(self, config)
-        ros = config.ros
-        self.kit = ad.rclpy_kit()
-        vehicle = vehicle_io.vehicle_of(config.interfaces)
-        self.io = surge_io.SurgeIO(self.kit, vehicle, config.surge_estimator, config.interfaces)
-        meta = self.io.net.metadata
+        self.last_out_of_range = 0
+        super().__init__(**kwargs)
+
+    def make_io(self, vehicle):
+        """Build the network behind message conversion (``SurgeNetError`` if it does not fit)."""
+        c = self.config
+        io = surge_io.SurgeIO(self.kit, vehicle, c.surge_estimator, c.interfaces)
+        meta = io.net.metadata
         self.get_logger().info(
-            f'surge network {self.io.path}: {meta["arch"]}, {meta["rate_hz"]:g} Hz, window '
+            f'surge network {io.path}: {meta["arch"]}, {meta["rate_hz"]:g} Hz, window '
             f'{meta["window"]}, validation MAE {meta["validation"]["mae_m_s"]:.4f} m/s, '
             f'trained on {", ".join(meta["training"]["bags"])}')
-        self.errors = 0
-        self.last_out_of_range = 0
-        self.monitor = InputMonitor(NAME, {'actuators/joint_states': ros.actuator_timeout_s,
-                                           'nav/odometry': ros.state_timeout_s},
-                                    required=set(surge_io.INPUTS))
-        self.velocity_pub = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS[surge_io.OUTPUT]), surge_io.OUTPUT, ros.output_depth)
-        self.diagnostics_pub = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
-        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
-        for topic in surge_io.INPUTS:
-            kind = topics.INPUTS.get(topic) or topics.OUTPUTS[topic]
-            self.create_subscription(self.kit.cls(kind), topic,
-                                     lambda msg, topic=topic: self.on_input(topic, msg), qos,
-                                     event_callbacks=input_events(self, topic, self.monitor))
-        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+        return io
 
-    def on_input(self, topic, msg):
-        """Hand one message to the estimator; publish what it releases. Never raises."""
-        self.monitor.seen(topic, seconds(self))
-        try:
-            for velocity in self.io.handle(topic, msg):
-                self.velocity_pub.publish(velocity)
-        except Exception as err:  # noqa: B902 - a defect costs the message, not the node
-            self.errors += 1
-            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
-                                    throttle_duration_sec=10.0)
+    def timeouts(self):
+        """Input timeouts, s."""
+        ros = self.config.ros
+        return {'actuators/joint_states': ros.actuator_timeout_s,
+                'nav/odometry': ros.state_timeout_s}
 
     def publish_diagnostics(self):
         """Estimator state, rejected rows, features outside the training range, input arrival."""
@@ -108,9 +86,7 @@ class SurgeEstimatorNode(Node):
         for topic in surge_io.INPUTS:
             if self.monitor.timed_out(topic, now):
                 level, message = ERROR, f'no {topic}'
-        statuses = [HealthStatus(f'{NAME}: network', level, message, health)]
-        self.diagnostics_pub.publish(ad.diagnostic_array(
-            self.kit, now, statuses + self.monitor.health(now)))
+        self.publish_status(HealthStatus(f'{NAME}: network', level, message, health), now)
 
 
 def main(args=None):

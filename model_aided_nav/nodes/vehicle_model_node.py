@@ -13,16 +13,11 @@ and actuator values outside the range the model was identified over.
 from dataclasses import dataclass
 from typing import Literal
 
-from rclpy.node import Node
-
-import msg_adapters as ad
-from model_aided_nav import topics, vehicle_io
+from model_aided_nav import vehicle_io
 from model_aided_nav.core.config import param
 from model_aided_nav.core.model_velocity import ModelVelocityConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
-from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import declare_config, input_events, input_qos, log_config, \
-    seconds, spin
+from model_aided_nav.nodes.common import VelocitySourceNode, seconds, spin
 from model_aided_nav.settings import Interfaces
 
 NAME = 'vehicle_model_node'
@@ -50,49 +45,29 @@ class VehicleModelNodeConfig:
     ros: VehicleModelRos = param(VehicleModelRos())
 
 
-class VehicleModelNode(Node):
+class VehicleModelNode(VelocitySourceNode):
     """Publishes ``model/velocity`` from the actuators and the fused state."""
 
+    NAME, CONFIG, IO = NAME, VehicleModelNodeConfig, vehicle_io
+    REQUIRED = {'actuators/joint_states', 'nav/odometry'}
+
     def __init__(self, **kwargs):
-        super().__init__(NAME, **kwargs)
-        self.config = config = declare_config(self, VehicleModelNodeConfig)
-        log_config(self, config)
-        ros = config.ros
-        self.kit = ad.rclpy_kit()
-        vehicle = vehicle_io.vehicle_of(config.interfaces)
-        self.io = vehicle_io.VehicleModelIO(self.kit, vehicle, config.vehicle_model,
-                                            config.interfaces)
-        self.get_logger().info(f'vehicle {vehicle.name} ({config.interfaces.vehicle})'
+        self.last_out_of_range = 0
+        super().__init__(**kwargs)
+
+    def make_io(self, vehicle):
+        """Build the vehicle model behind message conversion."""
+        c = self.config
+        self.get_logger().info(f'vehicle {vehicle.name} ({c.interfaces.vehicle})'
                                + ('' if vehicle.identification else
                                   '; not identified: run model-aided-nav identify'))
-        self.errors = 0
-        self.last_out_of_range = 0
-        self.monitor = InputMonitor(NAME, {'actuators/joint_states': ros.actuator_timeout_s,
-                                           'nav/odometry': ros.state_timeout_s,
-                                           'nav/current': ros.current_timeout_s},
-                                    required={'actuators/joint_states', 'nav/odometry'})
-        self.velocity_pub = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS[vehicle_io.OUTPUT]), vehicle_io.OUTPUT, ros.output_depth)
-        self.diagnostics_pub = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
-        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
-        for topic in vehicle_io.INPUTS:
-            kind = topics.INPUTS.get(topic) or topics.OUTPUTS[topic]
-            self.create_subscription(self.kit.cls(kind), topic,
-                                     lambda msg, topic=topic: self.on_input(topic, msg), qos,
-                                     event_callbacks=input_events(self, topic, self.monitor))
-        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+        return vehicle_io.VehicleModelIO(self.kit, vehicle, c.vehicle_model, c.interfaces)
 
-    def on_input(self, topic, msg):
-        """Hand one message to the model; publish what it releases. Never raises."""
-        self.monitor.seen(topic, seconds(self))
-        try:
-            for velocity in self.io.handle(topic, msg):
-                self.velocity_pub.publish(velocity)
-        except Exception as err:  # noqa: B902 - a defect costs the message, not the node
-            self.errors += 1
-            self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
-                                    throttle_duration_sec=10.0)
+    def timeouts(self):
+        """Input timeouts, s."""
+        ros = self.config.ros
+        return {'actuators/joint_states': ros.actuator_timeout_s,
+                'nav/odometry': ros.state_timeout_s, 'nav/current': ros.current_timeout_s}
 
     def publish_diagnostics(self):
         """Model state, rejections, identified-range excursions, and the inputs' arrival."""
@@ -111,9 +86,7 @@ class VehicleModelNode(Node):
         for topic in ('actuators/joint_states', 'nav/odometry'):
             if self.monitor.timed_out(topic, now):
                 level, message = ERROR, f'no {topic}'
-        statuses = [HealthStatus(f'{NAME}: model', level, message, health)]
-        self.diagnostics_pub.publish(ad.diagnostic_array(
-            self.kit, now, statuses + self.monitor.health(now)))
+        self.publish_status(HealthStatus(f'{NAME}: model', level, message, health), now)
 
 
 def main(args=None):
