@@ -160,3 +160,19 @@ def test_grid_search_reports_every_configuration_and_keeps_the_best(tmp_path):
         assert r['mae_std_m_s'] == pytest.approx(np.std(r['folds']))
     best = min(rows, key=lambda r: r['mae_mean_m_s'])
     assert meta['layers']['fc'] == best['layers']['fc']
+
+
+def test_without_truth_the_target_is_the_dvl_aided_navigation(tmp_path):
+    """A real log has no truth: the target comes from the DVL-aided run of the same bag."""
+    out = tmp_path / 'dvl.npz'
+    assert main(['train-surge', str(FIXTURE), '--arch', 'mlp', '--reference', 'dvl',
+                 '--epochs', '2', '--out', str(out)]) == 0
+    assert SurgeNet.load(out).metadata['training']['reference'] == ['dvl']
+    truth = surge_data.read_mission(FIXTURE, REMUS, FeatureSpec.of_vehicle(REMUS, 1.0), 1.0)
+    nav = surge_data.read_mission(FIXTURE, REMUS, FeatureSpec.of_vehicle(REMUS, 1.0), 1.0,
+                                  reference='dvl')
+    _, i, j = np.intersect1d(truth.t, nav.t, return_indices=True)  # nav starts later
+    both = truth.valid[i] & nav.valid[j]
+    assert np.sum(both) > 150
+    # The fused ground velocity in body axes is the water surge plus the current (2 cm/s).
+    assert np.median(np.abs(nav.y[j][both] - truth.y[i][both])) < 0.03
