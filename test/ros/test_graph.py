@@ -1,11 +1,11 @@
 """The whole graph over Fast DDS, as separate processes and as nav_bringup, in ``auto`` mode.
 
 The committed bag, with its DVL silenced for a minute, is replayed into fusion_node, ins_node,
-aiding_switch_node and vehicle_model_node; the switch must go over to the vehicle model and
-back as ``run --aiding auto`` does on the same bag, and nav/odometry must stay within 0.5 m
-of the offline run (the model's output comes back over DDS later than offline, so the fused
-state at an output time may not yet hold it; once applied, it is applied at its stamp) with
-every IMU sample applied.
+aiding_switch_node and vehicle_model_node (or, with ``switch.model_source: dl``, nav_bringup's
+surge_estimator_node); the switch must go over to the model and back as ``run --aiding auto``
+does on the same bag, and nav/odometry must stay within 0.5 m of the offline run (the model's
+output comes back over DDS later than offline, so the fused state at an output time may not
+yet hold it; once applied, it is applied at its stamp) with every IMU sample applied.
 """
 
 from pathlib import Path
@@ -18,6 +18,7 @@ import pytest
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.bench import datum_args
+from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.pipeline import Outage, run_offline
 from model_aided_nav.settings import NavConfig
 
@@ -30,7 +31,7 @@ NODES = ('fusion_node', 'ins_node', 'aiding_switch_node', 'vehicle_model_node')
 
 @pytest.fixture(scope='module')
 def bags(tmp_path_factory):
-    """Write the fixture without DVL in ``SILENT``, and run it offline in auto mode."""
+    """Write the fixture without DVL in ``SILENT``; ``offline(source)`` runs it in auto mode."""
     root = tmp_path_factory.mktemp('graph')
     with BagReader(FIXTURE) as bag, BagWriter(root / 'in', custom_data=bag.custom_data) as out:
         for topic in INPUTS:
@@ -39,23 +40,34 @@ def bags(tmp_path_factory):
             t = (r.t_stamp_ns - bag.start_ns) * 1e-9
             if not (r.topic == '/dvl/twist' and SILENT[0] <= t < SILENT[1]):
                 out.write(r.topic.lstrip('/'), r.t_recv_ns, r.msg)
-    run_offline(root / 'in', root / 'out', NavConfig(), aiding='auto')
-    with BagReader(root / 'out') as bag:
-        sources = [r.msg.data for r in bag.records(['aiding/source'])]
-    return root / 'in', offline_outputs(root / 'out'), sources
+    runs = {}
+
+    def offline(source='kinetic'):
+        if source not in runs:
+            out = root / f'out_{source}'
+            run_offline(root / 'in', out, NavConfig(switch=SwitchConfig(model_source=source)),
+                        aiding='auto')
+            with BagReader(out) as bag:
+                sources = [r.msg.data for r in bag.records(['aiding/source'])]
+            runs[source] = offline_outputs(out), sources
+        return runs[source]
+    return root / 'in', offline
 
 
 def test_auto_run_without_dvl_matches_outage_option(bags, tmp_path):
     """The silenced bag is what ``--outage dvl:60:120`` makes of the original."""
     run_offline(FIXTURE, tmp_path / 'out', NavConfig(), aiding='auto',
                 outages=[Outage('dvl', *SILENT)])
-    assert offline_outputs(tmp_path / 'out')['nav'] == bags[1]['nav']
+    assert offline_outputs(tmp_path / 'out')['nav'] == bags[1]()[0]['nav']
 
 
-@pytest.mark.parametrize('graph', ['processes', 'nav_bringup'])
-def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, ros_context, launch):
-    bag, offline, sources = bags
-    args = [*datum_args(bag), '-p', 'ros.output_depth:=20000']
+@pytest.mark.parametrize('graph,source', [('processes', 'kinetic'), ('nav_bringup', 'kinetic'),
+                                          ('nav_bringup', 'dl')])
+def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_context, launch):
+    bag, run = bags
+    offline, sources = run(source)
+    args = [*datum_args(bag), '-p', 'ros.output_depth:=20000', '-p',
+            f'switch.model_source:={source}']
     nodes = {name: args for name in NODES} if graph == 'processes' else {'nav_bringup': args}
     recorder, played, _ = replay_through(
         ros_context, launch, nodes, bag, INPUTS,
@@ -63,7 +75,7 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, ros_context, l
         done=last_stamp('nav/odometry', max(offline['nav'])))
 
     assert [m.data for m in recorder.messages('aiding/source')] == sources
-    assert sources == ['kinetic', 'dvl', 'kinetic', 'dvl']
+    assert sources == [source, 'dvl', source, 'dvl']
     nav = odometry_positions(recorder.messages('nav/odometry'))
     common = sorted(set(nav) & set(offline['nav']))
     assert len(common) >= 0.99 * len(offline['nav'])
