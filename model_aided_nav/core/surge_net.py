@@ -115,10 +115,12 @@ class FeatureSampler:
     the same rows come out whatever the arrival order within the histories. ``push_*`` return
     ``[(t_k, row or None, reason)]``; a row is None when an input is missing, stale or bad.
     A sample stamped at or before the previous one of its input is dropped and counted in
-    ``stale``.
+    ``stale``. Across a gap of more than ``MAX_CATCH_UP_S`` (a restart, a wild stamp) the grid
+    jumps ahead with one invalid row instead of walking every grid time in between.
     """
 
     HISTORY = 64
+    MAX_CATCH_UP_S = 60.0
 
     def __init__(self, spec, rate_hz, config=SamplerConfig()):
         self.spec, self.period, self.config = spec, 1.0 / rate_hz, config
@@ -151,9 +153,13 @@ class FeatureSampler:
             t_k = self.next_k * self.period
             newest_a = self.actuators[-1][0] if self.actuators else -math.inf
             newest_s = self.states[-1][0] if self.states else -math.inf
-            if min(newest_a, newest_s) < t_k and max(newest_a, newest_s) - t_k <= \
-                    self.config.wait_s:
+            newest = max(newest_a, newest_s)
+            if min(newest_a, newest_s) < t_k and newest - t_k <= self.config.wait_s:
                 break
+            if newest - t_k > self.config.wait_s + self.MAX_CATCH_UP_S:
+                rows.append((t_k, None, f'input gap of {newest - t_k:.0f} s'))
+                self.next_k = math.ceil((newest - self.config.wait_s) / self.period - 1e-9)
+                continue
             rows.append((t_k, *self._row(t_k)))
             self.next_k += 1
         return rows

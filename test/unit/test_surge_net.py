@@ -176,3 +176,13 @@ def test_estimator_rejects_a_vehicle_that_does_not_fit(tmp_path):
     other = FeatureSpec(0.0264, ('fin_1', 'fin_2'), ('propeller',))
     with pytest.raises(SurgeNetError, match='fin.fin_1'):
         SurgeEstimator(SurgeNet.load(tmp_path / 'm.npz'), other)
+
+
+def test_sampler_jumps_a_wild_stamp_instead_of_walking_to_it():
+    s = FeatureSampler(SPEC, 1.0)
+    out = []
+    for k in range(30):
+        out += s.push_actuators(0.1 * k, values()) + s.push_state(0.1 * k, (0.0, 0.0, 0.0), 0.0)
+    out += s.push_actuators(1e9, values())  # a wild stamp: not 1e9 grid times
+    assert len(out) < 10 and 'gap' in out[-1][2]
+    assert s.push_actuators(2.95, values()) == [] and s.stale['actuators'] == 1
