@@ -16,8 +16,8 @@ from model_aided_nav import evaluation, surge_data
 from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth, frames
 from model_aided_nav.core import identification as ident
-from model_aided_nav.core.surge_net import FeatureSpec
-from model_aided_nav.core.vehicle import KineticModel, TRANSLATION, propeller_surge
+from model_aided_nav.core.surge_net import FeatureSpec, SurgeNetError
+from model_aided_nav.core.vehicle import KineticModel, TRANSLATION
 
 MIN_MAPE_SURGE_M_S = 0.1  # MAPE leaves out references slower than this (it would divide by ~0)
 
@@ -91,15 +91,15 @@ def evaluate_bag(bag, vehicle, nets, reference='auto', config=None, kinetic=True
         raise ValueError(f'the networks have different rates {sorted(rates)} Hz: evaluate '
                          'them separately')
     rate = rates.pop() if rates else 1.0
-    base = surge_data.read_mission(bag, vehicle, FeatureSpec.of_vehicle(vehicle, 1.0), rate,
-                                   reference, config)
+    spec = FeatureSpec.of_vehicle(vehicle, 1.0)  # û with k_p = 1: each scales it to its own
+    for label, net in nets.items():
+        if net.features != tuple(spec.names):
+            raise SurgeNetError(f'{label} was trained on features {list(net.features)}; '
+                                f'vehicle {vehicle.name} gives {list(spec.names)}')
+    base = surge_data.read_mission(bag, vehicle, spec, rate, reference, config)
     predictions = {}
-    k_p = vehicle.model.propeller_gain
-    if k_p is not None:
-        shafts = base.X[:, [base.X.shape[1] - len(vehicle.model.propellers) + i
-                            for i in range(len(vehicle.model.propellers))]]
-        predictions['propeller model'] = np.array(
-            [propeller_surge(k_p, s) if np.all(np.isfinite(s)) else np.nan for s in shafts])
+    if vehicle.model.propeller_gain is not None:
+        predictions['propeller model'] = vehicle.model.propeller_gain * base.X[:, 0]
     if kinetic and vehicle.identification:
         predictions['kinetic model'] = kinetic_surge(vehicle, base.series, base.t)
     for label, net in nets.items():

@@ -1,6 +1,7 @@
 """Surge networks from bags: dataset, deterministic training, the tools, the shipped network."""
 
 import copy
+from dataclasses import replace
 import json
 from pathlib import Path
 
@@ -8,10 +9,10 @@ import numpy as np
 import pytest
 import torch
 
-from model_aided_nav import surge_data, surge_train
+from model_aided_nav import surge_data, surge_eval, surge_train
 from model_aided_nav.bagio import BagReader, BagWriter
-from model_aided_nav.core.surge_net import FeatureSpec, SurgeNet
-from model_aided_nav.core.vehicle import load_vehicle
+from model_aided_nav.core.surge_net import FeatureSpec, SurgeNet, SurgeNetError
+from model_aided_nav.core.vehicle import JointEntry, load_vehicle
 from model_aided_nav.resources import find
 from model_aided_nav.tools.cli import main
 
@@ -176,3 +177,11 @@ def test_without_truth_the_target_is_the_dvl_aided_navigation(tmp_path):
     assert np.sum(both) > 150
     # The fused ground velocity in body axes is the water surge plus the current (2 cm/s).
     assert np.median(np.abs(nav.y[j][both] - truth.y[i][both])) < 0.03
+
+
+def test_eval_refuses_a_network_trained_on_other_features():
+    x_tail = replace(REMUS, joints={**REMUS.joints,
+                                    'fin_x': JointEntry(joint='fin_x', field='position')})
+    net = SurgeNet.load(find('models', 'surge_default', suffix='.npz'))
+    with pytest.raises(SurgeNetError, match='fin.fin_x'):
+        surge_eval.evaluate_bag(FIXTURE, x_tail, {'cnn': net})
