@@ -295,23 +295,8 @@ def random_network(arch, n_features, seed=0):
     """Build a ``SurgeNet`` of ``arch``'s Table 1 layers with random weights (for cost)."""
     rng = np.random.default_rng(seed)
     layers = surge_net.ARCHITECTURES[arch]
-    weights, width, steps = {}, n_features, layers['window']
-    for i, c in enumerate(layers['conv']):
-        weights[f'conv{i}.weight'] = rng.normal(size=(c, width, layers['kernel']))
-        weights[f'conv{i}.bias'] = rng.normal(size=c)
-        width, steps = c, steps - layers['kernel'] + 1
-    steps //= layers['pool'] or 1
-    for i, h in enumerate(layers['lstm']):
-        weights[f'lstm{i}.weight_ih'] = rng.normal(size=(4 * h, width))
-        weights[f'lstm{i}.weight_hh'] = rng.normal(size=(4 * h, h))
-        weights[f'lstm{i}.bias'] = rng.normal(size=4 * h)
-        width = h
-    flat = width if layers['lstm'] else width * steps
-    for i, n in enumerate((*layers['fc'], 1)):
-        name = f'fc{i}' if i < len(layers['fc']) else 'out'
-        weights[f'{name}.weight'], weights[f'{name}.bias'] = rng.normal(size=(n, flat)), \
-            rng.normal(size=n)
-        flat = n
+    weights = {name: rng.normal(size=shape)
+               for name, shape in surge_net.weight_shapes(layers, n_features).items()}
     metadata = {'arch': arch, 'layers': layers, 'window': layers['window'], 'rate_hz': 1.0,
                 'features': [f'x{i}' for i in range(n_features)],
                 'x_mean': [0.0] * n_features, 'x_std': [1.0] * n_features,

@@ -20,7 +20,7 @@ import numpy as np
 
 from model_aided_nav import surge_data
 from model_aided_nav.core import identification as ident
-from model_aided_nav.core.surge_net import ARCHITECTURES, FeatureSpec
+from model_aided_nav.core.surge_net import ARCHITECTURES, FeatureSpec, weight_shapes
 
 
 class TrainingError(ValueError):
@@ -57,27 +57,23 @@ def build(layers, n_features, dropout=0.1):
     torch = torch_module()
     nn = torch.nn
 
+    shapes = weight_shapes(layers, n_features)
+
     class SurgeModule(nn.Module):
         def __init__(self):
             super().__init__()
             self.layers = layers
             self.blocks = nn.ModuleDict()
-            width, steps = n_features, layers['window']
-            for i, c in enumerate(layers['conv']):
-                self.blocks[f'conv{i}'] = nn.Conv1d(width, c, layers['kernel'])
-                width, steps = c, steps - layers['kernel'] + 1
-            if layers['pool']:
-                steps //= layers['pool']
-            for i, h in enumerate(layers['lstm']):
-                self.blocks[f'lstm{i}'] = nn.LSTM(width, h, batch_first=True)
-                width = h
-            flat = width if layers['lstm'] else width * steps
-            if steps < 1:
-                raise TrainingError(f'window {layers["window"]} is too short for the layers')
-            for i, n in enumerate(layers['fc']):
-                self.blocks[f'fc{i}'] = nn.Linear(flat, n)
-                flat = n
-            self.blocks['out'] = nn.Linear(flat, 1)
+            for i in range(len(layers['conv'])):
+                out, width, kernel = shapes[f'conv{i}.weight']
+                self.blocks[f'conv{i}'] = nn.Conv1d(width, out, kernel)
+            for i in range(len(layers['lstm'])):
+                self.blocks[f'lstm{i}'] = nn.LSTM(shapes[f'lstm{i}.weight_ih'][1],
+                                                  shapes[f'lstm{i}.weight_hh'][1],
+                                                  batch_first=True)
+            for name in (*(f'fc{i}' for i in range(len(layers['fc']))), 'out'):
+                out, width = shapes[f'{name}.weight']
+                self.blocks[name] = nn.Linear(width, out)
             self.dropout = nn.Dropout(dropout)
 
         def forward(self, x):

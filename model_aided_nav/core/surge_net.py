@@ -29,7 +29,7 @@ import numpy as np
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import param
 from model_aided_nav.core.types import VelocitySample
-from model_aided_nav.core.vehicle import ModelInputError, propeller_surge
+from model_aided_nav.core.vehicle import ModelInputError, propeller_surge, require_actuators
 
 FORMAT = 'model_aided_nav.surge_net/1'
 
@@ -85,13 +85,7 @@ class FeatureSpec:
 
         Raises ``ModelInputError`` naming an actuator that is missing or not finite.
         """
-        wanted = (*self.fins, *self.propellers)
-        missing = [a for a in wanted if a not in values]
-        if missing:
-            raise ModelInputError(f'actuator sample lacks {", ".join(missing)}')
-        bad = [a for a in wanted if not math.isfinite(values[a])]
-        if bad:
-            raise ModelInputError(f'non-finite actuator value: {", ".join(bad)}')
+        require_actuators(values, (*self.fins, *self.propellers))
         shafts = [values[p] for p in self.propellers]
         return np.array([propeller_surge(self.propeller_gain, shafts), *omega_eb_b, pitch,
                          *(values[f] for f in self.fins), *shafts], dtype=float)
@@ -189,6 +183,33 @@ def _sigmoid(x):
     return 0.5 * (1.0 + np.tanh(0.5 * x))
 
 
+def weight_shapes(layers, n_features):
+    """Name → shape of every array of ``layers`` for ``n_features`` inputs (PyTorch layouts).
+
+    ``Conv1d`` (out, in, k), ``LSTM`` (4H, in), (4H, H) and one bias (4H,), ``Linear``
+    (out, in); the dense input is the last LSTM state, or the flattened conv/pool output.
+    Raises ``SurgeNetError`` when the window is too short for the convolutions.
+    """
+    shapes, width, steps = {}, n_features, layers['window']
+    for i, c in enumerate(layers['conv']):
+        shapes[f'conv{i}.weight'], shapes[f'conv{i}.bias'] = (c, width, layers['kernel']), (c,)
+        width, steps = c, steps - layers['kernel'] + 1
+    if layers['pool']:
+        steps //= layers['pool']
+    if steps < 1:
+        raise SurgeNetError(f'window {layers["window"]} is too short for the layers')
+    for i, h in enumerate(layers['lstm']):
+        shapes[f'lstm{i}.weight_ih'], shapes[f'lstm{i}.weight_hh'] = (4 * h, width), (4 * h, h)
+        shapes[f'lstm{i}.bias'] = (4 * h,)
+        width = h
+    flat = width if layers['lstm'] else width * steps
+    for i, n in enumerate(layers['fc']):
+        shapes[f'fc{i}.weight'], shapes[f'fc{i}.bias'] = (n, flat), (n,)
+        flat = n
+    shapes['out.weight'], shapes['out.bias'] = (1, flat), (1,)
+    return shapes
+
+
 class SurgeNet:
     """A trained surge network: ``forward(x)`` with raw feature windows (N, window, F) → (N,)."""
 
@@ -202,6 +223,7 @@ class SurgeNet:
         self.x_mean = np.asarray(metadata['x_mean'], dtype=float)
         self.x_std = np.asarray(metadata['x_std'], dtype=float)
         self.y_mean, self.y_std = float(metadata['y_mean']), float(metadata['y_std'])
+        self.layers, self.weights = layers, weights
         self.pool = int(layers.get('pool', 0))
         self.conv = [(weights[f'conv{i}.weight'], weights[f'conv{i}.bias'])
                      for i in range(len(layers['conv']))]
@@ -235,32 +257,18 @@ class SurgeNet:
         return net
 
     def check_shapes(self, source='network'):
-        """Raise ``SurgeNetError`` if the layers do not chain from F features to one output."""
+        """Raise ``SurgeNetError`` unless every array has the shape the layers call for."""
         F = len(self.features)
         if self.x_mean.shape != (F,) or self.x_std.shape != (F,) or np.any(self.x_std <= 0.0):
             raise SurgeNetError(f'{source}: normalization does not match {F} features')
-        width, steps = F, self.window
-        for i, (w, b) in enumerate(self.conv):
-            if w.ndim != 3 or w.shape[1] != width or b.shape != (w.shape[0],):
-                raise SurgeNetError(f'{source}: conv{i} has shape {w.shape}, input {width}')
-            width, steps = w.shape[0], steps - w.shape[2] + 1
-        if self.pool:
-            steps //= self.pool
-        for i, (w_ih, w_hh, b) in enumerate(self.lstm):
-            H = w_hh.shape[1]
-            if w_ih.shape != (4 * H, width) or w_hh.shape != (4 * H, H) or b.shape != (4 * H,):
-                raise SurgeNetError(f'{source}: lstm{i} has shape {w_ih.shape}, input {width}')
-            width = H
-        flat = width if self.lstm else width * steps
-        if steps < 1:
-            raise SurgeNetError(f'{source}: window {self.window} too short for the layers')
-        for i, (w, b) in enumerate((*self.fc, self.out)):
-            if w.ndim != 2 or w.shape[1] != flat or b.shape != (w.shape[0],):
-                raise SurgeNetError(f'{source}: dense layer {i} has shape {w.shape}, '
-                                    f'input {flat}')
-            flat = w.shape[0]
-        if flat != 1:
-            raise SurgeNetError(f'{source}: {flat} outputs, expected 1')
+        try:
+            expected = weight_shapes({**self.layers, 'window': self.window}, F)
+        except SurgeNetError as err:
+            raise SurgeNetError(f'{source}: {err}') from None
+        for name, shape in expected.items():
+            if self.weights[name].shape != shape:
+                raise SurgeNetError(f'{source}: {name} has shape {self.weights[name].shape}, '
+                                    f'expected {shape} for {F} features')
 
     def forward(self, x):
         """Surge (m/s, (N,)) from raw feature windows ``x`` (N, window, F), oldest first."""

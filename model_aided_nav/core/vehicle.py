@@ -359,13 +359,18 @@ def actuator_inputs(spec, values):
 
     Raises ``ModelInputError`` naming an actuator the mapping lacks or has non-finite.
     """
-    missing = [a for a in (*spec.propellers, *spec.rudder) if a not in values]
+    require_actuators(values, (*spec.propellers, *spec.rudder))
+    return effective_rudder(spec, values), tuple(values[a] for a in spec.propellers)
+
+
+def require_actuators(values, names):
+    """Raise ``ModelInputError`` naming the ``names`` that ``values`` lacks or has non-finite."""
+    missing = [a for a in names if a not in values]
     if missing:
         raise ModelInputError(f'actuator sample lacks {", ".join(missing)}')
-    bad = [a for a in (*spec.propellers, *spec.rudder) if not math.isfinite(values[a])]
+    bad = [a for a in names if not math.isfinite(values[a])]
     if bad:
         raise ModelInputError(f'non-finite actuator value: {", ".join(bad)}')
-    return effective_rudder(spec, values), tuple(values[a] for a in spec.propellers)
 
 
 def effective_rudder(spec, values):
