@@ -26,12 +26,7 @@ def kinetic_surge(vehicle, series, t):
     """Integrate the kinetic model over each valid run of ``series``; its surge at ``t``."""
     model = KineticModel(vehicle)
     u = np.full(len(series.t), np.nan)
-    for a, b in ident.runs(series.valid):
-        if b - a < 3:
-            continue
-        one = replace(series, valid=np.zeros_like(series.valid))
-        one.valid[a:b] = True
-        data = ident.batch([one], (b - a - 1) * series.dt)
+    for a, b, data in ident.whole_runs(series):
         u[a:b] = ident.simulate(model, data, TRANSLATION)[:, 0, 0]
     i = np.clip(np.searchsorted(series.t, t), 1, len(series.t) - 1)
     return np.where(np.isfinite(u[i]) & np.isfinite(u[i - 1]),

@@ -138,17 +138,21 @@ def batch(series, length_s):
                  pitch=stack('pitch', L), current_b=stack('current_b', L))
 
 
+def whole_runs(series):
+    """``(start, stop, Batch)`` of each valid run of one series, as a one-segment batch."""
+    out = []
+    for a, b in runs(series.valid):
+        if b - a < 3:
+            continue
+        one = replace(series, valid=np.zeros_like(series.valid))
+        one.valid[a:b] = True
+        out.append((a, b, batch([one], (b - a - 1) * series.dt)))
+    return out
+
+
 def whole(series):
     """Each valid run of each series as its own one-segment ``Batch`` (for validation)."""
-    out = []
-    for s in series:
-        for a, b in runs(s.valid):
-            if b - a < 3:
-                continue
-            one = replace(s, valid=np.zeros_like(s.valid))
-            one.valid[a:b] = True
-            out.append(batch([one], (b - a - 1) * s.dt))
-    return out
+    return [data for s in series for _, _, data in whole_runs(s)]
 
 
 def simulate(model, data, free):
