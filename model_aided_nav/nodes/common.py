@@ -15,9 +15,11 @@ again by ``from_mapping``, so a bad value fails with its key.
 """
 
 import dataclasses
+from dataclasses import dataclass
 import math
 import sys
 import typing
+from typing import Literal
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
@@ -30,7 +32,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
 from model_aided_nav import topics, vehicle_io
-from model_aided_nav.core.config import ConfigError, from_mapping, to_mapping
+from model_aided_nav.core.config import ConfigError, from_mapping, param, to_mapping
 from model_aided_nav.monitor import InputMonitor
 
 INT_MAX = 2 ** 63 - 1
@@ -141,14 +143,26 @@ def input_events(node, topic, monitor):
     return SubscriptionEventCallbacks(incompatible_qos=incompatible, message_lost=message_lost)
 
 
+@dataclass(frozen=True, kw_only=True)
+class VelocitySourceRos:
+    """The ``ros`` parameters of a model-source node (a subclass may add timeouts)."""
+
+    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
+    input_depth: int = param(1000, lo=1)
+    output_depth: int = param(100, lo=1)
+    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
+    actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
+    state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
+
+
 class VelocitySourceNode(Node):
     """Base of the model-source nodes (vehicle_model_node, surge_estimator_node).
 
     One ``*_io`` object behind a subscription per input, its velocity output and diagnostics.
-    A subclass sets ``NAME``, ``CONFIG`` (a config class with ``interfaces`` and ``ros``, the
-    latter with ``input_reliability``, ``input_depth``, ``output_depth``, ``status_rate_hz``)
-    and ``IO`` (the module: ``INPUTS``, ``OUTPUT``), and defines ``make_io(vehicle)``,
-    ``timeouts()`` (input → s), ``REQUIRED`` and ``publish_diagnostics()``.
+    A subclass sets ``NAME``, ``CONFIG`` (a config class with ``interfaces`` and a ``ros``
+    that is a ``VelocitySourceRos``) and ``IO`` (the module: ``INPUTS``, ``OUTPUT``), and
+    defines ``make_io(vehicle)``, ``REQUIRED`` and ``publish_diagnostics()``; it extends
+    ``timeouts()`` (input → s) for inputs beyond the actuators and ``nav/odometry``.
     """
 
     def __init__(self, **kwargs):
@@ -171,6 +185,12 @@ class VelocitySourceNode(Node):
                                      lambda msg, topic=topic: self.on_input(topic, msg), qos,
                                      event_callbacks=input_events(self, topic, self.monitor))
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def timeouts(self):
+        """Input timeouts, s."""
+        ros = self.config.ros
+        return {'actuators/joint_states': ros.actuator_timeout_s,
+                'nav/odometry': ros.state_timeout_s}
 
     def on_input(self, topic, msg):
         """Hand one message to the IO object; publish what it releases. Never raises."""

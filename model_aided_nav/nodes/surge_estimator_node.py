@@ -12,28 +12,15 @@ grid rows that could not be formed (and why), and features outside the training 
 """
 
 from dataclasses import dataclass
-from typing import Literal
 
 from model_aided_nav import surge_io
 from model_aided_nav.core.config import param
 from model_aided_nav.core.surge_net import SurgeEstimatorConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
-from model_aided_nav.nodes.common import VelocitySourceNode, seconds, spin
+from model_aided_nav.nodes.common import VelocitySourceNode, VelocitySourceRos, seconds, spin
 from model_aided_nav.settings import Interfaces
 
 NAME = 'surge_estimator_node'
-
-
-@dataclass(frozen=True, kw_only=True)
-class SurgeEstimatorRos:
-    """surge_estimator_node's own parameters."""
-
-    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
-    input_depth: int = param(1000, lo=1)
-    output_depth: int = param(100, lo=1)
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
-    actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
-    state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -42,7 +29,7 @@ class SurgeEstimatorNodeConfig:
 
     interfaces: Interfaces = param(Interfaces())
     surge_estimator: SurgeEstimatorConfig = param(SurgeEstimatorConfig())
-    ros: SurgeEstimatorRos = param(SurgeEstimatorRos())
+    ros: VelocitySourceRos = param(VelocitySourceRos())
 
 
 class SurgeEstimatorNode(VelocitySourceNode):
@@ -65,12 +52,6 @@ class SurgeEstimatorNode(VelocitySourceNode):
             f'{meta["window"]}, validation MAE {meta["validation"]["mae_m_s"]:.4f} m/s, '
             f'trained on {", ".join(meta["training"]["bags"])}')
         return io
-
-    def timeouts(self):
-        """Input timeouts, s."""
-        ros = self.config.ros
-        return {'actuators/joint_states': ros.actuator_timeout_s,
-                'nav/odometry': ros.state_timeout_s}
 
     def publish_diagnostics(self):
         """Estimator state, rejected rows, features outside the training range, input arrival."""

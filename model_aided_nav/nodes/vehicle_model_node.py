@@ -11,28 +11,21 @@ and actuator values outside the range the model was identified over.
 """
 
 from dataclasses import dataclass
-from typing import Literal
 
 from model_aided_nav import vehicle_io
 from model_aided_nav.core.config import param
 from model_aided_nav.core.model_velocity import ModelVelocityConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
-from model_aided_nav.nodes.common import VelocitySourceNode, seconds, spin
+from model_aided_nav.nodes.common import VelocitySourceNode, VelocitySourceRos, seconds, spin
 from model_aided_nav.settings import Interfaces
 
 NAME = 'vehicle_model_node'
 
 
 @dataclass(frozen=True, kw_only=True)
-class VehicleModelRos:
+class VehicleModelRos(VelocitySourceRos):
     """vehicle_model_node's own parameters."""
 
-    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
-    input_depth: int = param(1000, lo=1)
-    output_depth: int = param(100, lo=1)
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
-    actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
-    state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
     current_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='nav/current')
 
 
@@ -65,9 +58,7 @@ class VehicleModelNode(VelocitySourceNode):
 
     def timeouts(self):
         """Input timeouts, s."""
-        ros = self.config.ros
-        return {'actuators/joint_states': ros.actuator_timeout_s,
-                'nav/odometry': ros.state_timeout_s, 'nav/current': ros.current_timeout_s}
+        return {**super().timeouts(), 'nav/current': self.config.ros.current_timeout_s}
 
     def publish_diagnostics(self):
         """Model state, rejections, identified-range excursions, and the inputs' arrival."""
