@@ -24,7 +24,7 @@ from typing import Literal
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -34,6 +34,7 @@ import msg_adapters as ad
 from model_aided_nav import topics, vehicle_io
 from model_aided_nav.core.config import ConfigError, from_mapping, param, to_mapping
 from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.nodes.executor import LeanExecutor
 
 INT_MAX = 2 ** 63 - 1
 
@@ -220,12 +221,10 @@ def spin_nodes(build, label, args=None):
     A configuration error is reported in one line (``label: …``) and exits with status 1.
     """
     rclpy.init(args=args)
-    nodes = []
+    nodes, executor = [], None
     try:
         nodes = build()
-        executor = SingleThreadedExecutor()
-        for node in nodes:
-            executor.add_node(node)
+        executor = LeanExecutor(nodes, nodes[0].context)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -233,6 +232,8 @@ def spin_nodes(build, label, args=None):
         print(f'{label}: {err}', file=sys.stderr)
         raise SystemExit(1) from None
     finally:
+        if executor is not None:
+            executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
