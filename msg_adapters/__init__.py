@@ -13,8 +13,8 @@ from msg_adapters.joints import DEFAULT_JOINTS, JointSpec, actuators_from_joint_
     actuators_to_joint_state
 from msg_adapters.kit import MessageKit, bag_kit, rclpy_kit
 from msg_adapters.navsat import fix_from_navsat, fix_to_navsat
-from msg_adapters.odometry import nav_solution_from_odometry, nav_solution_to_odometry, \
-    vector_from_vector3_stamped, vector_to_vector3_stamped
+from msg_adapters.odometry import OdometryEncoder, nav_solution_from_odometry, \
+    nav_solution_to_odometry, vector_from_vector3_stamped, vector_to_vector3_stamped
 from msg_adapters.pressure import depth_from_pressure, depth_to_pressure
 from msg_adapters.range import range_from_msg, range_to_msg
 from msg_adapters.twist import velocity_from_twist, velocity_from_twist_stamped, \
@@ -22,6 +22,7 @@ from msg_adapters.twist import velocity_from_twist, velocity_from_twist_stamped,
 
 __all__ = [
     'ENU', 'NED', 'Convention', 'DEFAULT_JOINTS', 'JointSpec', 'MessageError', 'MessageKit',
+    'OdometryEncoder',
     'actuators_from_joint_state', 'actuators_to_joint_state', 'bag_kit', 'depth_from_pressure',
     'depth_to_pressure', 'diagnostic_array', 'fix_from_navsat', 'fix_to_navsat',
     'get_convention', 'imu_from_msg', 'imu_to_msg', 'nav_solution_from_odometry',

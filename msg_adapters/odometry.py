@@ -6,6 +6,8 @@ is NED-resolved, so the twist block is rotated through the attitude; position-at
 covariances travel in the pose block, velocity-rate cross covariances are not represented.
 """
 
+import struct
+
 import numpy as np
 
 from model_aided_nav.core import frames
@@ -20,27 +22,67 @@ def _pose_rotation(conv):
     return block_diag(conv.R_world, conv.R_world)
 
 
-def nav_solution_to_odometry(kit, nav, convention='enu', world_frame=None, body_frame=None):
-    """Odometry of a ``NavSolution`` in ``convention`` (frame names default to its own)."""
-    conv = get_convention(convention, 'output_convention')
+def _odometry_values(nav, conv):
+    """Position, xyzw quaternion, pose covariance, linear, angular, twist covariance of ``nav``.
+
+    Resolved as an Odometry message carries them; a covariance is None where unknown.
+    """
     R_n_b = frames.quat_to_rotmat(nav.q_n_b)
     R_w_b = conv.R_world @ R_n_b @ conv.R_body
     R_mb_n = conv.R_body @ R_n_b.T
-    pose = kit.new('geometry_msgs/msg/Pose', position=kit.point(conv.R_world @ nav.p_n),
-                   orientation=kit.quaternion(frames.rotmat_to_quat(R_w_b)))
-    twist = kit.new('geometry_msgs/msg/Twist', linear=kit.vector3(R_mb_n @ nav.v_eb_n),
-                    angular=kit.vector3(conv.R_body @ nav.omega_eb_b))
-    twist_cov = block_diag(rotated(R_mb_n, nav.P_v_n), rotated(conv.R_body, nav.P_omega_b))
+    return (conv.R_world @ nav.p_n, frames.rotmat_to_quat(R_w_b),
+            rotated(_pose_rotation(conv), nav.P_pose),
+            R_mb_n @ nav.v_eb_n, conv.R_body @ nav.omega_eb_b,
+            block_diag(rotated(R_mb_n, nav.P_v_n), rotated(conv.R_body, nav.P_omega_b)))
+
+
+def nav_solution_to_odometry(kit, nav, convention='enu', world_frame=None, body_frame=None):
+    """Odometry of a ``NavSolution`` in ``convention`` (frame names default to its own)."""
+    conv = get_convention(convention, 'output_convention')
+    position, q, pose_cov, linear, angular, twist_cov = _odometry_values(nav, conv)
+    pose = kit.new('geometry_msgs/msg/Pose', position=kit.point(position),
+                   orientation=kit.quaternion(q))
+    twist = kit.new('geometry_msgs/msg/Twist', linear=kit.vector3(linear),
+                    angular=kit.vector3(angular))
     return kit.new(
         'nav_msgs/msg/Odometry',
         header=kit.header(sec_to_ns(nav.t), world_frame or conv.world_frame),
         child_frame_id=body_frame or conv.body_frame,
         pose=kit.new('geometry_msgs/msg/PoseWithCovariance', pose=pose,
-                     covariance=float_array(covariance_field(
-                         rotated(_pose_rotation(conv), nav.P_pose), 6))),
+                     covariance=float_array(covariance_field(pose_cov, 6))),
         twist=kit.new('geometry_msgs/msg/TwistWithCovariance', twist=twist,
                       covariance=float_array(covariance_field(twist_cov, 6))),
     )
+
+
+def _cdr_string(text, offset):
+    """CDR of a string at ``offset`` (from the payload start): padding, length, bytes, NUL."""
+    data = text.encode() + b'\0'
+    pad = -offset % 4
+    return b'\0' * pad + struct.pack('<I', len(data)) + data
+
+
+class OdometryEncoder:
+    """Serialized nav_msgs/Odometry of a ``NavSolution``, for a publisher at IMU rate.
+
+    The bytes are those of serializing ``nav_solution_to_odometry``'s message (tested), but no
+    message is built: at 100 Hz the message objects cost ins_node more than the strapdown.
+    """
+
+    def __init__(self, convention='enu', world_frame=None, body_frame=None):
+        self.conv = conv = get_convention(convention, 'output_convention')
+        head = _cdr_string(world_frame or conv.world_frame, 8)  # after the stamp
+        head += _cdr_string(body_frame or conv.body_frame, 8 + len(head))
+        self._head = head + b'\0' * (-(8 + len(head)) % 8)  # the doubles align to 8
+
+    def __call__(self, nav):
+        """CDR bytes (little-endian, with the encapsulation header) of ``nav``."""
+        position, q, pose_cov, linear, angular, twist_cov = _odometry_values(nav, self.conv)
+        sec, nanosec = divmod(sec_to_ns(nav.t), 1_000_000_000)
+        values = np.concatenate((position, q, covariance_field(pose_cov, 6), linear, angular,
+                                 covariance_field(twist_cov, 6)))
+        return b''.join((b'\0\1\0\0', struct.pack('<iI', sec, nanosec), self._head,
+                         values.astype('<f8', copy=False).tobytes()))
 
 
 def nav_solution_from_odometry(msg, convention='enu'):

@@ -62,6 +62,7 @@ class InsNode(Node):
         ros = config.ros
         self.kit = ad.rclpy_kit()
         self.convention = ad.get_convention(config.interfaces.output_convention)
+        self.encode_odometry = ad.OdometryEncoder(self.convention.name)
         self.read_imu = imu_reader(config.interfaces)
         self.predictor = OutputPredictor(ros.buffer_s)
         self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
@@ -143,13 +144,13 @@ class InsNode(Node):
                                     throttle_duration_sec=10.0)
 
     def odometry(self):
-        """``ins/odometry`` of the predictor's state (covariance of the last fused state)."""
+        """Return ``ins/odometry`` (CDR bytes) of the predictor, with the last fused covariance."""
         p = self.predictor
         P_pose, P_v_n, P_omega_b = self.covariances
         nav = NavSolution(t=p.t, p_n=p.p_map_n(), v_eb_n=p.nav.v_eb_n, q_n_b=p.nav.q_n_b,
                           omega_eb_b=p.omega_eb_b(), P_pose=P_pose, P_v_n=P_v_n,
                           P_omega_b=P_omega_b)
-        return ad.nav_solution_to_odometry(self.kit, nav, self.convention)
+        return self.encode_odometry(nav)
 
     def publish_diagnostics(self):
         """Predictor state (fused / free-inertial / waiting) and the inputs' arrival."""

@@ -159,6 +159,25 @@ def test_odometry_enu_values_are_rep103(kit):
     assert ned.pose.pose.position.x == 10.0
 
 
+@pytest.mark.parametrize('convention, world, body', [
+    ('enu', None, None), ('ned', None, None), ('enu', 'odom', 'b'), ('ned', 'w', 'vehicle_7')])
+def test_odometry_encoder_bytes_equal_the_serialized_message(convention, world, body):
+    from model_aided_nav.bagio import jazzy_typestore
+    from rclpy.serialization import deserialize_message
+    kit, typestore = ad.bag_kit(), jazzy_typestore()
+    encode = ad.OdometryEncoder(convention, world, body)  # frame names of every padding
+    unknown = NavSolution(t=-3.000000001, p_n=np.array([1.0, 2.0, 3.0]), v_eb_n=np.zeros(3),
+                          q_n_b=frames.euler_to_quat(0.0, 0.0, 3.0), omega_eb_b=np.zeros(3))
+    for nav in (make_nav(), make_nav(yaw=-2.0), unknown):
+        expected = typestore.serialize_cdr(
+            ad.nav_solution_to_odometry(kit, nav, convention, world, body),
+            'nav_msgs/msg/Odometry')
+        assert encode(nav) == bytes(expected)
+        # rclpy leaves its padding bytes unset, so its own bytes differ there: compare messages.
+        built = ad.nav_solution_to_odometry(ad.rclpy_kit(), nav, convention, world, body)
+        assert deserialize_message(encode(nav), type(built)) == built
+
+
 def test_odometry_bad_convention_names_the_parameter(kit):
     with pytest.raises(ValueError, match='output_convention'):
         ad.nav_solution_to_odometry(kit, make_nav(), 'nwu')
