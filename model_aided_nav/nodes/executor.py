@@ -7,18 +7,24 @@ CPU (py-spy, ``bench`` graph). ``LeanExecutor`` collects the nodes' entities onc
 when a node gains or loses one), reuses one wait set, and calls the callbacks directly.
 
 What it serves is what these nodes use: subscriptions (one message per ready subscription per
-wake-up, as rclpy takes them), timers, services (the parameter services), guard conditions and
-waitables (the QoS event handlers). Callbacks must be plain functions; clients and coroutine
-callbacks are refused at start, not silently ignored. Everything runs on the calling thread,
-so a callback that blocks stalls the node, as with rclpy's single-threaded executor.
+wake-up, as rclpy takes them), timers, guard conditions, services (the parameter services) and
+waitables (the QoS event handlers). Services and waitables are rare and each one costs every
+wake-up (rmw attaches every entity to its wait), so they join the wait set only every
+``SLOW_S``: a parameter call or a lost-message count is served up to that late. A new entity
+is noticed at the same pace. Callbacks must
+be plain functions; clients and coroutine callbacks are refused at start, not silently
+ignored. Everything runs on the calling thread, so a callback that blocks stalls the node, as
+with rclpy's single-threaded executor.
 """
 
 import inspect
+import time
 
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerGuardCondition
 
 WAKE_NS = 1_000_000_000  # wake up at least this often to notice a shutdown
+SLOW_S = 0.1  # services and QoS events are waited on this often
 
 
 class LeanExecutor:
@@ -29,73 +35,85 @@ class LeanExecutor:
         self.context = context
         self._sigint = SignalHandlerGuardCondition(context)
         self._shape = None
-        self._wait_set = None
+        self._next_slow = 0.0
 
     def _entities(self):
-        """Return the nodes' entity lists; rebuild the wait set if their sizes changed."""
+        """Rebuild the wait set and the handle lists if a node gained or lost an entity."""
         lists = [(list(n.subscriptions), list(n.timers), list(n.services), list(n.guards),
                   list(n.waitables), list(n.clients)) for n in self.nodes]
         shape = tuple(tuple(len(x) for x in node) for node in lists)
-        if shape != self._shape:
-            subs, timers, services, guards, waitables, clients = (
-                sum((node[i] for node in lists), []) for i in range(6))
-            if clients:
-                raise NotImplementedError(
-                    f'LeanExecutor serves no clients ({clients[0].srv_name})')
-            for entity in (*subs, *timers, *services, *guards):
-                if entity.callback is not None and inspect.iscoroutinefunction(
-                        entity.callback):
-                    raise NotImplementedError('LeanExecutor runs no coroutine callbacks')
-            events = sum(w.get_num_entities().num_events for w in waitables)
-            self._wait_set = _rclpy.WaitSet(len(subs), len(guards) + 1, len(timers), 0,
-                                            len(services), events, self.context.handle)
-            self._lists = subs, timers, services, guards, waitables
-            self._shape = shape
-        return self._lists
+        if shape == self._shape:
+            return
+        subs, timers, services, guards, waitables, clients = (
+            sum((node[i] for node in lists), []) for i in range(6))
+        if clients:
+            raise NotImplementedError(f'LeanExecutor serves no clients ({clients[0].srv_name})')
+        for entity in (*subs, *timers, *services, *guards):
+            if entity.callback is not None and inspect.iscoroutinefunction(entity.callback):
+                raise NotImplementedError('LeanExecutor runs no coroutine callbacks')
+        events = sum(w.get_num_entities().num_events for w in waitables)
+        self._wait_set = _rclpy.WaitSet(len(subs), len(guards) + 1, len(timers), 0,
+                                        len(services), events, self.context.handle)
+        self._subs = {s.handle.pointer: (s.handle, s) for s in subs}
+        self._timers = {t.handle.pointer: (t.handle, t) for t in timers}
+        self._services = {s.handle.pointer: (s.handle, s) for s in services}
+        self._guards = {g.handle.pointer: (g.handle, g) for g in guards}
+        self._sigint_handle = self._sigint.handle
+        self._waitables = waitables
+        self._shape = shape
 
     def spin_once(self, timeout_ns=WAKE_NS):
         """Wait for work (at most ``timeout_ns``) and run every callback that is ready."""
-        subs, timers, services, guards, waitables = self._entities()
+        now = time.monotonic()
+        slow = now >= self._next_slow
+        if slow:
+            self._entities()
+            self._next_slow = now + SLOW_S
+        else:
+            timeout_ns = min(timeout_ns, int((self._next_slow - now) * 1e9) + 1)
         ws = self._wait_set
         ws.clear_entities()
-        for s in subs:
-            ws.add_subscription(s.handle)
-        for t in timers:
-            ws.add_timer(t.handle)
-        for s in services:
-            ws.add_service(s.handle)
-        for g in guards:
-            ws.add_guard_condition(g.handle)
-        ws.add_guard_condition(self._sigint.handle)
-        for w in waitables:
-            w.add_to_wait_set(ws)
+        for handle, _ in self._subs.values():
+            ws.add_subscription(handle)
+        for handle, _ in self._timers.values():
+            ws.add_timer(handle)
+        for handle, _ in self._guards.values():
+            ws.add_guard_condition(handle)
+        ws.add_guard_condition(self._sigint_handle)
+        if slow:
+            for handle, _ in self._services.values():
+                ws.add_service(handle)
+            for w in self._waitables:
+                w.add_to_wait_set(ws)
         ws.wait(timeout_ns)
         if not self.context.ok():
             return
-        ready = [w for w in waitables if w.is_ready(ws)]
-        for i, t in enumerate(timers):
-            if ws.is_ready('timer', i) and t.handle.is_timer_ready():
-                t.handle.call_timer()
-                t.callback()
-        for i, s in enumerate(subs):
-            if ws.is_ready('subscription', i):
-                taken = s.handle.take_message(s.msg_type, s.raw)
-                if taken is not None:
-                    if s._callback_type is s.CallbackType.MessageOnly:
-                        s.callback(taken[0])
-                    else:
-                        s.callback(*taken)
-        for i, s in enumerate(services):
-            if ws.is_ready('service', i):
-                request, header = s.handle.service_take_request(s.srv_type.Request)
-                if header is not None:
-                    s.send_response(s.callback(request, s.srv_type.Response()), header)
-        for i, g in enumerate(guards):
-            if ws.is_ready('guard_condition', i) and g.callback is not None:
-                g.callback()
+        ready = [w for w in self._waitables if w.is_ready(ws)] if slow else ()
+        for pointer in ws.get_ready_entities('timer'):
+            handle, timer = self._timers[pointer]
+            if handle.is_timer_ready():
+                handle.call_timer()
+                timer.callback()
+        for pointer in ws.get_ready_entities('subscription'):
+            handle, sub = self._subs[pointer]
+            taken = handle.take_message(sub.msg_type, sub.raw)
+            if taken is not None:
+                if sub._callback_type is sub.CallbackType.MessageOnly:
+                    sub.callback(taken[0])
+                else:
+                    sub.callback(*taken)
+        for pointer in ws.get_ready_entities('service') if slow else ():
+            handle, service = self._services[pointer]
+            request, header = handle.service_take_request(service.srv_type.Request)
+            if header is not None:
+                service.send_response(service.callback(request, service.srv_type.Response()),
+                                      header)
+        for pointer in ws.get_ready_entities('guard_condition'):
+            entry = self._guards.get(pointer)
+            if entry is not None and entry[1].callback is not None:
+                entry[1].callback()
         for w in ready:
-            data = w.take_data()
-            _run(w.execute(data))
+            _run(w.execute(w.take_data()))
 
     def spin(self):
         """Run callbacks until the context is shut down (SIGINT, ``rclpy.shutdown``)."""
