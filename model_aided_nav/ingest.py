@@ -27,11 +27,17 @@ ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
 def imu_reader(interfaces):
     """Return a converter of raw Imu messages to body-frame ``ImuSample`` for these interfaces.
 
-    The message covariances are not read: the filter's IMU noise is its configuration.
+    It takes a message or its CDR bytes (a node's raw subscription). The message covariances
+    are not read: the filter's IMU noise is its configuration.
     """
     R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in interfaces.imu_mounting_rpy_deg))
-    return lambda msg: ad.imu_from_msg(msg, interfaces.imu_convention, R_b_imu,
-                                       covariances=False)
+    convention = interfaces.imu_convention
+
+    def read(msg):
+        if isinstance(msg, bytes):
+            return ad.imu_from_cdr(msg, convention, R_b_imu)
+        return ad.imu_from_msg(msg, convention, R_b_imu, covariances=False)
+    return read
 
 
 class Ingest:

@@ -98,7 +98,8 @@ class FusionNode(Node):
             msgtype = INPUT_TYPES.get(topic) or topics.INPUTS[topic]
             self.create_subscription(self.kit.cls(msgtype), topic,
                                      partial(self.on_message, topic, sensor), qos,
-                                     event_callbacks=input_events(self, topic, self.monitor))
+                                     event_callbacks=input_events(self, topic, self.monitor),
+                                     raw=sensor == 'imu')  # CDR bytes: imu_reader decodes
         self.create_timer(1.0 / ros.status_rate_hz, self.report_when_imu_stops)
         # Reception times are wall-clock, so is the timer that releases messages when the
         # inputs go quiet (a sim clock stops with the replay).

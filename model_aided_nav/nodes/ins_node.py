@@ -80,7 +80,7 @@ class InsNode(Node):
             self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
         self.create_subscription(self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw',
-                                 self.on_imu, qos,
+                                 self.on_imu, qos, raw=True,  # imu_reader decodes the CDR
                                  event_callbacks=input_events(self, 'imu/data_raw', self.monitor))
         for topic in FUSED:
             self.create_subscription(
