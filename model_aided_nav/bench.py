@@ -355,16 +355,22 @@ def _memory_mb(pid):
     return values.get('VmRSS', float('nan')), values.get('VmHWM', float('nan'))
 
 
-def datum_args(bag):
+def datum_args(bag, sim_time=True):
     """``--ros-args`` parameters: sim time and the bag's map datum (as ``run`` uses it)."""
     with BagReader(bag) as reader:
         lat, lon, h = (float(v) for v in reader.custom_data['model_aided_nav.datum'].split(','))
-    return ['-p', 'use_sim_time:=true',
+    return [*(['-p', 'use_sim_time:=true'] if sim_time else []),
             '-p', f'interfaces.datum_deg_m:=[{lat!r}, {lon!r}, {h!r}]']
 
 
-def graph(bag, rate=1.0, clock_hz=100.0, report=print):
-    """Run the four node processes on the bag replayed at ``rate``: CPU, memory, latency."""
+def graph(bag, rate=1.0, clock_hz=0.0, bringup=False, report=print):
+    """Run the node graph on the bag replayed at ``rate``: CPU, memory, latency.
+
+    ``clock_hz`` 0 is a vehicle's set-up: no ``/clock``, each node on its own clock. Otherwise
+    the replay publishes ``/clock`` at that rate and the nodes run on sim time. The graph is
+    four processes (and surge_estimator_node, measured beside them), or with ``bringup`` the
+    four nodes in one ``nav_bringup`` process.
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
@@ -376,10 +382,11 @@ def graph(bag, rate=1.0, clock_hz=100.0, report=print):
 
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    args = ['--ros-args', *datum_args(bag)]  # switch.mode defaults to auto
+    args = ['--ros-args', *datum_args(bag, sim_time=clock_hz > 0)]  # switch: auto
+    counted = ('nav_bringup',) if bringup else GRAPH_NODES
     processes = {name: subprocess.Popen([_executable(name), *args], stdout=subprocess.PIPE,
                                         stderr=subprocess.STDOUT, text=True, env=env)
-                 for name in (*GRAPH_NODES, *EXTRA_NODES)}
+                 for name in (counted if bringup else (*GRAPH_NODES, *EXTRA_NODES))}
     context = rclpy.Context()
     rclpy.init(context=context)
     received = {'imu/data_raw': [], 'ins/odometry': []}
@@ -449,7 +456,8 @@ def graph(bag, rate=1.0, clock_hz=100.0, report=print):
     lat = np.asarray(latency, dtype=float) * 1e-6
     return {
         'rate': rate, 'clock_hz': clock_hz, 'bag_s': bag_seconds(bag), 'wall_s': wall,
-        'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu[n] for n in GRAPH_NODES)},
+        'bringup': bringup,
+        'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu[n] for n in counted)},
         'rss_mb': {n: m[0] for n, m in memory.items()},
         'peak_rss_mb': {n: m[1] for n, m in memory.items()},
         'imu_received': len(sent), 'ins_odometry_received': len(received['ins/odometry']),

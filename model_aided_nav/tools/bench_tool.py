@@ -8,7 +8,8 @@ Simulates a deterministic bag (``hugin_dropout``: navigation-grade IMU at 100 Hz
 2. where the time of one ``auto`` run goes (timers around the functions doing each part);
 3. the cost of single calls (median and 99th percentile, µs);
 4. the node processes over Fast DDS with the bag replayed at 1×: CPU % of one core per
-   process and in total, resident memory, IMU-to-``ins/odometry`` latency;
+   process and in total, resident memory, IMU-to-``ins/odometry`` latency; once as on a
+   vehicle (no ``/clock``) and once on sim time with ``/clock`` at 100 Hz (``--clock-hz``);
 5. the machine it ran on.
 
 Times are medians where calls repeat; the pipeline runs ``--repeat`` times per mode. Nothing
@@ -57,10 +58,11 @@ def _table(result):
             lines.append(f"  {name:<46} {s['median_us']:8.1f} {s['p99_us']:8.1f}")
         else:
             lines.append(f'  {name:<46} {s}')
-    g = result.get('graph')
-    if g:
+    for g in result.get('graph', []):
+        clock = f"/clock at {g['clock_hz']:g} Hz, sim time" if g['clock_hz'] else \
+            'no /clock, as on a vehicle'
         lines += ['', f"node graph over DDS, {g['bag_s']:.0f} s replayed at {g['rate']:g}x "
-                  f"(/clock at {g['clock_hz']:g} Hz):"]
+                  f"({clock}):"]
         for name, cpu in g['cpu_percent_of_one_core'].items():
             rss = g['rss_mb'].get(name)
             memory = f'  {rss:6.0f} MB resident' if rss is not None else ''
@@ -94,8 +96,8 @@ def run_bench(args, report=print):
         result['per_call'] = bench.per_call(calls, bag)
         if not args.no_graph:
             report('node graph over DDS...')
-            result['graph'] = bench.graph(_bag(root, graph_s, report), clock_hz=args.clock_hz,
-                                          report=report)
+            result['graph'] = [bench.graph(_bag(root, graph_s, report), clock_hz=hz,
+                                           report=report) for hz in args.clock_hz]
     return result
 
 
@@ -123,8 +125,9 @@ def add_parser(subparsers):
                         help='bag replayed into the nodes at 1x (default 120)')
     parser.add_argument('--repeat', type=int, default=1, metavar='N',
                         help='runs per aiding mode; the median is reported (default 1)')
-    parser.add_argument('--clock-hz', type=float, default=100.0, metavar='HZ',
-                        help="the replay's /clock rate for the graph (default 100)")
+    parser.add_argument('--clock-hz', type=float, nargs='+', default=[0.0, 100.0],
+                        metavar='HZ', help="the replay's /clock rate, one graph run each "
+                        '(default 0 100; 0: none, the nodes on their own clocks)')
     parser.add_argument('--no-graph', action='store_true', help='skip the DDS part')
     parser.add_argument('--work', metavar='DIR',
                         help='keep the bags and runs here (a second bench reuses the bags)')

@@ -2,7 +2,9 @@
 
 Like ``ros2 bag play --clock``: messages go out in receive order, paced by their receive
 times divided by the rate, as the recorded bytes (no conversion), and ``/clock`` carries the
-bag time so nodes run with ``use_sim_time:=true``. Publishers are reliable with a deep queue,
+bag time so nodes run with ``use_sim_time:=true``. ``--clock-hz 0`` publishes no ``/clock``,
+as on a vehicle: the nodes then keep their own (wall) clocks, which at ``--rate 1`` measure
+the same input timeouts. Publishers are reliable with a deep queue,
 as the nodes' inputs are, so a replay faster than real time drops nothing the nodes can keep
 up with. ``--wait-for`` holds the start until the named topics have a subscriber.
 """
@@ -22,7 +24,7 @@ from model_aided_nav.tools.progress import Progress
 
 
 class BagPlayer(Node):
-    """Publishes one bag's messages (``play``) with ``/clock``."""
+    """Publishes one bag's messages (``play``) with ``/clock`` (none if ``clock_hz`` is 0)."""
 
     def __init__(self, bag, topics=None, clock_hz=100.0, depth=1000, **kwargs):
         super().__init__('replay', **kwargs)
@@ -43,8 +45,8 @@ class BagPlayer(Node):
             self.publishers_[topic] = self.create_publisher(cls, topic, input_qos(True, depth))
         self.clock_pub = self.create_publisher(
             kit.cls(contract.CLOCK[1]), contract.CLOCK[0],
-            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        self.clock_period_ns = int(1e9 / clock_hz)
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)) if clock_hz else None
+        self.clock_period_ns = int(1e9 / clock_hz) if clock_hz else None
         self.kit = kit
 
     def wait_for_subscribers(self, topics, timeout_s=30.0):
@@ -75,7 +77,7 @@ class BagPlayer(Node):
             delay = start_wall + (t_ns - start_bag) * 1e-9 / rate - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-            if t_ns >= next_clock:
+            if self.clock_pub is not None and t_ns >= next_clock:
                 self.clock_pub.publish(self.kit.new(contract.CLOCK[1],
                                                     clock=self.kit.time(t_ns)))
                 next_clock = t_ns + self.clock_period_ns
@@ -102,8 +104,8 @@ def replay(args):
     """Run the sub-command."""
     if not args.rate > 0:
         raise ToolError(f'--rate must be positive, got {args.rate}')
-    if not args.clock_hz > 0:
-        raise ToolError(f'--clock-hz must be positive, got {args.clock_hz}')
+    if not args.clock_hz >= 0:
+        raise ToolError(f'--clock-hz must be 0 (no /clock) or positive, got {args.clock_hz}')
     if args.depth < 1:
         raise ToolError(f'--depth must be at least 1, got {args.depth}')
     rclpy.init()
@@ -136,8 +138,8 @@ def add_parser(subparsers):
                         help='start once each of these topics has a subscriber (or N)')
     parser.add_argument('--wait-timeout', type=float, default=30.0, metavar='S')
     parser.add_argument('--clock-hz', type=float, default=100.0, metavar='HZ',
-                        help='rate of /clock in bag time (default 100; a vehicle has none, '
-                        'and every node with use_sim_time pays for each message)')
+                        help='rate of /clock in bag time (default 100; 0: none, as on a '
+                        'vehicle; every node with use_sim_time pays for each message)')
     parser.add_argument('--depth', type=int, default=1000, metavar='N',
                         help='queue of each (reliable) publisher: a subscriber that falls '
                         'behind by more loses messages (default 1000)')
