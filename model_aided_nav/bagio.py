@@ -15,6 +15,7 @@ the topic and the types.
 from dataclasses import dataclass
 from pathlib import Path
 import shutil
+import struct
 import tempfile
 
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
@@ -51,6 +52,9 @@ class TopicInfo:
 def jazzy_typestore():
     """Return a fresh ROS 2 Jazzy type store (the interface definitions the package uses)."""
     return get_typestore(Stores.ROS2_JAZZY)
+
+
+_STAMP = {b'\1': struct.Struct('<iI'), b'\0': struct.Struct('>iI')}  # CDR LE, BE
 
 
 def _stamp_ns(msg):
@@ -174,7 +178,7 @@ class BagReader:
             raise BagError(
                 f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
 
-    def records(self, topics, start_ns=None, stop_ns=None):
+    def records(self, topics, start_ns=None, stop_ns=None, raw=()):
         """Yield ``BagRecord`` of ``topics`` in receive-time order.
 
         Parameters
@@ -184,13 +188,27 @@ class BagReader:
             Topics not in the bag are skipped; call ``check`` to learn which.
         start_ns, stop_ns : int, optional
             Receive-time window [start, stop).
+        raw : iterable of topics
+            Of these (types that begin with a ``std_msgs/Header``) the record's ``msg`` is the
+            CDR bytes, for a consumer that decodes them itself (``ingest.imu_reader``).
         """
         conns = self._wanted_connections(topics)
         if not conns:
             return
+        raw_topics = {resolve(t) for t in raw}
+        for conn in conns:
+            fields = self.typestore.fielddefs[conn.msgtype][1]
+            if conn.topic in raw_topics and fields[0][0] != 'header':
+                raise BagError(f'{self.path}: topic {conn.topic}: {conn.msgtype} has no '
+                               'header to read raw')
         deserialize = self.typestore.deserialize_cdr
         try:
             for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
+                if conn.topic in raw_topics:
+                    raw = bytes(raw)
+                    sec, nanosec = _STAMP[raw[1:2]].unpack_from(raw, 4)
+                    yield BagRecord(conn.topic, t_recv, sec * 1_000_000_000 + nanosec, raw)
+                    continue
                 try:
                     msg = deserialize(raw, conn.msgtype)
                 except Exception as err:

@@ -32,10 +32,11 @@ def imu_reader(interfaces):
     """
     R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in interfaces.imu_mounting_rpy_deg))
     convention = interfaces.imu_convention
+    read_cdr = ad.imu_cdr_reader(convention, R_b_imu)
 
     def read(msg):
         if isinstance(msg, bytes):
-            return ad.imu_from_cdr(msg, convention, R_b_imu)
+            return read_cdr(msg)
         return ad.imu_from_msg(msg, convention, R_b_imu, covariances=False)
     return read
 

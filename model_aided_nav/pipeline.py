@@ -172,7 +172,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     if not dropped(SENSOR_OF_TOPIC[model_io.OUTPUT], stamp_ns):
                         to_switch(model_io.OUTPUT, velocity)
 
-            for i, record in enumerate(bag.records(wanted)):
+            # The IMU as bytes: imu_reader decodes them as the nodes' raw subscriptions do.
+            for i, record in enumerate(bag.records(wanted, raw=('imu/data_raw',))):
                 topic = record.topic.lstrip('/')
                 if topic in topics.TRUTH:
                     out.write(topic, record.t_recv_ns, record.msg)

@@ -8,7 +8,7 @@ from msg_adapters.common import sec_to_ns, stamp_to_ns, stamp_to_sec
 from msg_adapters.conventions import ENU, NED, Convention, get_convention
 from msg_adapters.diagnostics import diagnostic_array, string_msg
 from msg_adapters.errors import MessageError
-from msg_adapters.imu import imu_from_cdr, imu_from_msg, imu_to_msg, orientation_from_msg, \
+from msg_adapters.imu import imu_cdr_reader, imu_from_msg, imu_to_msg, orientation_from_msg, \
     orientation_to_msg
 from msg_adapters.joints import DEFAULT_JOINTS, JointSpec, actuators_from_joint_state, \
     actuators_to_joint_state
@@ -26,7 +26,7 @@ __all__ = [
     'OdometryEncoder',
     'actuators_from_joint_state', 'actuators_to_joint_state', 'bag_kit', 'depth_from_pressure',
     'depth_to_pressure', 'diagnostic_array', 'fix_from_navsat', 'fix_to_navsat',
-    'get_convention', 'imu_from_cdr', 'imu_from_msg', 'imu_to_msg', 'nav_solution_from_odometry',
+    'get_convention', 'imu_cdr_reader', 'imu_from_msg', 'imu_to_msg', 'nav_solution_from_odometry',
     'nav_solution_to_odometry', 'orientation_from_msg', 'orientation_to_msg', 'range_from_msg',
     'range_to_msg', 'rclpy_kit', 'sec_to_ns', 'stamp_to_ns', 'stamp_to_sec', 'string_msg',
     'vector_from_vector3_stamped', 'vector_to_vector3_stamped', 'velocity_from_twist',

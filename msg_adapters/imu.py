@@ -7,6 +7,7 @@ at rest), and ``R_b_s`` rotates the sensor's FRD axes into the vehicle body FRD 
 mounting rotation; identity when the IMU is aligned with the body).
 """
 
+import math
 import struct
 
 import numpy as np
@@ -58,42 +59,42 @@ def imu_from_msg(msg, convention='flu', R_b_s=None, covariances=True):
 
 
 _ENDIAN = {b'\0\1': '<', b'\0\0': '>'}  # CDR encapsulation: little-, big-endian
+_isfinite = math.isfinite
 
 
-def _finite(values, field):
-    v = np.array(values, dtype=float)
-    if not np.all(np.isfinite(v)):
-        raise MessageError(field, f'non-finite value {v.tolist()}')
-    return v
+def imu_cdr_reader(convention='flu', R_b_s=None):
+    """Return ``read(raw)``: the ``ImuSample`` of a serialized (CDR) sensor_msgs/Imu.
 
-
-def imu_from_cdr(raw, convention='flu', R_b_s=None):
-    """``ImuSample`` of a serialized (CDR) sensor_msgs/Imu; the covariances are not read.
-
-    What ``imu_from_msg(msg, convention, R_b_s, covariances=False)`` gives for the message
-    the bytes hold (tested), without building it: for a node's raw IMU subscription, where
-    rclpy's conversion to a message object cost more than the strapdown step.
-
-    Raises
-    ------
-    MessageError
-        Not CDR, too short for an Imu, or a non-finite rate or specific force.
+    ``read`` gives what ``imu_from_msg(msg, convention, R_b_s, covariances=False)`` gives for
+    the message the bytes hold (tested), without building it: for a node's raw IMU
+    subscription, where rclpy's conversion to a message object cost more than the strapdown
+    step. It raises ``MessageError`` for bytes that are not CDR or too short for an Imu, and
+    for a non-finite rate or specific force (naming the field).
     """
-    e = _ENDIAN.get(bytes(raw[:2]))
-    if e is None:
-        raise MessageError('imu', f'not a CDR message (encapsulation {bytes(raw[:4])!r})')
-    try:
-        sec, nanosec, n = struct.unpack_from(e + 'iII', raw, 4)
-        doubles = 4 + -(-(12 + n) // 8) * 8  # after header.frame_id, aligned to 8
-        values = struct.unpack_from(e + '37d', raw, doubles)
-    except struct.error:
-        raise MessageError('imu', f'truncated: {len(raw)} bytes') from None
-    # orientation (4) and its covariance (9), angular_velocity (3) and its covariance (9),
-    # linear_acceleration (3) and its covariance (9)
     R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
-    return ImuSample(t=sec + nanosec * 1e-9,
-                     omega_ib_b=R @ _finite(values[13:16], 'angular_velocity'),
-                     f_ib_b=R @ _finite(values[25:28], 'linear_acceleration'))
+    unpack = struct.unpack_from
+
+    def read(raw):
+        e = _ENDIAN.get(bytes(raw[:2]))
+        if e is None:
+            raise MessageError('imu', f'not a CDR message (encapsulation {bytes(raw[:4])!r})')
+        try:
+            sec, nanosec, n = unpack(e + 'iII', raw, 4)
+            # After header.frame_id, aligned to 8: orientation (4) and its covariance (9),
+            # angular_velocity (3) and its covariance (9), linear_acceleration (3), ...
+            doubles = 4 + -(-(12 + n) // 8) * 8
+            wx, wy, wz = unpack(e + '3d', raw, doubles + 13 * 8)
+            fx, fy, fz = unpack(e + '3d', raw, doubles + 25 * 8)
+            unpack(e + '9d', raw, doubles + 28 * 8)  # the message is all there
+        except struct.error:
+            raise MessageError('imu', f'truncated: {len(raw)} bytes') from None
+        if not (_isfinite(wx) and _isfinite(wy) and _isfinite(wz)):
+            raise MessageError('angular_velocity', f'non-finite value {[wx, wy, wz]}')
+        if not (_isfinite(fx) and _isfinite(fy) and _isfinite(fz)):
+            raise MessageError('linear_acceleration', f'non-finite value {[fx, fy, fz]}')
+        return ImuSample(t=sec + nanosec * 1e-9, omega_ib_b=R @ np.array((wx, wy, wz)),
+                         f_ib_b=R @ np.array((fx, fy, fz)))
+    return read
 
 
 def orientation_from_msg(msg, convention='enu', R_b_s=None):

@@ -160,7 +160,7 @@ def test_odometry_enu_values_are_rep103(kit):
 
 
 @pytest.mark.parametrize('frame', ['', 'imu', 'imu_link', 'a_longer_imu_frame'])
-def test_imu_from_cdr_equals_the_message_path(frame):
+def test_imu_cdr_reader_equals_the_message_path(frame):
     from model_aided_nav.bagio import jazzy_typestore
     from rclpy.serialization import serialize_message
     typestore, R = jazzy_typestore(), frames.euler_to_rotmat(0.01, -0.02, np.pi / 2)
@@ -175,26 +175,26 @@ def test_imu_from_cdr_equals_the_message_path(frame):
                     bytes(typestore.serialize_cdr(msg, 'sensor_msgs/msg/Imu',
                                                   little_endian=False)),
                     serialize_message(rclpy_msg)):
-            got = ad.imu_from_cdr(raw, convention, R)
+            got = ad.imu_cdr_reader(convention, R)(raw)
             assert got.t == expected.t
             np.testing.assert_array_equal(got.omega_ib_b, expected.omega_ib_b)
             np.testing.assert_array_equal(got.f_ib_b, expected.f_ib_b)
 
 
-def test_imu_from_cdr_rejects_bad_bytes_naming_the_field():
+def test_imu_cdr_reader_rejects_bad_bytes_naming_the_field():
     from model_aided_nav.bagio import jazzy_typestore
     serialize = jazzy_typestore().serialize_cdr
     good = bytes(serialize(raw_imu(ad.bag_kit(), [0.0] * 3, [0.0, 0.0, 9.8]),
                            'sensor_msgs/msg/Imu'))
     with pytest.raises(ad.MessageError, match='truncated'):
-        ad.imu_from_cdr(good[:-1])
+        ad.imu_cdr_reader()(good[:-1])
     with pytest.raises(ad.MessageError, match='not a CDR'):
-        ad.imu_from_cdr(b'\x07' + good[1:])
+        ad.imu_cdr_reader()(b'\x07' + good[1:])
     for field, omega, f in (('angular_velocity', [np.nan, 0.0, 0.0], [0.0, 0.0, 9.8]),
                             ('linear_acceleration', [0.0] * 3, [0.0, np.inf, 9.8])):
         raw = bytes(serialize(raw_imu(ad.bag_kit(), omega, f), 'sensor_msgs/msg/Imu'))
         with pytest.raises(ad.MessageError) as err:
-            ad.imu_from_cdr(raw)
+            ad.imu_cdr_reader()(raw)
         assert err.value.field == field
 
 

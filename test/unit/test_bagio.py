@@ -44,6 +44,24 @@ def test_round_trip_in_receive_order(tmp_path, storage):
     np.testing.assert_allclose(sample.f_ib_b, [0.0, 0.0, -9.81])
 
 
+def test_raw_records_are_the_bytes_with_their_stamp(tmp_path):
+    path = write_small_bag(tmp_path / 'small')
+    with BagReader(path) as bag:
+        messages = list(bag.records(['imu/data_raw', 'pressure']))
+        raw = list(bag.records(['imu/data_raw', 'pressure'], raw=['imu/data_raw']))
+    assert [(r.topic, r.t_recv_ns, r.t_stamp_ns) for r in raw] == \
+        [(r.topic, r.t_recv_ns, r.t_stamp_ns) for r in messages]
+    for m, r in zip(messages, raw, strict=True):
+        if r.topic == '/imu/data_raw':
+            assert r.msg == bytes(jazzy_typestore().serialize_cdr(m.msg, 'sensor_msgs/msg/Imu'))
+        else:
+            assert r.msg == m.msg
+    with BagWriter(tmp_path / 'notes') as bag:
+        bag.write('notes', 1, KIT.new('std_msgs/msg/String', data='no header'))
+    with BagReader(tmp_path / 'notes') as bag, pytest.raises(BagError, match='notes.*no header'):
+        next(bag.records(['notes'], raw=['notes']))
+
+
 def test_bare_storage_file_and_time_window(tmp_path):
     path = write_small_bag(tmp_path / 'small')
     mcap = next(path.glob('*.mcap'))
