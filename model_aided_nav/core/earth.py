@@ -183,10 +183,22 @@ def rotmat_n_e(lat, lon):
                      _vector(-cL * cl, -cL * sl, -sL)], axis=-2)
 
 
+class NedFrame:
+    """``geodetic_to_ned`` about one datum, its ECEF position and rotation computed once."""
+
+    def __init__(self, datum):
+        self.datum = datum
+        self._r0 = geodetic_to_ecef(datum.lat, datum.lon, datum.h)
+        self._R_n_e = rotmat_n_e(datum.lat, datum.lon)
+
+    def __call__(self, lat, lon, h):
+        """Local NED position (m), shape (..., 3), of geodetic coordinates."""
+        return np.einsum('ij,...j->...i', self._R_n_e, geodetic_to_ecef(lat, lon, h) - self._r0)
+
+
 def geodetic_to_ned(lat, lon, h, datum):
     """Local NED position (m), shape (..., 3), of geodetic coordinates, relative to ``datum``."""
-    r_e = geodetic_to_ecef(lat, lon, h) - geodetic_to_ecef(datum.lat, datum.lon, datum.h)
-    return np.einsum('ij,...j->...i', rotmat_n_e(datum.lat, datum.lon), r_e)
+    return NedFrame(datum)(lat, lon, h)
 
 
 def ned_to_geodetic(p_n, datum):

@@ -34,7 +34,7 @@ class OutputPredictor:
         self.t = None
         self.t_fused = None
         self.b = np.zeros(6)
-        self.anchor = None  # (earth.Datum at the fused point, its map position p_n)
+        self.anchor = None  # (earth.NedFrame at the fused point, its map position p_n)
         self.rejected = 0
         self.superseded = 0  # samples older than a fused state that arrived before them
         self._last = None  # (previous raw, last raw) samples integrated up to ``t``
@@ -69,7 +69,8 @@ class OutputPredictor:
         """Restart from a fused state at ``t`` and re-integrate the buffered samples after it."""
         self.b = np.r_[b_g, b_a]
         self.nav, self.t, self.t_fused = nav, t, t
-        self.anchor = (earth.Datum(nav.lat, nav.lon, nav.h), np.asarray(p_map_n, dtype=float))
+        self.anchor = (earth.NedFrame(earth.Datum(nav.lat, nav.lon, nav.h)),
+                       np.asarray(p_map_n, dtype=float))
         before = [s for s in self.samples if s[0] <= t]
         self._last = (before[-2][1] if len(before) > 1 else None,
                       before[-1][1] if before else None)
@@ -92,8 +93,8 @@ class OutputPredictor:
 
     def p_map_n(self):
         """Map position (NED m): the fused one plus the displacement since."""
-        datum, p_fused = self.anchor
-        return p_fused + earth.geodetic_to_ned(self.nav.lat, self.nav.lon, self.nav.h, datum)
+        ned, p_fused = self.anchor
+        return p_fused + ned(self.nav.lat, self.nav.lon, self.nav.h)
 
     def omega_eb_b(self):
         """Body rate relative to the earth at the last sample (rad/s, FRD)."""
