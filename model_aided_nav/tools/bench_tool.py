@@ -8,8 +8,9 @@ Simulates a deterministic bag (``hugin_dropout``: navigation-grade IMU at 100 Hz
 2. where the time of one ``auto`` run goes (timers around the functions doing each part);
 3. the cost of single calls (median and 99th percentile, µs);
 4. the node processes over Fast DDS with the bag replayed at 1×: CPU % of one core per
-   process and in total, resident memory, IMU-to-``ins/odometry`` latency; once as on a
-   vehicle (no ``/clock``) and once on sim time with ``/clock`` at 100 Hz (``--clock-hz``);
+   process and in total, resident memory, IMU-to-``ins/odometry`` latency; as on a vehicle
+   (no ``/clock``) in four processes and in one ``nav_bringup``, and in four processes on
+   sim time with ``/clock`` at 100 Hz (``--clock-hz``);
 5. the machine it ran on.
 
 Times are medians where calls repeat; the pipeline runs ``--repeat`` times per mode. Nothing
@@ -61,11 +62,14 @@ def _table(result):
     for g in result.get('graph', []):
         clock = f"/clock at {g['clock_hz']:g} Hz, sim time" if g['clock_hz'] else \
             'no /clock, as on a vehicle'
+        layout = 'one nav_bringup process' if g['bringup'] else 'a process per node'
         lines += ['', f"node graph over DDS, {g['bag_s']:.0f} s replayed at {g['rate']:g}x "
-                  f"({clock}):"]
+                  f"({layout}, {clock}):"]
         for name, cpu in g['cpu_percent_of_one_core'].items():
             rss = g['rss_mb'].get(name)
             memory = f'  {rss:6.0f} MB resident' if rss is not None else ''
+            if name == 'total' and g['bringup']:
+                continue
             label = 'total (four nodes)' if name == 'total' else name
             lines.append(f'  {label:<20} {cpu:6.1f} % of one core{memory}')
         lat = g['imu_to_ins_odometry_latency_ms']
@@ -96,8 +100,10 @@ def run_bench(args, report=print):
         result['per_call'] = bench.per_call(calls, bag)
         if not args.no_graph:
             report('node graph over DDS...')
+            setups = ((0.0, False), (0.0, True), (args.clock_hz, False))
             result['graph'] = [bench.graph(_bag(root, graph_s, report), clock_hz=hz,
-                                           report=report) for hz in args.clock_hz]
+                                           bringup=bringup, report=report)
+                               for hz, bringup in setups]
     return result
 
 
@@ -125,9 +131,9 @@ def add_parser(subparsers):
                         help='bag replayed into the nodes at 1x (default 120)')
     parser.add_argument('--repeat', type=int, default=1, metavar='N',
                         help='runs per aiding mode; the median is reported (default 1)')
-    parser.add_argument('--clock-hz', type=float, nargs='+', default=[0.0, 100.0],
-                        metavar='HZ', help="the replay's /clock rate, one graph run each "
-                        '(default 0 100; 0: none, the nodes on their own clocks)')
+    parser.add_argument('--clock-hz', type=float, default=100.0, metavar='HZ',
+                        help="the replay's /clock rate for the sim-time graph run "
+                        '(default 100)')
     parser.add_argument('--no-graph', action='store_true', help='skip the DDS part')
     parser.add_argument('--work', metavar='DIR',
                         help='keep the bags and runs here (a second bench reuses the bags)')

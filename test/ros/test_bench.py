@@ -32,9 +32,11 @@ def test_quick_bench_writes_every_part(tmp_path):
         assert 0.0 < cost['median_us'] <= cost['p99_us'], name
     assert {f'network forward: {a}' for a in ('mlp', 'lstm', 'cnn', 'clstm')} <= \
         set(result['per_call'])
-    assert [g['clock_hz'] for g in result['graph']] == [0.0, 100.0]  # vehicle, sim time
+    setups = [(g['clock_hz'], g['bringup']) for g in result['graph']]
+    assert setups == [(0.0, False), (0.0, True), (100.0, False)]  # vehicle x2, sim time
     for graph in result['graph']:
-        assert set(graph['cpu_percent_of_one_core']) == {*GRAPH_NODES, *EXTRA_NODES, 'total'}
+        processes = ['nav_bringup'] if graph['bringup'] else [*GRAPH_NODES, *EXTRA_NODES]
+        assert set(graph['cpu_percent_of_one_core']) == {*processes, 'total'}
         assert all(v > 0.0 for v in graph['cpu_percent_of_one_core'].values())
         assert all(v > 10.0 for v in graph['rss_mb'].values())  # MB: a live Python process
         latency = graph['imu_to_ins_odometry_latency_ms']
