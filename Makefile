@@ -14,7 +14,7 @@ SETUP_FILES := requirements/runtime.txt requirements/test.txt requirements/const
 demo: $(STAMP)
 	$(BIN)/model-aided-nav demo --out demo --force
 
-# What the pipeline costs on this machine (about half an hour; see the README).
+# What the pipeline costs on this machine (about 20 minutes; see the README).
 bench: $(STAMP)
 	$(BIN)/model-aided-nav bench --json bench.json
 

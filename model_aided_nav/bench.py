@@ -282,7 +282,7 @@ def per_call(n=2000, bag=None):
     result['vehicle model step (0.1 s, 2 RK4 steps)'] = _stats(_time_calls(
         lambda: model.step(nu, inputs, 0.1, r_measured=(0.0, 0.001)), max(n // 4, 10)))
     if bag is not None:
-        result['IMU message: deserialize + adapt'] = _deserialize_cost(bag, config, n)
+        result['IMU message: decode CDR + adapt'] = _decode_cost(bag, config, n)
     window = np.zeros((1, 10, 8))
     for arch in surge_net.ARCHITECTURES:
         net = random_network(arch, window.shape[2])
@@ -306,21 +306,17 @@ def random_network(arch, n_features, seed=0):
     return net
 
 
-def _deserialize_cost(bag, config, n):
+def _decode_cost(bag, config, n):
+    """One IMU message from its bytes to an ``ImuSample``, as ``run`` and the nodes read it."""
     read = imu_reader(config.interfaces)
     with BagReader(bag) as reader:
         raws = []
-        for _, msgtype, _, raw in reader.serialized(['imu/data_raw']):
-            raws.append((msgtype, raw))
+        for _, _, _, raw in reader.serialized(['imu/data_raw']):
+            raws.append(raw)
             if len(raws) >= n:
                 break
-        deserialize = reader.typestore.deserialize_cdr
-        items = iter(raws)
-
-        def one():
-            msgtype, raw = next(items)
-            read(deserialize(raw, msgtype))
-        return _stats(_time_calls(one, len(raws)))
+    items = iter(raws)
+    return _stats(_time_calls(lambda: read(next(items)), len(raws)))
 
 
 # -- the node graph over DDS ------------------------------------------------------------------
