@@ -11,10 +11,11 @@ wake-up, as rclpy takes them), timers, guard conditions, services (the parameter
 waitables (the QoS event handlers). Services and waitables are rare and each one costs every
 wake-up (rmw attaches every entity to its wait), so they join the wait set only every
 ``SLOW_S``: a parameter call or a lost-message count is served up to that late. A new entity
-is noticed at the same pace. Callbacks must
-be plain functions; clients and coroutine callbacks are refused at start, not silently
-ignored. Everything runs on the calling thread, so a callback that blocks stalls the node, as
-with rclpy's single-threaded executor.
+is noticed at the same pace.
+
+Callbacks must be plain functions; clients and coroutine callbacks are refused at start, not
+silently ignored. Everything runs on the calling thread, so a callback that blocks stalls the
+node, as with rclpy's single-threaded executor.
 """
 
 import inspect
