@@ -10,7 +10,6 @@ trusted, forwarded and dropped counts, and the inputs' arrival.
 """
 
 from dataclasses import dataclass
-from typing import Literal
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -21,8 +20,8 @@ from model_aided_nav.core.config import param
 from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import declare_config, input_events, input_qos, log_config, \
-    seconds, spin
+from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, input_qos, \
+    log_config, seconds, spin
 from model_aided_nav.settings import Interfaces
 
 NAME = 'aiding_switch_node'
@@ -30,13 +29,9 @@ SOURCE_TOPIC = {'kinetic': 'model/velocity', 'dl': 'dl/velocity'}
 
 
 @dataclass(frozen=True, kw_only=True)
-class SwitchRos:
+class SwitchRos(NodeRos):
     """aiding_switch_node's own parameters."""
 
-    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
-    input_depth: int = param(1000, lo=1)
-    output_depth: int = param(100, lo=1)
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
     dvl_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='diagnostics only')
     model_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='diagnostics only')
 

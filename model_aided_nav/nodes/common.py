@@ -145,13 +145,21 @@ def input_events(node, topic, monitor):
 
 
 @dataclass(frozen=True, kw_only=True)
-class VelocitySourceRos:
+class NodeRos:
+    """The ``ros`` parameters every node has; each node's own ``ros`` class extends it."""
+
+    input_reliability: Literal['reliable', 'best_effort'] = param(
+        'reliable', doc='QoS of every input subscription')
+    input_depth: int = param(1000, lo=1, doc='queue depth of every input subscription')
+    output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
+                              'for a recorder that may fall behind')
+    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0, doc='diagnostics')
+
+
+@dataclass(frozen=True, kw_only=True)
+class VelocitySourceRos(NodeRos):
     """The ``ros`` parameters of a model-source node (a subclass may add timeouts)."""
 
-    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
-    input_depth: int = param(1000, lo=1)
-    output_depth: int = param(100, lo=1)
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
     actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
     state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
 

@@ -12,7 +12,7 @@ and hands the message to the same objects ``model-aided-nav run`` uses (``Ingest
 from dataclasses import dataclass
 from functools import partial
 import time
-from typing import Literal, Optional
+from typing import Optional
 
 from rclpy.clock import Clock
 from rclpy.node import Node
@@ -25,7 +25,7 @@ from model_aided_nav.core.types import ERROR, HealthStatus
 from model_aided_nav.ingest import Ingest
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.ordering import ArrivalOrder
-from model_aided_nav.nodes.common import declare_config, input_events, \
+from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, \
     input_qos, log_config, seconds, spin
 from model_aided_nav.settings import NavConfig
 
@@ -39,14 +39,9 @@ INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'
 
 
 @dataclass(frozen=True, kw_only=True)
-class FusionRos:
+class FusionRos(NodeRos):
     """The node's own parameters (the estimator's are the navigation YAML's)."""
 
-    input_reliability: Literal['reliable', 'best_effort'] = param(
-        'reliable', doc='QoS of every input subscription')
-    input_depth: int = param(1000, lo=1, doc='queue depth of every input subscription')
-    output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
-                              'for a recorder that may fall behind')
     odometry_rate_hz: float = param(10.0, unit='Hz', lo=0.1, hi=1000.0,
                                     doc='nav/odometry and nav/fix')
     status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0,

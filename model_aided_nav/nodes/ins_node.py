@@ -10,7 +10,6 @@ nothing and says it is waiting.
 """
 
 from dataclasses import dataclass
-from typing import Literal
 
 from rclpy.node import Node
 
@@ -22,7 +21,7 @@ from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 from model_aided_nav.ingest import imu_reader
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import declare_config, input_events, \
+from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, \
     input_qos, log_config, seconds, spin
 from model_aided_nav.settings import Interfaces
 
@@ -30,17 +29,12 @@ FUSED = ('nav/odometry', 'nav/fix', 'nav/imu_bias/gyro', 'nav/imu_bias/accel')
 
 
 @dataclass(frozen=True, kw_only=True)
-class InsRos:
+class InsRos(NodeRos):
     """ins_node's own parameters."""
 
-    input_reliability: Literal['reliable', 'best_effort'] = param('reliable')
-    input_depth: int = param(1000, lo=1)
-    output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
-                              'for a recorder that may fall behind')
     buffer_s: float = param(2.0, unit='s', lo=0.05, doc='IMU kept for re-integration')
     fused_timeout_s: float = param(1.0, unit='s', lo=0.01,
                                    doc='older fused state: free-inertial is reported')
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
     imu_timeout_s: float = param(0.5, unit='s', lo=0.01)
 
 
