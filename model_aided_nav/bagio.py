@@ -15,13 +15,13 @@ the topic and the types.
 from dataclasses import dataclass
 from pathlib import Path
 import shutil
-import struct
 import tempfile
 
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from model_aided_nav.topics import resolve
+from msg_adapters import cdr
 
 WRITE_VERSION = 8
 """rosbag2 metadata version written: 8 is read by Jazzy's rosbag2 and by rosbags."""
@@ -52,9 +52,6 @@ class TopicInfo:
 def jazzy_typestore():
     """Return a fresh ROS 2 Jazzy type store (the interface definitions the package uses)."""
     return get_typestore(Stores.ROS2_JAZZY)
-
-
-_STAMP = {b'\1': struct.Struct('<iI'), b'\0': struct.Struct('>iI')}  # CDR LE, BE
 
 
 def _stamp_ns(msg):
@@ -206,7 +203,7 @@ class BagReader:
             for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
                 if conn.topic in raw_topics:
                     raw = bytes(raw)
-                    sec, nanosec = _STAMP[raw[1:2]].unpack_from(raw, 4)
+                    _, sec, nanosec, _ = cdr.read_header(raw)
                     yield BagRecord(conn.topic, t_recv, sec * 1_000_000_000 + nanosec, raw)
                     continue
                 try:

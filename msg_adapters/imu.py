@@ -14,6 +14,7 @@ import numpy as np
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.types import ImuSample, OrientationSample
+from msg_adapters import cdr
 from msg_adapters.common import covariance, covariance_field, not_provided, quaternion, \
     rotated, sec_to_ns, stamp_to_sec, vector3
 from msg_adapters.conventions import get_convention
@@ -58,7 +59,6 @@ def imu_from_msg(msg, convention='flu', R_b_s=None, covariances=True):
     )
 
 
-_ENDIAN = {b'\0\1': '<', b'\0\0': '>'}  # CDR encapsulation: little-, big-endian
 _isfinite = math.isfinite
 
 
@@ -75,17 +75,16 @@ def imu_cdr_reader(convention='flu', R_b_s=None):
     unpack = struct.unpack_from
 
     def read(raw):
-        e = _ENDIAN.get(bytes(raw[:2]))
-        if e is None:
-            raise MessageError('imu', f'not a CDR message (encapsulation {bytes(raw[:4])!r})')
         try:
-            sec, nanosec, n = unpack(e + 'iII', raw, 4)
+            e, sec, nanosec, end = cdr.read_header(raw)
             # After header.frame_id, aligned to 8: orientation (4) and its covariance (9),
             # angular_velocity (3) and its covariance (9), linear_acceleration (3), ...
-            doubles = 4 + -(-(12 + n) // 8) * 8
+            doubles = 4 + cdr.align(end, 8)
             wx, wy, wz = unpack(e + '3d', raw, doubles + 13 * 8)
             fx, fy, fz = unpack(e + '3d', raw, doubles + 25 * 8)
             unpack(e + '9d', raw, doubles + 28 * 8)  # the message is all there
+        except ValueError as err:
+            raise MessageError('imu', str(err)) from None
         except struct.error:
             raise MessageError('imu', f'truncated: {len(raw)} bytes') from None
         if not (_isfinite(wx) and _isfinite(wy) and _isfinite(wz)):

@@ -12,6 +12,7 @@ import numpy as np
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.types import NavSolution
+from msg_adapters import cdr
 from msg_adapters.common import block_diag, covariance, covariance_field, quaternion, \
     rotated, sec_to_ns, stamp_to_sec, vector3
 from msg_adapters.conventions import get_convention
@@ -55,13 +56,6 @@ def nav_solution_to_odometry(kit, nav, convention='enu', world_frame=None, body_
     )
 
 
-def _cdr_string(text, offset):
-    """CDR of a string at ``offset`` (from the payload start): padding, length, bytes, NUL."""
-    data = text.encode() + b'\0'
-    pad = -offset % 4
-    return b'\0' * pad + struct.pack('<I', len(data)) + data
-
-
 class OdometryEncoder:
     """Serialized nav_msgs/Odometry of a ``NavSolution``, for a publisher at IMU rate.
 
@@ -71,9 +65,10 @@ class OdometryEncoder:
 
     def __init__(self, convention='enu', world_frame=None, body_frame=None):
         self.conv = conv = get_convention(convention, 'output_convention')
-        head = _cdr_string(world_frame or conv.world_frame, 8)  # after the stamp
-        head += _cdr_string(body_frame or conv.body_frame, 8 + len(head))
-        self._head = head + b'\0' * (-(8 + len(head)) % 8)  # the doubles align to 8
+        head = cdr.string(world_frame or conv.world_frame, 8)  # after the stamp
+        head += cdr.string(body_frame or conv.body_frame, 8 + len(head))
+        end = 8 + len(head)
+        self._head = head + b'\0' * (cdr.align(end, 8) - end)  # the doubles align to 8
 
     def __call__(self, nav):
         """CDR bytes (little-endian, with the encapsulation header) of ``nav``."""
@@ -81,7 +76,7 @@ class OdometryEncoder:
         sec, nanosec = divmod(sec_to_ns(nav.t), 1_000_000_000)
         values = np.concatenate((position, q, covariance_field(pose_cov, 6), linear, angular,
                                  covariance_field(twist_cov, 6)))
-        return b''.join((b'\0\1\0\0', struct.pack('<iI', sec, nanosec), self._head,
+        return b''.join((cdr.LITTLE_ENDIAN, struct.pack('<iI', sec, nanosec), self._head,
                          values.astype('<f8', copy=False).tobytes()))
 
 

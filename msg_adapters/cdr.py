@@ -1,0 +1,37 @@
+"""The CDR framing the byte-level readers and writers share (rclpy and rosbags write the same).
+
+A serialized message is a 4-byte encapsulation header (``00 01``: little-endian, ``00 00``:
+big-endian, then two option bytes) and the payload; alignment counts from the payload's start.
+"""
+
+import struct
+
+LITTLE_ENDIAN = b'\0\1\0\0'  # the encapsulation of what this package writes
+_ORDER = {b'\0\1': '<', b'\0\0': '>'}
+
+
+def align(offset, size):
+    """``offset`` (from the payload start) rounded up to a multiple of ``size``."""
+    return -(-offset // size) * size
+
+
+def string(text, offset):
+    """Little-endian CDR of a string at payload ``offset``: padding, length, bytes, NUL."""
+    data = text.encode() + b'\0'
+    return b'\0' * (align(offset, 4) - offset) + struct.pack('<I', len(data)) + data
+
+
+def read_header(raw):
+    """``(byte order, sec, nanosec, end)`` of a message that begins with a std_msgs/Header.
+
+    ``byte order`` is ``struct``'s ``'<'`` or ``'>'``; ``end`` is the payload offset after
+    ``frame_id``. ``ValueError`` for bytes that are not CDR or too short for a header.
+    """
+    order = _ORDER.get(bytes(raw[:2]))
+    if order is None:
+        raise ValueError(f'not a CDR message (encapsulation {bytes(raw[:4])!r})')
+    try:
+        sec, nanosec, n = struct.unpack_from(order + 'iII', raw, 4)
+    except struct.error:
+        raise ValueError(f'truncated: {len(raw)} bytes') from None
+    return order, sec, nanosec, 12 + n
