@@ -187,7 +187,6 @@ class NedFrame:
     """``geodetic_to_ned`` about one datum, its ECEF position and rotation computed once."""
 
     def __init__(self, datum):
-        self.datum = datum
         self._r0 = geodetic_to_ecef(datum.lat, datum.lon, datum.h)
         self._R_n_e = rotmat_n_e(datum.lat, datum.lon)
 

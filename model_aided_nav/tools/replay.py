@@ -4,9 +4,9 @@ Like ``ros2 bag play --clock``: messages go out in receive order, paced by their
 times divided by the rate, as the recorded bytes (no conversion), and ``/clock`` carries the
 bag time so nodes run with ``use_sim_time:=true``. ``--clock-hz 0`` publishes no ``/clock``,
 as on a vehicle: the nodes then keep their own (wall) clocks, which at ``--rate 1`` measure
-the same input timeouts. Publishers are reliable with a deep queue,
-as the nodes' inputs are, so a replay faster than real time drops nothing the nodes can keep
-up with. ``--wait-for`` holds the start until the named topics have a subscriber.
+the same input timeouts. Publishers are reliable with a deep queue, as the nodes' inputs are,
+so a replay faster than real time drops nothing the nodes can keep up with. ``--wait-for``
+holds the start until the named topics have a subscriber.
 """
 
 import time
