@@ -122,7 +122,15 @@ class LeanExecutor:
             self.spin_once()
 
     def shutdown(self):
-        """Release the SIGINT guard condition."""
+        """Release the wait set and the SIGINT guard condition, before the nodes go.
+
+        The wait set holds the entities' rcl handles; rclpy's own executor destroys each wait
+        set right after its wait, so nothing outlives what it points to.
+        """
+        if self._shape is not None:
+            self._wait_set.clear_entities()
+            self._wait_set.destroy_when_not_in_use()
+            self._shape = None
         self._sigint.destroy()
 
 
