@@ -16,6 +16,7 @@ again by ``from_mapping``, so a bad value fails with its key.
 
 import dataclasses
 from dataclasses import dataclass
+import faulthandler
 import math
 import sys
 import typing
@@ -226,8 +227,10 @@ def seconds(node):
 def spin_nodes(build, label, args=None):
     """Init, ``build()`` a list of nodes, spin them on one executor until Ctrl-C, tear down.
 
-    A configuration error is reported in one line (``label: …``) and exits with status 1.
+    A configuration error is reported in one line (``label: …``) and exits with status 1. A
+    crash in native code prints the Python stack of every thread to stderr (the node's log).
     """
+    faulthandler.enable()
     rclpy.init(args=args)
     nodes, executor = [], None
     try:

@@ -16,16 +16,22 @@ is noticed at the same pace.
 Callbacks must be plain functions; clients and coroutine callbacks are refused at start, not
 silently ignored. Everything runs on the calling thread, so a callback that blocks stalls the
 node, as with rclpy's single-threaded executor.
+
+No wait lasts longer than ``SLOW_S``, and that is how a Ctrl-C is noticed: the interrupt is
+raised on this thread when the wait returns, a context shut down ends ``spin``. rclpy's own
+executors register a SIGINT guard condition instead; its signal thread walks the list of those
+without a lock, and a process that destroys its guard condition right after being woken by it
+can pull the list from under that walk. nav_bringup, which wakes and tears down fast, died of
+SIGSEGV in ``rcl_trigger_guard_condition`` on about one Ctrl-C in five that way (core dump,
+2026-12-15).
 """
 
 import inspect
 import time
 
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-from rclpy.signals import SignalHandlerGuardCondition
 
-WAKE_NS = 1_000_000_000  # wake up at least this often to notice a shutdown
-SLOW_S = 0.1  # services and QoS events are waited on this often
+SLOW_S = 0.1  # services and QoS events are waited on this often; no wait is longer
 
 
 class LeanExecutor:
@@ -34,7 +40,6 @@ class LeanExecutor:
     def __init__(self, nodes, context):
         self.nodes = list(nodes)
         self.context = context
-        self._sigint = SignalHandlerGuardCondition(context)
         self._shape = None
         self._next_slow = 0.0
 
@@ -53,25 +58,24 @@ class LeanExecutor:
             if entity.callback is not None and inspect.iscoroutinefunction(entity.callback):
                 raise NotImplementedError('LeanExecutor runs no coroutine callbacks')
         events = sum(w.get_num_entities().num_events for w in waitables)
-        self._wait_set = _rclpy.WaitSet(len(subs), len(guards) + 1, len(timers), 0,
+        self._wait_set = _rclpy.WaitSet(len(subs), len(guards), len(timers), 0,
                                         len(services), events, self.context.handle)
         self._subs = {s.handle.pointer: (s.handle, s) for s in subs}
         self._timers = {t.handle.pointer: (t.handle, t) for t in timers}
         self._services = {s.handle.pointer: (s.handle, s) for s in services}
         self._guards = {g.handle.pointer: (g.handle, g) for g in guards}
-        self._sigint_handle = self._sigint.handle
         self._waitables = waitables
         self._shape = shape
 
-    def spin_once(self, timeout_ns=WAKE_NS):
-        """Wait for work (at most ``timeout_ns``) and run every callback that is ready."""
+    def spin_once(self, timeout_ns=None):
+        """Wait for work (at most ``timeout_ns``, and ``SLOW_S``) and run what is ready."""
         now = time.monotonic()
         slow = now >= self._next_slow
         if slow:
             self._entities()
             self._next_slow = now + SLOW_S
-        else:
-            timeout_ns = min(timeout_ns, int((self._next_slow - now) * 1e9) + 1)
+        until_slow = int((self._next_slow - now) * 1e9) + 1
+        timeout_ns = until_slow if timeout_ns is None else min(timeout_ns, until_slow)
         ws = self._wait_set
         ws.clear_entities()
         for handle, _ in self._subs.values():
@@ -80,7 +84,6 @@ class LeanExecutor:
             ws.add_timer(handle)
         for handle, _ in self._guards.values():
             ws.add_guard_condition(handle)
-        ws.add_guard_condition(self._sigint_handle)
         if slow:
             for handle, _ in self._services.values():
                 ws.add_service(handle)
@@ -122,7 +125,7 @@ class LeanExecutor:
             self.spin_once()
 
     def shutdown(self):
-        """Release the wait set and the SIGINT guard condition, before the nodes go.
+        """Release the wait set before the nodes go.
 
         The wait set holds the entities' rcl handles; rclpy's own executor destroys each wait
         set right after its wait, so nothing outlives what it points to.
@@ -131,7 +134,6 @@ class LeanExecutor:
             self._wait_set.clear_entities()
             self._wait_set.destroy_when_not_in_use()
             self._shape = None
-        self._sigint.destroy()
 
 
 def _run(coroutine):

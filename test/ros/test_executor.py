@@ -1,5 +1,8 @@
 """LeanExecutor serves what the nodes use: subscriptions, timers, services, QoS events."""
 
+import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -76,3 +79,23 @@ def test_refuses_what_it_cannot_serve(ros_context):
         lean.spin_once(0)
     lean.shutdown()
     node.destroy_node()
+
+
+def test_ctrl_c_ends_an_idle_node():
+    # No SIGINT guard condition wakes the wait (see the module): the bounded wait must.
+    script = ('from rclpy.node import Node\n'
+              'from model_aided_nav.nodes.common import spin_nodes\n'
+              'spin_nodes(lambda: [Node("idle")], "idle")\n'
+              'print("clean", flush=True)\n')
+    process = subprocess.Popen([sys.executable, '-c', script], stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(3.0)  # up and waiting
+        assert process.poll() is None, process.communicate()[0]
+        process.send_signal(signal.SIGINT)
+        out = process.communicate(timeout=10.0)[0]
+        assert process.returncode == 0 and 'clean' in out, out
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
