@@ -441,8 +441,17 @@ def graph(bag, rate=1.0, clock_hz=0.0, bringup=False, report=print):
                 p.wait(10.0)
             except subprocess.TimeoutExpired:
                 p.kill()
+                p.wait()
         if player is not None and player.poll() is None:
             player.kill()
+    # A node that does not end cleanly on Ctrl-C (a crash, a hang) is a defect the figures
+    # above would hide: say so, with the end of its output.
+    exit_codes = {n: p.returncode for n, p in processes.items()}
+    for name, code in exit_codes.items():
+        if code != 0:
+            tail = processes[name].stdout.read()[-1500:]
+            report(f'  WARNING: {name} exited {code} on Ctrl-C (SIGKILL after 10 s is -9):\n'
+                   f'{tail}')
     imu_cls, odo_cls = kit.cls(types['imu/data_raw']), kit.cls(types['ins/odometry'])
     sent = {ad.stamp_to_ns(deserialize_message(raw, imu_cls).header.stamp): t
             for t, raw in received['imu/data_raw']}
@@ -452,7 +461,7 @@ def graph(bag, rate=1.0, clock_hz=0.0, bringup=False, report=print):
     lat = np.asarray(latency, dtype=float) * 1e-6
     return {
         'rate': rate, 'clock_hz': clock_hz, 'bag_s': bag_seconds(bag), 'wall_s': wall,
-        'bringup': bringup,
+        'bringup': bringup, 'exit_codes': exit_codes,
         'cpu_percent_of_one_core': {**cpu, 'total': sum(cpu[n] for n in counted)},
         'rss_mb': {n: m[0] for n, m in memory.items()},
         'peak_rss_mb': {n: m[1] for n, m in memory.items()},

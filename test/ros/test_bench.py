@@ -37,6 +37,7 @@ def test_quick_bench_writes_every_part(tmp_path):
     for graph in result['graph']:
         processes = ['nav_bringup'] if graph['bringup'] else [*GRAPH_NODES, *EXTRA_NODES]
         assert set(graph['cpu_percent_of_one_core']) == {*processes, 'total'}
+        assert graph['exit_codes'] == {name: 0 for name in processes}
         assert all(v > 0.0 for v in graph['cpu_percent_of_one_core'].values())
         assert all(v > 10.0 for v in graph['rss_mb'].values())  # MB: a live Python process
         latency = graph['imu_to_ins_odometry_latency_ms']
