@@ -25,7 +25,8 @@ def shifted_stamp(msg, seconds):
 def faulty_bag(path):
     """Write the fixture with faults; return what was injected."""
     injected = {'imu_nan': 0, 'imu_duplicate': 0, 'imu_swapped': 0, 'imu_back': 0,
-                'dvl_huge': 0, 'dvl_spike': 0, 'fix_wild': 0, 'fix_late': 0, 'depth_nan': 0}
+                'imu_wild': 0, 'dvl_huge': 0, 'dvl_spike': 0, 'fix_wild': 0, 'fix_late': 0,
+                'depth_nan': 0}
     records = []
     with BagReader(FIXTURE) as bag:
         start = bag.start_ns
@@ -49,6 +50,9 @@ def faulty_bag(path):
                 elif 120.0 <= t < 121.0:
                     msg = shifted_stamp(msg, -30.0)  # the clock jumps back, then recovers
                     injected['imu_back'] += 1
+                elif 140.0 <= t < 140.01:
+                    msg = shifted_stamp(msg, 3600.0)  # one corrupted stamp, an hour ahead
+                    injected['imu_wild'] += 1
             elif topic == '/dvl/twist' and 80.0 <= t < 81.0:
                 msg = copy.deepcopy(msg)
                 msg.twist.twist.linear.x += 5.0

@@ -11,7 +11,9 @@ measurements that were applied there; one older than the history is rejected and
 
 Robustness. Non-finite or structurally bad samples are rejected by the adapters or here and
 counted. IMU samples that repeat or go back in time are rejected; a gap longer than
-``imu_gap_s`` is bridged by sub-steps holding the last sample, and reported. χ² gating per
+``imu_gap_s`` is bridged by sub-steps holding the last sample, and reported, once the next
+sample confirms it: a lone sample stamped that far ahead is a wild stamp, dropped
+(``core.stamps``). χ² gating per
 sensor: after ``reacquire_after`` consecutive rejections the next sample is accepted with its
 noise inflated to the gate, so a filter that drifted re-acquires instead of ignoring a sensor
 forever.
@@ -28,6 +30,7 @@ from scipy.stats import chi2
 from model_aided_nav.core import aiding, earth, eskf, frames, strapdown
 from model_aided_nav.core.config import param
 from model_aided_nav.core.noise_level import NoiseLevel
+from model_aided_nav.core.stamps import ForwardJumps
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 
 L = eskf.LAYOUT
@@ -45,7 +48,9 @@ class ImuNoise:
     accel_bias_ug: float = param(30.0, unit='ug', lo=0.0, doc='initial 1σ and GM σ')
     accel_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
     rate_hz: float = param(100.0, unit='Hz', lo=1.0, doc='nominal sample rate')
-    gap_s: float = param(0.5, unit='s', lo=0.0, doc='longer gaps are bridged and reported')
+    gap_s: float = param(0.5, unit='s', lo=0.001,
+                         doc='longer gaps are bridged and reported; a lone sample stamped '
+                             'this far ahead is a wild stamp')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -265,6 +270,7 @@ class Fusion:
         self._P_cache = (None, None, None)
         self._previous_imu = None
         self._last_imu = None
+        self._jumps = ForwardJumps(config.imu.gap_s)
         self.seeded_from_truth = False
         self.waiting = ''  # what the initializer still needs, for diagnostics
         self.gap_bridges = 0
@@ -342,24 +348,33 @@ class Fusion:
         if not all(math.isfinite(v) for v in values) or not math.isfinite(sample.t):
             stats.rejected_invalid += 1
             return
+        wild = self._jumps.wild
+        for t, held in self._jumps.push(sample.t, values):
+            self._imu(t, held)
+        if self._jumps.wild != wild:
+            stats.rejected_invalid += 1
+            stats.notes['wild_stamps'] = self._jumps.wild
+
+    def _imu(self, t, values):
+        stats = self.stats['imu']
         if not self.initialized:
-            self._last_imu = (sample.t, values)
+            self._last_imu = (t, values)
             return
         if self._last_imu is None:  # the first sample since initialization
-            if sample.t <= self.t + 1e-9:
+            if t <= self.t + 1e-9:
                 stats.applied += 1
-                self._last_imu = (sample.t, values)
+                self._last_imu = (t, values)
                 self.history[-1].imu = values
                 return
             self._last_imu = (self.t, values)  # held from the initial time to this sample
             self.history[-1].imu = values
         t_last, last = self._last_imu
-        dt = sample.t - t_last
+        dt = t - t_last
         if dt <= 0.0:
             stats.rejected_stale += 1
             return
         stats.applied += 1
-        stats.last_stamp = sample.t
+        stats.last_stamp = t
         # A gap is crossed in steps of the nominal period holding the last sample; each is a
         # history step, so measurements stamped inside the gap land at their own time.
         n = 1
@@ -376,8 +391,8 @@ class Fusion:
             self.t = t_step
             self.history.append(_Step(self.t, end, self.nominal, self._anchor, self._elapsed,
                                       inflated))
-        self._last_imu = (sample.t, values)
-        self.t = sample.t
+        self._last_imu = (t, values)
+        self.t = t
         self._release_pending()
 
     def _release_pending(self):

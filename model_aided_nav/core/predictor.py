@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from model_aided_nav.core import aiding, earth, strapdown
+from model_aided_nav.core.stamps import ForwardJumps
 
 
 class OutputPredictor:
@@ -27,8 +28,9 @@ class OutputPredictor:
     ``reset(t, nav, b_g, b_a, p_map_n)`` with fused states; read ``nav``, ``p_map_n()``.
     """
 
-    def __init__(self, buffer_s=2.0):
+    def __init__(self, buffer_s=2.0, jump_s=0.5):
         self.buffer_s = buffer_s
+        self._jumps = ForwardJumps(jump_s)
         self.samples = deque()
         self.nav = None
         self.t = None
@@ -49,10 +51,22 @@ class OutputPredictor:
         return None if self.t_fused is None else self.t - self.t_fused
 
     def imu(self, t, values):
-        """Add one raw IMU sample; advance the state if there is one. False if rejected."""
+        """Add one raw IMU sample; advance the state if there is one.
+
+        False if it was rejected, or held back as a forward jump (``core.stamps``: passed on
+        with the next sample if that confirms a gap, dropped as a wild stamp if not).
+        """
         values = tuple(float(v) for v in values)
-        if not (math.isfinite(t) and all(math.isfinite(v) for v in values)) or \
-                (self.samples and t <= self.samples[-1][0]):
+        if not (math.isfinite(t) and all(math.isfinite(v) for v in values)):
+            self.rejected += 1
+            return False
+        wild = self._jumps.wild
+        taken = [self._take(*sample) for sample in self._jumps.push(t, values)]
+        self.rejected += self._jumps.wild - wild
+        return bool(taken) and taken[-1]
+
+    def _take(self, t, values):
+        if self.samples and t <= self.samples[-1][0]:
             self.rejected += 1
             return False
         self.samples.append((t, values))

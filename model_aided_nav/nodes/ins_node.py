@@ -35,7 +35,9 @@ class InsRos(NodeRos):
     buffer_s: float = param(2.0, unit='s', lo=0.05, doc='IMU kept for re-integration')
     fused_timeout_s: float = param(1.0, unit='s', lo=0.01,
                                    doc='older fused state: free-inertial is reported')
-    imu_timeout_s: float = param(0.5, unit='s', lo=0.01)
+    imu_timeout_s: float = param(0.5, unit='s', lo=0.01,
+                                 doc='no IMU for longer: reported; a lone sample stamped '
+                                     'this far ahead is a wild stamp')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -58,7 +60,7 @@ class InsNode(Node):
         self.convention = ad.get_convention(config.interfaces.output_convention)
         self.encode_odometry = ad.OdometryEncoder(self.convention.name)
         self.read_imu = imu_reader(config.interfaces)
-        self.predictor = OutputPredictor(ros.buffer_s)
+        self.predictor = OutputPredictor(ros.buffer_s, jump_s=ros.imu_timeout_s)
         self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
         self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
                        'nav/imu_bias/accel': (0.0, 0.0, 0.0)}

@@ -35,7 +35,8 @@ def test_every_fault_is_rejected_and_counted(faulty_run):
     injected, summary, _ = faulty_run
     stats = summary['stats']
     assert all(count for count in injected.values()), injected
-    assert stats['imu']['rejected_invalid'] == injected['imu_nan']
+    assert stats['imu']['rejected_invalid'] == injected['imu_nan'] + injected['imu_wild']
+    assert stats['imu']['notes']['wild_stamps'] == injected['imu_wild']
     # The duplicate, the swapped sample, and the second of stamps 30 s in the past.
     assert stats['imu']['rejected_stale'] >= 1 + 1 + injected['imu_back'] - 1
     assert stats['dvl']['rejected_invalid'] >= injected['dvl_huge']

@@ -54,11 +54,26 @@ def test_a_measurement_stamped_inside_an_imu_gap_lands_at_its_own_time():
     # The IMU stops at 1 s; a depth sample stamped at 3 s arrives during the gap and waits.
     fusion.depth(DepthSample(t=3.0, depth=31.0, var=1e-4))
     assert fusion.pending and fusion.stats['depth'].applied == 0
-    fusion.imu(level_imu(6.0))  # the IMU comes back: the gap is bridged in history steps
+    fusion.imu(level_imu(6.0))  # the IMU comes back, but this could be a wild stamp
+    assert fusion.pending and fusion.t == 1.0
+    fusion.imu(level_imu(6.01))  # it was not: the gap is bridged in history steps
     assert not fusion.pending and fusion.stats['depth'].applied == 1
     assert fusion.gap_bridges == 1
     step = next(s for s in fusion.history if s.measurements)
     assert abs(step.t - 3.0) < 0.011
+
+
+def test_a_lone_imu_stamp_far_ahead_is_dropped_and_navigation_goes_on():
+    fusion = started()
+    for k in range(1, 101):
+        fusion.imu(level_imu(0.01 * k))
+    fusion.imu(level_imu(1.0 + 86400.0))  # a corrupted header: a day ahead
+    for k in range(101, 201):
+        fusion.imu(level_imu(0.01 * k))
+    imu = fusion.stats['imu']
+    assert imu.applied == 200 and imu.rejected_stale == 0
+    assert imu.rejected_invalid == 1 and imu.notes['wild_stamps'] == 1
+    assert fusion.gap_bridges == 0 and abs(fusion.t - 2.0) < 1e-9
 
 
 def test_rudder_inflates_the_model_error_for_the_turn_and_the_settle_time():

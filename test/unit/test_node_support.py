@@ -87,6 +87,20 @@ def test_predictor_rejects_bad_and_repeated_samples():
     assert predictor.rejected == 2 and not predictor.ready
 
 
+def test_predictor_drops_a_lone_wild_stamp_and_keeps_integrating():
+    nav0 = strapdown.NavState.from_arrays(math.radians(59), math.radians(10), -30.0,
+                                          [1.0, 0.0, 0.0], [0, 0, 0, 1])
+    predictor = OutputPredictor()
+    stream = list(imu_stream(100))
+    for t, values in stream[:50]:
+        predictor.imu(t, values)
+    predictor.reset(0.49, nav0, np.zeros(3), np.zeros(3), np.zeros(3))
+    assert not predictor.imu(30.0, stream[50][1])  # held: a gap or a wild stamp
+    for t, values in stream[50:]:
+        assert predictor.imu(t, values)
+    assert predictor.rejected == 1 and predictor.t == stream[-1][0]
+
+
 def test_monitor_reports_rate_age_timeouts_and_losses():
     monitor = InputMonitor('n', {'imu': 0.5, 'fix': None, 'dvl': 2.0}, required={'imu'})
     for k in range(101):

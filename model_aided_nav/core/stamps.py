@@ -1,0 +1,54 @@
+"""Wild forward stamps: a sample that jumps ahead of its stream waits for the next to confirm it.
+
+A stream that rejects whatever is stamped at or before its last sample (the IMU in the filter
+and in the output predictor) is at the mercy of one wild stamp: a single IMU message stamped
+30 s ahead (a clock glitch, a corrupted header) made the filter dead-reckon 30 s forward at
+once and then reject every real sample as stale until the clock caught up; a stamp a day
+ahead would have frozen the node for minutes bridging it, then navigation for the day.
+
+A jump and a real gap look alike until the next sample. ``ForwardJumps`` holds back a sample
+stamped more than ``jump_s`` after the last one passed on, and decides on the next:
+
+- stamped after it, by no more than the jump itself: the stream carries on from there, a
+  real gap (an outage, a restart): both are passed on, the gap one sample late;
+- stamped at or before it: the stream carries on from before, the held sample was wild: it
+  is dropped and counted, and the new one is judged as if it had not been there;
+- further ahead still: the held one is dropped and counted, the new one is judged alone.
+
+One wild sample is caught this way; a burst of wild stamps that run on from each other is
+indistinguishable from a clock step and passes as one.
+
+Stamps that go back or repeat pass through: the stream's own stale check deals with them.
+"""
+
+import math
+
+
+class ForwardJumps:
+    """Pass on ``(t, item)`` pairs; hold a forward jump of more than ``jump_s`` until confirmed."""
+
+    def __init__(self, jump_s):
+        if not jump_s > 0.0:
+            raise ValueError(f'jump_s must be > 0, got {jump_s!r}')
+        self.jump_s = float(jump_s)
+        self.last = -math.inf  # stamp of the latest sample passed on
+        self.held = None
+        self.wild = 0  # samples dropped as wild stamps
+
+    def push(self, t, item):
+        """Take a sample stamped ``t`` (s); return the ``(t, item)`` pairs to pass on now."""
+        out = []
+        if self.held is not None:
+            t_held = self.held[0]
+            if t_held < t and t - t_held <= t_held - self.last:
+                out.append(self.held)
+                self.last = t_held
+            else:
+                self.wild += 1
+            self.held = None
+        if self.last > -math.inf and t - self.last > self.jump_s and not out:
+            self.held = (t, item)
+            return out
+        out.append((t, item))
+        self.last = max(self.last, t)
+        return out
