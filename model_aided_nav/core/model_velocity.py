@@ -10,8 +10,9 @@ Deterministic whatever the arrival order: an actuator sample waits until a fused
 at or after it has arrived, and is then computed with the latest fused state stamped at or
 before it and the latest current stamped before it. A gap longer than ``max_gap_s`` (or a
 first sample) starts the model again: from the fused velocity through the water when the
-filter knows it, else from the steady surge of the shaft speed. Nothing raises: a bad sample
-is rejected and counted in ``stats``.
+filter knows it, else from the steady surge of the shaft speed, once the next sample
+confirms the gap: a lone actuator sample stamped that far ahead is a wild stamp, dropped
+(``core.stamps``). Nothing raises: a bad sample is rejected and counted in ``stats``.
 """
 
 import bisect
@@ -23,6 +24,7 @@ import numpy as np
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import param
+from model_aided_nav.core.stamps import ForwardJumps
 from model_aided_nav.core.types import VelocitySample
 from model_aided_nav.core.vehicle import Inputs, KineticModel, ModelInputError, actuator_inputs
 
@@ -75,6 +77,7 @@ class ModelVelocity:
         self.pending = []  # actuator samples (t, seq, sample), sorted
         self._seq = 0
         self.last = None  # (t, nu_r, Inputs, r) of the last applied actuator sample
+        self._jumps = ForwardJumps(config.max_gap_s)
         self.next_output_t = None
         self.stats = {name: Counters() for name in ('actuators', 'state', 'current')}
         self.restarts = 0
@@ -123,12 +126,19 @@ class ModelVelocity:
             c.invalid += 1
             self.last_error = str(err)
             return []
-        if self.last is not None and sample.t <= self.last[0]:
-            c.stale += 1
-            return []
-        self._seq += 1
-        bisect.insort(self.pending, (sample.t, self._seq, sample))
-        return self._release()
+        wild = self._jumps.wild
+        taken = False
+        for t, held in self._jumps.push(sample.t, sample):
+            if self.last is not None and t <= self.last[0]:
+                c.stale += 1
+                continue
+            self._seq += 1
+            bisect.insort(self.pending, (t, self._seq, held))
+            taken = True
+        if self._jumps.wild != wild:
+            c.invalid += 1
+            self.last_error = 'an actuator stamp far ahead of the others (dropped)'
+        return self._release() if taken else []
 
     # model ------------------------------------------------------------------------------
 

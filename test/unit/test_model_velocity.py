@@ -117,14 +117,25 @@ def test_start_without_a_known_velocity_is_the_steady_surge():
 def test_a_gap_restarts_and_range_excursions_are_counted():
     spec = replace(REMUS.model, propeller_range_rad_s=(80.0, 160.0), rudder_range_rad=(-0.2, 0.2))
     mv = ModelVelocity(replace(REMUS, model=spec))
-    for t in (0.0, 0.1, 5.0):
+    for t in (0.0, 0.1, 5.0, 5.1):  # 5.1 s says the jump to 5.0 s was a gap, not a wild stamp
         mv.state(state(t))
         mv.actuators(actuator(t, propeller=170.0 if t == 5.0 else 150.0))
     assert mv.restarts == 2 and mv.out_of_range == {'propeller': 1, 'rudder': 0}
 
 
 def test_an_actuator_without_a_state_is_dropped_after_the_wait():
-    mv = ModelVelocity(REMUS, ModelVelocityConfig(wait_s=1.0))
+    mv = ModelVelocity(REMUS, ModelVelocityConfig(wait_s=1.0, max_gap_s=5.0))
     mv.actuators(actuator(0.0))
     assert mv.actuators(actuator(2.0)) == [] and mv.stats['actuators'].dropped_waiting == 1
     assert len(mv.pending) == 1
+
+
+def test_a_lone_actuator_stamp_far_ahead_is_dropped_and_the_model_goes_on():
+    acts, states, currents = streams(5.0)
+    _, clean = run(graph_order(acts, states, currents))
+    events = graph_order(acts, states, currents)
+    events.insert(20, ('actuator', actuator(3600.0)))  # a corrupted stamp, an hour ahead
+    mv, outputs = run(events)
+    assert mv.stats['actuators'].invalid == 1 and 'ahead' in mv.last_error
+    assert mv.stats['actuators'].dropped_waiting == 0 and mv.stats['actuators'].stale == 0
+    assert [(o.t, o.v.tolist()) for o in outputs] == [(o.t, o.v.tolist()) for o in clean]
