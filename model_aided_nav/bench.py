@@ -410,7 +410,7 @@ def graph(bag, rate=1.0, clock_hz=0.0, bringup=False, report=print):
         player = subprocess.Popen(
             [_executable('model-aided-nav'), 'replay', str(bag), '--rate', str(rate),
              '--clock-hz', str(clock_hz), '--topics', *GRAPH_INPUTS,
-             '--wait-for', 'imu/data_raw:3'],
+             '--wait-for', f'imu/data_raw:{2 if bringup else 3}'],  # ins shares fusion's
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
         while not received['imu/data_raw']:
             if player.poll() is not None:

@@ -82,6 +82,7 @@ class FusionNode(Node):
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
         self.internal_errors = 0
+        self.imu_shared_with = []  # callbacks handed each raw IMU message (nav_bringup)
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
         self.last_imu_take_ns = 0
         self.quiet_ns = int(max(ros.imu_timeout_s, ros.reorder_window_s) * 1e9)
@@ -102,6 +103,9 @@ class FusionNode(Node):
 
     def on_message(self, topic, sensor, msg, info):
         """Take one input message; apply what is due in order of publication (``ordering``)."""
+        if sensor == 'imu':
+            for share in self.imu_shared_with:  # first: their latency does not wait on ours
+                share(msg)
         self.monitor.seen(topic, seconds(self))
         self.order.push(info['source_timestamp'], info['received_timestamp'],
                         (topic, sensor, msg))

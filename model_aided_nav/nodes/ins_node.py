@@ -51,7 +51,8 @@ class InsNodeConfig:
 class InsNode(Node):
     """Publishes ``ins/odometry`` at IMU rate from the latest fused state."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, subscribe_imu=True, **kwargs):
+        """``subscribe_imu`` False: another node hands ``on_imu`` the samples (nav_bringup)."""
         super().__init__('ins_node', **kwargs)
         self.config = config = declare_config(self, InsNodeConfig)
         log_config(self, config)
@@ -75,9 +76,11 @@ class InsNode(Node):
         self.diagnostics_pub = self.create_publisher(
             self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
-        self.create_subscription(self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw',
-                                 self.on_imu, qos, raw=True,  # imu_reader decodes the CDR
-                                 event_callbacks=input_events(self, 'imu/data_raw', self.monitor))
+        if subscribe_imu:
+            self.create_subscription(
+                self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw', self.on_imu, qos,
+                raw=True,  # imu_reader decodes the CDR
+                event_callbacks=input_events(self, 'imu/data_raw', self.monitor))
         for topic in FUSED:
             self.create_subscription(
                 self.kit.cls(topics.OUTPUTS[topic]), topic,

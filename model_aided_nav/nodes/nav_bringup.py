@@ -20,8 +20,15 @@ from model_aided_nav.nodes.vehicle_model_node import VehicleModelNode
 
 
 def build():
-    """Construct the graph's nodes (rclpy initialized); the switch decides on the model."""
-    nodes = [FusionNode(), InsNode(), AidingSwitchNode()]
+    """Construct the graph's nodes (rclpy initialized); the switch decides on the model.
+
+    ins_node takes the IMU from fusion_node's subscription, before fusion_node works on it:
+    one DDS delivery, take and wake-up per sample instead of two, and ins/odometry does not
+    wait while fusion_node re-runs its history after a late fix.
+    """
+    fusion, ins = FusionNode(), InsNode(subscribe_imu=False)
+    fusion.imu_shared_with.append(ins.on_imu)
+    nodes = [fusion, ins, AidingSwitchNode()]
     source = nodes[-1].config.switch.model_topic_source()
     if source == 'kinetic':
         nodes.append(VehicleModelNode())

@@ -71,7 +71,9 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_co
     nodes = {name: args for name in NODES} if graph == 'processes' else {'nav_bringup': args}
     recorder, played, _ = replay_through(
         ros_context, launch, nodes, bag, INPUTS,
-        ['imu/data_raw:2', 'dvl/twist', 'actuators/joint_states'], OUTPUTS, 2.0,
+        # In nav_bringup ins_node takes the IMU from fusion_node's subscription.
+        [f'imu/data_raw:{2 if graph == "processes" else 1}', 'dvl/twist',
+         'actuators/joint_states'], OUTPUTS, 2.0,
         done=last_stamp('nav/odometry', max(offline['nav'])))
 
     assert [m.data for m in recorder.messages('aiding/source')] == sources
