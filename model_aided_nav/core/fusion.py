@@ -13,10 +13,9 @@ Robustness. Non-finite or structurally bad samples are rejected by the adapters 
 counted. IMU samples that repeat or go back in time are rejected; a gap longer than
 ``imu_gap_s`` is bridged by sub-steps holding the last sample, and reported, once the next
 sample confirms it: a lone sample stamped that far ahead is a wild stamp, dropped
-(``core.stamps``). χ² gating per
-sensor: after ``reacquire_after`` consecutive rejections the next sample is accepted with its
-noise inflated to the gate, so a filter that drifted re-acquires instead of ignoring a sensor
-forever.
+(``core.stamps``). χ² gating per sensor: after ``reacquire_after`` consecutive rejections the
+next sample is accepted with its noise inflated to the gate, so a filter that drifted
+re-acquires instead of ignoring a sensor forever.
 """
 
 from collections import deque
