@@ -64,15 +64,21 @@ def test_predictor_reproduces_the_filter_between_fused_states():
     assert 0.9 < moved[0] < 1.1 and 0.4 < moved[1] < 0.6  # 0.99 s at (1, 0.5) m/s
 
 
-def test_predictor_counts_samples_that_come_after_a_newer_fused_state():
-    """A lagging ins_node gets the fused state at 1.0 s before the IMU samples up to it."""
+def reset_after(stream, t_fused):
+    """Return a predictor fed ``stream``, then reset to a state (1 m/s north) at ``t_fused``."""
     nav0 = strapdown.NavState.from_arrays(math.radians(59), math.radians(10), -30.0,
                                           [1.0, 0.0, 0.0], [0, 0, 0, 1])
     predictor = OutputPredictor()
-    stream = list(imu_stream(150))
-    for t, values in stream[:50]:
+    for t, values in stream:
         predictor.imu(t, values)
-    predictor.reset(1.0, nav0, np.zeros(3), np.zeros(3), np.zeros(3))
+    predictor.reset(t_fused, nav0, np.zeros(3), np.zeros(3), np.zeros(3))
+    return predictor
+
+
+def test_predictor_counts_samples_that_come_after_a_newer_fused_state():
+    """A lagging ins_node gets the fused state at 1.0 s before the IMU samples up to it."""
+    stream = list(imu_stream(150))
+    predictor = reset_after(stream[:50], 1.0)
     for t, values in stream[50:]:
         assert predictor.imu(t, values)
     assert predictor.superseded == 50  # 0.50 ... 0.99 s: inside the fused state
@@ -88,13 +94,8 @@ def test_predictor_rejects_bad_and_repeated_samples():
 
 
 def test_predictor_drops_a_lone_wild_stamp_and_keeps_integrating():
-    nav0 = strapdown.NavState.from_arrays(math.radians(59), math.radians(10), -30.0,
-                                          [1.0, 0.0, 0.0], [0, 0, 0, 1])
-    predictor = OutputPredictor()
     stream = list(imu_stream(100))
-    for t, values in stream[:50]:
-        predictor.imu(t, values)
-    predictor.reset(0.49, nav0, np.zeros(3), np.zeros(3), np.zeros(3))
+    predictor = reset_after(stream[:50], 0.49)
     assert not predictor.imu(30.0, stream[50][1])  # held: a gap or a wild stamp
     for t, values in stream[50:]:
         assert predictor.imu(t, values)
