@@ -347,10 +347,10 @@ class Fusion:
         if not all(math.isfinite(v) for v in values) or not math.isfinite(sample.t):
             stats.rejected_invalid += 1
             return
-        wild = self._jumps.wild
-        for t, held in self._jumps.push(sample.t, values):
+        passed, wild = self._jumps.push(sample.t, values)
+        for t, held in passed:
             self._imu(t, held)
-        if self._jumps.wild != wild:
+        if wild:
             stats.rejected_invalid += 1
             stats.notes['wild_stamps'] = self._jumps.wild
 

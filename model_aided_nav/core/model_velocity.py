@@ -126,16 +126,16 @@ class ModelVelocity:
             c.invalid += 1
             self.last_error = str(err)
             return []
-        wild = self._jumps.wild
+        passed, wild = self._jumps.push(sample.t, sample)
         taken = False
-        for t, held in self._jumps.push(sample.t, sample):
+        for t, held in passed:
             if self.last is not None and t <= self.last[0]:
                 c.stale += 1
                 continue
             self._seq += 1
             bisect.insort(self.pending, (t, self._seq, held))
             taken = True
-        if self._jumps.wild != wild:
+        if wild:
             c.invalid += 1
             self.last_error = 'an actuator stamp far ahead of the others (dropped)'
         return self._release() if taken else []

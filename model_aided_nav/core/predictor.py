@@ -60,9 +60,9 @@ class OutputPredictor:
         if not (math.isfinite(t) and all(math.isfinite(v) for v in values)):
             self.rejected += 1
             return False
-        wild = self._jumps.wild
-        taken = [self._take(*sample) for sample in self._jumps.push(t, values)]
-        self.rejected += self._jumps.wild - wild
+        passed, wild = self._jumps.push(t, values)
+        self.rejected += wild
+        taken = [self._take(*sample) for sample in passed]
         return bool(taken) and taken[-1]
 
     def _take(self, t, values):

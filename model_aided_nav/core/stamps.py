@@ -36,19 +36,24 @@ class ForwardJumps:
         self.wild = 0  # samples dropped as wild stamps
 
     def push(self, t, item):
-        """Take a sample stamped ``t`` (s); return the ``(t, item)`` pairs to pass on now."""
-        out = []
+        """Take a sample stamped ``t`` (s).
+
+        Returns ``(passed, wild)``: the ``(t, item)`` pairs to pass on now, and whether this
+        sample showed the held one to be a wild stamp (dropped, counted in ``wild``).
+        """
+        out, wild = [], False
         if self.held is not None:
             t_held = self.held[0]
             if t_held < t and t - t_held <= t_held - self.last:
                 out.append(self.held)
                 self.last = t_held
             else:
+                wild = True
                 self.wild += 1
             self.held = None
         if self.last > -math.inf and t - self.last > self.jump_s and not out:
             self.held = (t, item)
-            return out
+            return out, wild
         out.append((t, item))
         self.last = max(self.last, t)
-        return out
+        return out, wild

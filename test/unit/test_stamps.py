@@ -7,7 +7,7 @@ from model_aided_nav.core.stamps import ForwardJumps
 
 def fed(jumps, stamps):
     """Stamps passed on, in order, for ``stamps`` pushed one by one."""
-    return [t for s in stamps for t, _ in jumps.push(s, None)]
+    return [t for s in stamps for t, _ in jumps.push(s, None)[0]]
 
 
 def test_a_regular_stream_and_its_repeats_pass_untouched():
@@ -27,6 +27,13 @@ def test_a_lone_stamp_far_ahead_is_dropped_and_the_stream_goes_on():
     jumps = ForwardJumps(0.5)
     assert fed(jumps, [0.0, 0.01, 86400.0, 0.02, 0.03]) == [0.0, 0.01, 0.02, 0.03]
     assert jumps.wild == 1
+
+
+def test_push_says_when_it_finds_the_held_sample_wild():
+    jumps = ForwardJumps(0.5)
+    assert jumps.push(0.0, 'a') == ([(0.0, 'a')], False)
+    assert jumps.push(86400.0, 'wild') == ([], False)
+    assert jumps.push(0.01, 'b') == ([(0.01, 'b')], True)
 
 
 def test_a_jump_beyond_a_held_jump_drops_the_first_and_is_judged_itself():
