@@ -343,7 +343,7 @@ class Fusion:
         """Advance with one IMU sample (``ImuSample``); reject bad or out-of-order ones."""
         stats = self.stats['imu']
         stats.received += 1
-        values = tuple(sample.omega_ib_b) + tuple(sample.f_ib_b)
+        values = (*map(float, sample.omega_ib_b), *map(float, sample.f_ib_b))
         if not all(math.isfinite(v) for v in values) or not math.isfinite(sample.t):
             stats.rejected_invalid += 1
             return
@@ -408,7 +408,9 @@ class Fusion:
         self._replay(first, due)
 
     def _corrected(self, values):
-        b_g, b_a = self.nominal.b_g, self.nominal.b_a
+        # Floats, not numpy scalars: the strapdown's scalar arithmetic costs twice as much in
+        # numpy scalars (each operation checks the floating-point flags), same results.
+        b_g, b_a = self.nominal.b_g.tolist(), self.nominal.b_a.tolist()
         return (values[0] - b_g[0], values[1] - b_g[1], values[2] - b_g[2],
                 values[3] - b_a[0], values[4] - b_a[1], values[5] - b_a[2])
 

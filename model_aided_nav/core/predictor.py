@@ -35,7 +35,7 @@ class OutputPredictor:
         self.nav = None
         self.t = None
         self.t_fused = None
-        self.b = np.zeros(6)
+        self.b = [0.0] * 6
         self.anchor = None  # (earth.NedFrame at the fused point, its map position p_n)
         self.rejected = 0
         self.superseded = 0  # samples older than a fused state that arrived before them
@@ -81,7 +81,7 @@ class OutputPredictor:
 
     def reset(self, t, nav, b_g, b_a, p_map_n):
         """Restart from a fused state at ``t`` and re-integrate the buffered samples after it."""
-        self.b = np.r_[b_g, b_a]
+        self.b = np.r_[b_g, b_a].tolist()  # floats: the strapdown is scalar arithmetic
         self.nav, self.t, self.t_fused = nav, t, t
         self.anchor = (earth.NedFrame(earth.Datum(nav.lat, nav.lon, nav.h)),
                        np.asarray(p_map_n, dtype=float))

@@ -59,6 +59,9 @@ def test_predictor_reproduces_the_filter_between_fused_states():
     predictor.reset(1.0, states[100], np.zeros(3), np.zeros(3), np.zeros(3))
     assert predictor.t == 1.99
     np.testing.assert_allclose(predictor.nav, states[199], rtol=0, atol=1e-9)
+    # numpy-scalar samples and biases in, float states out: the scalar strapdown costs twice
+    # as much in numpy scalars
+    assert {type(x) for x in (*states[199], *predictor.nav)} == {float}
     assert abs(predictor.free_inertial_s() - 0.99) < 1e-9
     moved = predictor.p_map_n()
     assert 0.9 < moved[0] < 1.1 and 0.4 < moved[1] < 0.6  # 0.99 s at (1, 0.5) m/s
