@@ -69,15 +69,58 @@ class OdometryEncoder:
         head += cdr.string(body_frame or conv.body_frame, 8 + len(head))
         end = 8 + len(head)
         self._head = head + b'\0' * (cdr.align(end, 8) - end)  # the doubles align to 8
+        self._R_world, self._R_body = conv.R_world.tolist(), conv.R_body.tolist()
+        self.hold(None, None, None)
 
     def __call__(self, nav):
         """CDR bytes (little-endian, with the encapsulation header) of ``nav``."""
         position, q, pose_cov, linear, angular, twist_cov = _odometry_values(nav, self.conv)
-        sec, nanosec = divmod(sec_to_ns(nav.t), 1_000_000_000)
         values = np.concatenate((position, q, covariance_field(pose_cov, 6), linear, angular,
                                  covariance_field(twist_cov, 6)))
-        return b''.join((cdr.LITTLE_ENDIAN, struct.pack('<iI', sec, nanosec), self._head,
-                         values.astype('<f8', copy=False).tobytes()))
+        return b''.join((self._stamp(nav.t), values.astype('<f8', copy=False).tobytes()))
+
+    def _stamp(self, t):
+        sec, nanosec = divmod(sec_to_ns(t), 1_000_000_000)
+        return b''.join((cdr.LITTLE_ENDIAN, struct.pack('<iI', sec, nanosec), self._head))
+
+    # ins_node's path at every IMU sample: the covariances are a fused state's, held until the
+    # next one, and the rest is float arithmetic (a tenth of ``__call__``'s cost).
+
+    def hold(self, P_pose, P_v_n, P_omega_b):
+        """Keep these covariances (``NavSolution``'s, None: unknown) for ``encode``."""
+        conv = self.conv
+        self._pose_cov = covariance_field(rotated(_pose_rotation(conv), P_pose), 6) \
+            .astype('<f8').tobytes()
+        self._P_v_n = None if P_v_n is None else np.asarray(P_v_n, dtype=float)
+        self._twist_cov = block_diag(None, rotated(conv.R_body, P_omega_b))
+
+    def encode(self, t, p_n, nav, omega_eb_b):
+        """``__call__`` of a ``NavSolution`` of these and the held covariances.
+
+        ``p_n`` and ``omega_eb_b`` are 3-sequences of floats, ``nav`` a ``strapdown.NavState``.
+        """
+        Rw, Rb = self._R_world, self._R_body
+        R_n_b = frames.quat_to_rotmat_floats(nav.qx, nav.qy, nav.qz, nav.qw)
+        q = frames.rotmat_to_quat_floats(_matmul(_matmul(Rw, R_n_b), Rb))
+        R_mb_n = _matmul(Rb, [list(col) for col in zip(*R_n_b, strict=True)])
+        v = (nav.vn, nav.ve, nav.vd)
+        if self._P_v_n is not None:
+            R = np.array(R_mb_n)
+            self._twist_cov[:3, :3] = frames.rotate_covariance(R, self._P_v_n)
+        return b''.join((self._stamp(t), struct.pack('<7d', *_apply(Rw, p_n), *q),
+                         self._pose_cov, struct.pack('<6d', *_apply(R_mb_n, v),
+                                                     *_apply(Rb, omega_eb_b)),
+                         self._twist_cov.astype('<f8', copy=False).tobytes()))
+
+
+def _matmul(A, B):
+    """Product of two 3x3 matrices given as nested rows of floats."""
+    return [[a[0] * B[0][j] + a[1] * B[1][j] + a[2] * B[2][j] for j in range(3)] for a in A]
+
+
+def _apply(R, v):
+    """``R @ v`` of a 3x3 (nested rows) and a 3-sequence, in floats."""
+    return [r[0] * v[0] + r[1] * v[1] + r[2] * v[2] for r in R]
 
 
 def nav_solution_from_odometry(msg, convention='enu'):

@@ -189,10 +189,21 @@ class NedFrame:
     def __init__(self, datum):
         self._r0 = geodetic_to_ecef(datum.lat, datum.lon, datum.h)
         self._R_n_e = rotmat_n_e(datum.lat, datum.lon)
+        self._floats = self._r0.tolist(), self._R_n_e.tolist()
 
     def __call__(self, lat, lon, h):
         """Local NED position (m), shape (..., 3), of geodetic coordinates."""
         return np.einsum('ij,...j->...i', self._R_n_e, geodetic_to_ecef(lat, lon, h) - self._r0)
+
+    def point(self, lat, lon, h):
+        """``__call__`` of one point in float arithmetic (an IMU-rate output): a tuple (3,)."""
+        (x0, y0, z0), R = self._floats
+        sl, cl = math.sin(lat), math.cos(lat)
+        R_E = A / math.sqrt(1.0 - E2 * sl ** 2)
+        dx = (R_E + h) * cl * math.cos(lon) - x0
+        dy = (R_E + h) * cl * math.sin(lon) - y0
+        dz = (R_E * (1.0 - E2) + h) * sl - z0
+        return tuple(r[0] * dx + r[1] * dy + r[2] * dz for r in R)
 
 
 def geodetic_to_ned(lat, lon, h, datum):

@@ -18,6 +18,8 @@ Every function accepts a single item or a stack along leading axes (shape ``(...
 ``(..., 4)``, ``(..., 3, 3)``) and raises ``ValueError`` naming the argument on a bad shape.
 """
 
+import math
+
 import numpy as np
 
 R_ENU_NED = np.array([[0.0, 1.0, 0.0],
@@ -78,8 +80,8 @@ def quat_normalize(q):
 # in the same order as the stacked code, so both give the same bits (a test checks it).
 
 def _normalized(x, y, z, w):
-    norm = np.sqrt(x * x + y * y + z * z + w * w)
-    if norm == 0.0 or not np.isfinite(norm):
+    norm = math.sqrt(x * x + y * y + z * z + w * w)  # math on floats: numpy scalars cost more
+    if norm == 0.0 or not math.isfinite(norm):
         raise ValueError('q must be finite and non-zero')
     x, y, z, w = x / norm, y / norm, z / norm, w / norm
     return (-x, -y, -z, -w) if w < 0.0 else (x, y, z, w)
@@ -97,13 +99,23 @@ def _shepperd(R):
     cand = (1.0 + 2.0 * r00 - trace, 1.0 + 2.0 * r11 - trace, 1.0 + 2.0 * r22 - trace,
             1.0 + trace)
     k = max(range(4), key=cand.__getitem__)  # the first largest, as argmax
-    big = float(np.sqrt(max(cand[k], 0.0)))
+    big = math.sqrt(max(cand[k], 0.0))
     s = 0.5 / big
     q = ((0.5 * big, (r10 + r01) * s, (r02 + r20) * s, (r21 - r12) * s),
          ((r10 + r01) * s, 0.5 * big, (r21 + r12) * s, (r02 - r20) * s),
          ((r02 + r20) * s, (r21 + r12) * s, 0.5 * big, (r10 - r01) * s),
          ((r21 - r12) * s, (r02 - r20) * s, (r10 - r01) * s, 0.5 * big))[k]
     return _normalized(*q)
+
+
+def quat_to_rotmat_floats(x, y, z, w):
+    """``quat_to_rotmat`` of one xyzw quaternion in floats: nested lists, row-major."""
+    return _rotation(*_normalized(x, y, z, w))
+
+
+def rotmat_to_quat_floats(R):
+    """``rotmat_to_quat`` of one rotation given as nested rows of floats: an xyzw tuple."""
+    return _shepperd(R)
 
 
 def quat_multiply(q1, q2):

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from model_aided_nav.core import aiding, earth, strapdown
+from model_aided_nav.core import earth, strapdown
 from model_aided_nav.core.stamps import ForwardJumps
 
 
@@ -84,7 +84,7 @@ class OutputPredictor:
         self.b = np.r_[b_g, b_a].tolist()  # floats: the strapdown is scalar arithmetic
         self.nav, self.t, self.t_fused = nav, t, t
         self.anchor = (earth.NedFrame(earth.Datum(nav.lat, nav.lon, nav.h)),
-                       np.asarray(p_map_n, dtype=float))
+                       np.asarray(p_map_n, dtype=float).tolist())
         before = [s for s in self.samples if s[0] <= t]
         self._last = (before[-2][1] if len(before) > 1 else None,
                       before[-1][1] if before else None)
@@ -105,12 +105,19 @@ class OutputPredictor:
         self.t = t
         self._last = (last, values)
 
+    # The two outputs below run at every IMU sample: float arithmetic, no numpy.
+
     def p_map_n(self):
-        """Map position (NED m): the fused one plus the displacement since."""
+        """Map position (NED m, a tuple): the fused one plus the displacement since."""
         ned, p_fused = self.anchor
-        return p_fused + ned(self.nav.lat, self.nav.lon, self.nav.h)
+        moved = ned.point(self.nav.lat, self.nav.lon, self.nav.h)
+        return tuple(p + d for p, d in zip(p_fused, moved, strict=True))
 
     def omega_eb_b(self):
-        """Body rate relative to the earth at the last sample (rad/s, FRD)."""
-        last = self._corrected(self._last[1])
-        return np.array(last[:3]) - self.nav.R_n_b.T @ aiding.omega_in_n(self.nav)
+        """Body rate relative to the earth at the last sample (rad/s, FRD; a tuple)."""
+        nav = self.nav
+        w_ie, w_en, _, _ = strapdown.frame_rates(nav.lat, nav.h, nav.vn, nav.ve)
+        w_in = [a + b for a, b in zip(w_ie, w_en, strict=True)]
+        R = strapdown.rotation(nav.qx, nav.qy, nav.qz, nav.qw)
+        return tuple(w - (R[0][i] * w_in[0] + R[1][i] * w_in[1] + R[2][i] * w_in[2])
+                     for i, w in enumerate(self._corrected(self._last[1])[:3]))

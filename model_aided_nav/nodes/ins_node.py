@@ -18,7 +18,7 @@ from model_aided_nav import topics
 from model_aided_nav.core import strapdown
 from model_aided_nav.core.config import param
 from model_aided_nav.core.predictor import OutputPredictor
-from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
+from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.ingest import imu_reader
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, \
@@ -65,7 +65,6 @@ class InsNode(Node):
         self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
         self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
                        'nav/imu_bias/accel': (0.0, 0.0, 0.0)}
-        self.covariances = None
         self.rejected = 0
         self.monitor = InputMonitor('ins_node', {'imu/data_raw': ros.imu_timeout_s,
                                                  'nav/odometry': ros.fused_timeout_s,
@@ -126,7 +125,7 @@ class InsNode(Node):
             del self.fused[old]  # a partner that never came
         nav = ad.nav_solution_from_odometry(parts['nav/odometry'], self.convention.name)
         fix = ad.fix_from_navsat(parts['nav/fix'])
-        self.covariances = (nav.P_pose, nav.P_v_n, nav.P_omega_b)
+        self.encode_odometry.hold(nav.P_pose, nav.P_v_n, nav.P_omega_b)
         self.predictor.reset(nav.t, strapdown.NavState.from_arrays(
             fix.lat, fix.lon, fix.h, nav.v_eb_n, nav.q_n_b), self.biases['nav/imu_bias/gyro'],
             self.biases['nav/imu_bias/accel'], nav.p_n)
@@ -145,11 +144,7 @@ class InsNode(Node):
     def odometry(self):
         """Return ``ins/odometry`` (CDR bytes) of the predictor, with the last fused covariance."""
         p = self.predictor
-        P_pose, P_v_n, P_omega_b = self.covariances
-        nav = NavSolution(t=p.t, p_n=p.p_map_n(), v_eb_n=p.nav.v_eb_n, q_n_b=p.nav.q_n_b,
-                          omega_eb_b=p.omega_eb_b(), P_pose=P_pose, P_v_n=P_v_n,
-                          P_omega_b=P_omega_b)
-        return self.encode_odometry(nav)
+        return self.encode_odometry.encode(p.t, p.p_map_n(), p.nav, p.omega_eb_b())
 
     def publish_diagnostics(self):
         """Predictor state (fused / free-inertial / waiting) and the inputs' arrival."""

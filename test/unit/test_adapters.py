@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -215,6 +217,22 @@ def test_odometry_encoder_bytes_equal_the_serialized_message(convention, world, 
         # rclpy leaves its padding bytes unset, so its own bytes differ there: compare messages.
         built = ad.nav_solution_to_odometry(ad.rclpy_kit(), nav, convention, world, body)
         assert deserialize_message(encode(nav), type(built)) == built
+
+
+@pytest.mark.parametrize('convention', ['enu', 'ned'])
+def test_odometry_encoder_float_path_matches_the_full_one(convention):
+    """``hold`` + ``encode`` (ins_node, every IMU sample) give ``__call__``'s message."""
+    from model_aided_nav.core.strapdown import NavState
+    encode = ad.OdometryEncoder(convention)
+    for nav in (make_nav(), make_nav(yaw=-2.9), replace(make_nav(yaw=1.6), P_v_n=None)):
+        state = NavState.from_arrays(0.9, 0.2, -30.0, nav.v_eb_n, nav.q_n_b)
+        encode.hold(nav.P_pose, nav.P_v_n, nav.P_omega_b)
+        fast = encode.encode(nav.t, tuple(nav.p_n), state, tuple(nav.omega_eb_b))
+        full = encode(nav)
+        head = len(full) - 85 * 8  # stamp and frame names, then 85 doubles
+        assert fast[:head] == full[:head]
+        np.testing.assert_allclose(np.frombuffer(fast[head:], '<f8'),
+                                   np.frombuffer(full[head:], '<f8'), rtol=1e-12, atol=1e-15)
 
 
 def test_odometry_bad_convention_names_the_parameter(kit):
