@@ -1,5 +1,7 @@
 """Field readers shared by the adapters: stamps, vectors, covariances (REP-145 semantics)."""
 
+import math
+
 import numpy as np
 
 from model_aided_nav.core.frames import rotate_covariance
@@ -26,7 +28,7 @@ def sec_to_ns(t):
 def vector3(msg, field, finite=True):
     """Read an x/y/z message as ndarray (3,); ``MessageError`` if non-finite and ``finite``."""
     v = np.array([msg.x, msg.y, msg.z], dtype=float)
-    if finite and not np.all(np.isfinite(v)):
+    if finite and not np.isfinite(v).all():
         raise MessageError(field, f'non-finite value {v.tolist()}')
     return v
 
@@ -35,7 +37,7 @@ def quaternion(msg, field):
     """Read a unit xyzw quaternion (4,); reject non-finite or far-from-unit values."""
     q = np.array([msg.x, msg.y, msg.z, msg.w], dtype=float)
     norm = np.linalg.norm(q)
-    if not np.all(np.isfinite(q)) or abs(norm - 1.0) > 1e-3:
+    if not np.isfinite(q).all() or abs(norm - 1.0) > 1e-3:
         raise MessageError(field, f'not a unit quaternion: {q.tolist()}')
     return q / norm
 
@@ -47,22 +49,23 @@ def covariance(values, n, field, block=0):
     means "unknown" (sensor_msgs). Both give ``None``. A non-finite, asymmetric or negative-
     variance matrix is an error naming ``field``.
     """
+    # Array methods, not np.any/np.all: this runs three times per fused state at 10 Hz in
+    # several nodes, and the module functions' dispatch was most of its cost.
     flat = np.asarray(values, dtype=float).ravel()
-    size = int(round(np.sqrt(flat.size)))
+    size = math.isqrt(flat.size)
     if size * size != flat.size or size < n * (block + 1):
         raise MessageError(field, f'expected a square covariance with an {n}x{n} block {block}, '
                                   f'got {flat.size} elements')
     if flat[0] == -1.0:
         return None
-    full = flat.reshape(size, size)
     s = slice(n * block, n * (block + 1))
-    P = full[s, s]
-    if not np.any(P):
+    P = flat.reshape(size, size)[s, s]
+    if not P.any():
         return None
-    if not np.all(np.isfinite(P)):
+    if not np.isfinite(P).all():
         raise MessageError(field, 'non-finite covariance')
     asymmetry = np.abs(P - P.T).max()
-    if np.any(np.diag(P) < 0.0) or asymmetry > 1e-9 * np.abs(P).max() + 1e-12:
+    if (P.diagonal() < 0.0).any() or asymmetry > 1e-9 * np.abs(P).max() + 1e-12:
         raise MessageError(field, 'covariance is not symmetric with non-negative variances')
     return P.copy()
 

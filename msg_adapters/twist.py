@@ -32,7 +32,7 @@ def velocity_from_twist(msg, convention='flu', axes='body'):
     twist = msg.twist
     v = vector3(twist.twist.linear, 'twist.twist.linear', finite=False)
     omega = vector3(twist.twist.angular, 'twist.twist.angular', finite=False)
-    usable = np.all(np.isfinite(v))
+    usable = bool(np.isfinite(v).all())
     return VelocitySample(
         t=stamp_to_sec(msg.header.stamp),
         v=R @ v,
@@ -40,7 +40,7 @@ def velocity_from_twist(msg, convention='flu', axes='body'):
         else None,
         omega=R @ omega,
         cov_omega=rotated(R, covariance(twist.covariance, 3, 'twist.covariance', block=1))
-        if np.all(np.isfinite(omega)) else None,
+        if np.isfinite(omega).all() else None,
     )
 
 
