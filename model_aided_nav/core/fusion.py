@@ -277,6 +277,7 @@ class Fusion:
         self.R_dvl_b = frames.euler_to_rotmat(*(a * DEG for a in config.dvl.alignment_rpy_deg))
         self._thresholds = {}
         self._decays = {}
+        self._map = None  # (datum, earth.NedFrame) of the last solution()
 
     # -- initialization -------------------------------------------------------------------
 
@@ -628,7 +629,9 @@ class Fusion:
     def solution(self, datum):
         """``NavSolution`` in the map frame of ``datum`` (position relative to it)."""
         nav = self.nominal.nav
-        p_n = earth.geodetic_to_ned(nav.lat, nav.lon, nav.h, datum)
+        if self._map is None or self._map[0] != datum:
+            self._map = (datum, earth.NedFrame(datum))
+        p_n = self._map[1](nav.lat, nav.lon, nav.h)
         omega = np.zeros(3)
         if self._last_imu is not None:
             omega = np.array(self._corrected(self._last_imu[1])[:3]) - nav.R_n_b.T @ \
