@@ -84,7 +84,7 @@ class OdometryEncoder:
         return b''.join((cdr.LITTLE_ENDIAN, struct.pack('<iI', sec, nanosec), self._head))
 
     # ins_node's path at every IMU sample: the covariances are a fused state's, held until the
-    # next one, and the rest is float arithmetic (a tenth of ``__call__``'s cost).
+    # next one, and the rest is float arithmetic (a fifth of ``__call__``'s cost).
 
     def hold(self, P_pose, P_v_n, P_omega_b):
         """Keep these covariances (``NavSolution``'s, None: unknown) for ``encode``."""

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from model_aided_nav.core import strapdown
+from model_aided_nav.core import aiding, strapdown
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, STALE, WARN, ImuSample
@@ -63,6 +63,10 @@ def test_predictor_reproduces_the_filter_between_fused_states():
     # as much in numpy scalars
     assert {type(x) for x in (*states[199], *predictor.nav)} == {float}
     assert abs(predictor.free_inertial_s() - 0.99) < 1e-9
+    last = np.array(list(imu_stream(200))[-1][1][:3])  # zero biases: the raw rate
+    nav = predictor.nav
+    np.testing.assert_allclose(predictor.omega_eb_b(),  # the float path, against numpy's
+                               last - nav.R_n_b.T @ aiding.omega_in_n(nav), rtol=0, atol=1e-15)
     moved = predictor.p_map_n()
     assert 0.9 < moved[0] < 1.1 and 0.4 < moved[1] < 0.6  # 0.99 s at (1, 0.5) m/s
 
