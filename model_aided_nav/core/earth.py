@@ -198,8 +198,8 @@ class NedFrame:
     def point(self, lat, lon, h):
         """``__call__`` of one point in float arithmetic (an IMU-rate output): a tuple (3,)."""
         (x0, y0, z0), R = self._floats
+        _, R_E = radii_of_curvature(lat)  # its float path
         sl, cl = math.sin(lat), math.cos(lat)
-        R_E = A / math.sqrt(1.0 - E2 * sl ** 2)
         dx = (R_E + h) * cl * math.cos(lon) - x0
         dy = (R_E + h) * cl * math.sin(lon) - y0
         dz = (R_E * (1.0 - E2) + h) * sl - z0

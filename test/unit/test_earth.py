@@ -100,9 +100,9 @@ def test_local_ned_round_trip_and_scale():
 
 
 def test_ned_frame_point_is_the_float_path_of_the_frame():
-    frame = earth.NedFrame(earth.Datum(np.radians(59.4), np.radians(10.5), 0.0))
-    lat, lon, h = earth.ned_to_geodetic(RNG.uniform(-20000.0, 20000.0, (50, 3)),
-                                        earth.Datum(np.radians(59.4), np.radians(10.5), 0.0))
+    datum = earth.Datum(np.radians(59.4), np.radians(10.5), 0.0)
+    frame = earth.NedFrame(datum)
+    lat, lon, h = earth.ned_to_geodetic(RNG.uniform(-20000.0, 20000.0, (50, 3)), datum)
     for point in zip(lat.tolist(), lon.tolist(), h.tolist(), strict=True):
         np.testing.assert_allclose(frame.point(*point), frame(*point), rtol=0, atol=1e-8)
         assert {type(x) for x in frame.point(*point)} == {float}

@@ -63,7 +63,7 @@ def test_predictor_reproduces_the_filter_between_fused_states():
     # as much in numpy scalars
     assert {type(x) for x in (*states[199], *predictor.nav)} == {float}
     assert abs(predictor.free_inertial_s() - 0.99) < 1e-9
-    last = np.array(list(imu_stream(200))[-1][1][:3])  # zero biases: the raw rate
+    last = np.array(values[:3])  # the last sample's rate (zero biases)
     nav = predictor.nav
     np.testing.assert_allclose(predictor.omega_eb_b(),  # the float path, against numpy's
                                last - nav.R_n_b.T @ aiding.omega_in_n(nav), rtol=0, atol=1e-15)
