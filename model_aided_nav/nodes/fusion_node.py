@@ -82,7 +82,10 @@ class FusionNode(Node):
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
         self.internal_errors = 0
-        self.imu_shared_with = []  # callbacks handed each raw IMU message (nav_bringup)
+        # nav_bringup: callbacks handed each raw IMU message, and each published output of
+        # a topic as (topic, message)
+        self.imu_shared_with = []
+        self.outputs_shared_with = {}
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
         self.last_imu_take_ns = 0
         self.quiet_ns = int(max(ros.imu_timeout_s, ros.reorder_window_s) * 1e9)
@@ -139,6 +142,8 @@ class FusionNode(Node):
             if sensor == 'imu':
                 for name, out in self.outputs.due(self.fusion.t):
                     self.publishers_[name].publish(out)
+                    for share in self.outputs_shared_with.get(name, ()):
+                        share(name, out)
         except Exception as err:  # noqa: B902 - a defect must cost one message, not the node
             self.internal_errors += 1
             self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',

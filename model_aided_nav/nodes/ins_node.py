@@ -51,8 +51,11 @@ class InsNodeConfig:
 class InsNode(Node):
     """Publishes ``ins/odometry`` at IMU rate from the latest fused state."""
 
-    def __init__(self, subscribe_imu=True, **kwargs):
-        """``subscribe_imu`` False: another node hands ``on_imu`` the samples (nav_bringup)."""
+    def __init__(self, subscribe=True, **kwargs):
+        """``subscribe`` False: another node hands ``on_imu`` and ``on_fused`` their messages.
+
+        nav_bringup does so from fusion_node, in its process: no DDS round trip for them.
+        """
         super().__init__('ins_node', **kwargs)
         self.config = config = declare_config(self, InsNodeConfig)
         log_config(self, config)
@@ -74,19 +77,21 @@ class InsNode(Node):
             self.kit.cls(topics.OUTPUTS['ins/odometry']), 'ins/odometry', ros.output_depth)
         self.diagnostics_pub = self.create_publisher(
             self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
-        qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
-        if subscribe_imu:
-            self.create_subscription(
-                self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw', self.on_imu, qos,
-                raw=True,  # imu_reader decodes the CDR
-                event_callbacks=input_events(self, 'imu/data_raw', self.monitor))
+        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+        if subscribe:
+            self._subscribe(input_qos(ros.input_reliability == 'reliable', ros.input_depth))
+
+    def _subscribe(self, qos):
+        self.create_subscription(
+            self.kit.cls(topics.INPUTS['imu/data_raw']), 'imu/data_raw', self.on_imu, qos,
+            raw=True,  # imu_reader decodes the CDR
+            event_callbacks=input_events(self, 'imu/data_raw', self.monitor))
         for topic in FUSED:
             self.create_subscription(
                 self.kit.cls(topics.OUTPUTS[topic]), topic,
                 lambda msg, topic=topic: self.on_fused(topic, msg), qos,
                 event_callbacks=input_events(self, topic, self.monitor)
                 if topic in self.monitor.timeouts else None)
-        self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
 
     def on_imu(self, msg):
         """Advance with one IMU sample and publish ``ins/odometry`` stamped with it."""

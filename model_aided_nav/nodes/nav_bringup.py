@@ -14,7 +14,7 @@ separate processes for a full ROS install.
 from model_aided_nav.nodes.aiding_switch_node import AidingSwitchNode
 from model_aided_nav.nodes.common import spin_nodes
 from model_aided_nav.nodes.fusion_node import FusionNode
-from model_aided_nav.nodes.ins_node import InsNode
+from model_aided_nav.nodes.ins_node import FUSED, InsNode
 from model_aided_nav.nodes.surge_estimator_node import SurgeEstimatorNode
 from model_aided_nav.nodes.vehicle_model_node import VehicleModelNode
 
@@ -24,10 +24,14 @@ def build():
 
     ins_node takes the IMU from fusion_node's subscription, before fusion_node works on it:
     one DDS delivery, take and wake-up per sample instead of two, and ins/odometry does not
-    wait while fusion_node re-runs its history after a late fix.
+    wait while fusion_node re-runs its history after a late fix. It takes the fused states
+    (``ins_node.FUSED``) as fusion_node publishes them, the same message objects without the
+    round trip through DDS.
     """
-    fusion, ins = FusionNode(), InsNode(subscribe_imu=False)
+    fusion, ins = FusionNode(), InsNode(subscribe=False)
     fusion.imu_shared_with.append(ins.on_imu)
+    for topic in FUSED:
+        fusion.outputs_shared_with.setdefault(topic, []).append(ins.on_fused)
     nodes = [fusion, ins, AidingSwitchNode()]
     source = nodes[-1].config.switch.model_topic_source()
     if source == 'kinetic':
