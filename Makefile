@@ -27,9 +27,14 @@ surge-model: $(STAMP)
 	$(BIN)/model-aided-nav train-surge $(SURGE_BAG) --arch cnn --seed 0 \
 		--out models/surge_default.npz --force
 
+# The numpy tiers run on every core (pytest-xdist, one test file per worker at a time: module
+# fixtures are built once); the tests over DDS run after them, one at a time, since they
+# replay at real time and two replays on one DDS domain would mix. Both parts always run.
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadfile test/unit test/scenario; \
+	numpy=$$?; $(BIN)/python -m pytest test/ros; dds=$$?; \
+	test $$numpy = 0 && test $$dds = 0
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

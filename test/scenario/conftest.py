@@ -1,7 +1,10 @@
 """Scenario fixtures: bags simulated on demand into a session temp folder, cached by content."""
 
+import fcntl
 import hashlib
 import json
+import os
+import shutil
 import time
 
 import pytest
@@ -15,17 +18,29 @@ GENERATED = {}
 
 @pytest.fixture(scope='session')
 def simulated(tmp_path_factory):
-    """``simulated(name, duration_s=None, **overrides) -> (path, scenario, seconds)``."""
-    root = tmp_path_factory.mktemp('bags')
+    """``simulated(name, duration_s=None, **overrides) -> (path, scenario, seconds)``.
+
+    Under pytest-xdist the workers share one folder: a bag that another worker simulates is
+    waited for (a file lock per bag), not simulated twice. ``seconds`` is the simulation's
+    time, whoever ran it.
+    """
+    base = tmp_path_factory.getbasetemp()
+    root = (base.parent if os.environ.get('PYTEST_XDIST_WORKER') else base) / 'bags'
+    root.mkdir(exist_ok=True)
 
     def make(name, duration_s=None, **overrides):
         key = hashlib.sha1(json.dumps([name, duration_s, overrides], sort_keys=True)
                            .encode()).hexdigest()[:12]
         if key not in GENERATED:
             scenario = override(load_scenario(name, duration_s=duration_s), overrides)
-            path = root / f'{name}-{key}'
-            start = time.monotonic()
-            simulate(scenario, path)
-            GENERATED[key] = (path, scenario, time.monotonic() - start)
+            path, done = root / f'{name}-{key}', root / f'{name}-{key}.seconds'
+            with open(root / f'{name}-{key}.lock', 'w') as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+                if not done.exists():  # a worker that failed part-way left no mark
+                    shutil.rmtree(path, ignore_errors=True)
+                    start = time.monotonic()
+                    simulate(scenario, path)
+                    done.write_text(f'{time.monotonic() - start}\n')
+            GENERATED[key] = (path, scenario, float(done.read_text()))
         return GENERATED[key]
     return make
