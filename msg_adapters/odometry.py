@@ -91,8 +91,8 @@ class OdometryEncoder:
         conv = self.conv
         self._pose_cov = covariance_field(rotated(_pose_rotation(conv), P_pose), 6) \
             .astype('<f8').tobytes()
-        self._P_v_n = None if P_v_n is None else np.asarray(P_v_n, dtype=float)
-        self._twist_cov = block_diag(None, rotated(conv.R_body, P_omega_b))
+        self._P_v_n = None if P_v_n is None else np.asarray(P_v_n, dtype=float).tolist()
+        self._twist_cov = block_diag(None, rotated(conv.R_body, P_omega_b)).ravel().tolist()
 
     def encode(self, t, p_n, nav, omega_eb_b):
         """``__call__`` of a ``NavSolution`` of these and the held covariances.
@@ -104,13 +104,15 @@ class OdometryEncoder:
         q = frames.rotmat_to_quat_floats(_matmul(_matmul(Rw, R_n_b), Rb))
         R_mb_n = _matmul(Rb, [list(col) for col in zip(*R_n_b, strict=True)])
         v = (nav.vn, nav.ve, nav.vd)
+        twist = self._twist_cov  # row-major 6x6: the velocity block is rows 0-2, columns 0-2
         if self._P_v_n is not None:
-            R = np.array(R_mb_n)
-            self._twist_cov[:3, :3] = frames.rotate_covariance(R, self._P_v_n)
+            twist = twist.copy()
+            twist[0:3], twist[6:9], twist[12:15] = _matmul(
+                _matmul(R_mb_n, self._P_v_n), [list(col) for col in zip(*R_mb_n, strict=True)])
         return b''.join((self._stamp(t), struct.pack('<7d', *_apply(Rw, p_n), *q),
                          self._pose_cov, struct.pack('<6d', *_apply(R_mb_n, v),
                                                      *_apply(Rb, omega_eb_b)),
-                         self._twist_cov.astype('<f8', copy=False).tobytes()))
+                         struct.pack('<36d', *twist)))
 
 
 def _matmul(A, B):
