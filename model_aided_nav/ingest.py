@@ -5,6 +5,7 @@ fusion core (or, before start-up, to the initializer). A message that cannot be 
 counted as invalid for its sensor; nothing raises.
 """
 
+from functools import partial
 import math
 
 import msg_adapters as ad
@@ -60,6 +61,10 @@ class Ingest:
             'dl': lambda m: ad.velocity_from_twist(m, i.output_convention),
             'actuators': self._actuators,
         }
+        f = fusion
+        self.apply = {'imu': f.imu, 'dvl': f.dvl, 'depth': f.depth, 'fix': f.fix,
+                      'heading': f.heading, 'model': partial(f.water_velocity, source='model'),
+                      'dl': partial(f.water_velocity, source='dl'), 'actuators': f.actuators}
         self.vehicle = vehicle_of(i)
         self.joints = joint_map(self.vehicle)
 
@@ -89,7 +94,4 @@ class Ingest:
             else:
                 self.initializer.measurement(sensor, sample)
             return
-        f = self.fusion
-        {'imu': f.imu, 'dvl': f.dvl, 'depth': f.depth, 'fix': f.fix, 'heading': f.heading,
-         'model': lambda s: f.water_velocity(s, 'model'),
-         'dl': lambda s: f.water_velocity(s, 'dl'), 'actuators': f.actuators}[sensor](sample)
+        self.apply[sensor](sample)
