@@ -102,13 +102,13 @@ class OdometryEncoder:
         Rw, Rb = self._R_world, self._R_body
         R_n_b = frames.quat_to_rotmat_floats(nav.qx, nav.qy, nav.qz, nav.qw)
         q = frames.rotmat_to_quat_floats(_matmul(_matmul(Rw, R_n_b), Rb))
-        R_mb_n = _matmul(Rb, [list(col) for col in zip(*R_n_b, strict=True)])
+        R_mb_n = _matmul(Rb, _transposed(R_n_b))
         v = (nav.vn, nav.ve, nav.vd)
         twist = self._twist_cov  # row-major 6x6: the velocity block is rows 0-2, columns 0-2
         if self._P_v_n is not None:
             twist = twist.copy()
-            twist[0:3], twist[6:9], twist[12:15] = _matmul(
-                _matmul(R_mb_n, self._P_v_n), [list(col) for col in zip(*R_mb_n, strict=True)])
+            twist[0:3], twist[6:9], twist[12:15] = _matmul(_matmul(R_mb_n, self._P_v_n),
+                                                           _transposed(R_mb_n))
         return b''.join((self._stamp(t), struct.pack('<7d', *_apply(Rw, p_n), *q),
                          self._pose_cov, struct.pack('<6d', *_apply(R_mb_n, v),
                                                      *_apply(Rb, omega_eb_b)),
@@ -118,6 +118,11 @@ class OdometryEncoder:
 def _matmul(A, B):
     """Product of two 3x3 matrices given as nested rows of floats."""
     return [[a[0] * B[0][j] + a[1] * B[1][j] + a[2] * B[2][j] for j in range(3)] for a in A]
+
+
+def _transposed(R):
+    """Transpose of a 3x3 matrix given as nested rows of floats."""
+    return [list(col) for col in zip(*R, strict=True)]
 
 
 def _apply(R, v):
