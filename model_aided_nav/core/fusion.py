@@ -24,9 +24,8 @@ import math
 from typing import Optional
 
 import numpy as np
-from scipy.stats import chi2
 
-from model_aided_nav.core import aiding, earth, eskf, frames, strapdown
+from model_aided_nav.core import aiding, chi_square, earth, eskf, frames, strapdown
 from model_aided_nav.core.config import param
 from model_aided_nav.core.noise_level import NoiseLevel
 from model_aided_nav.core.stamps import ForwardJumps
@@ -589,7 +588,7 @@ class Fusion:
     def _threshold(self, gate, dim):
         key = (gate.probability, dim)
         if key not in self._thresholds:
-            self._thresholds[key] = float(chi2.ppf(gate.probability, dim))
+            self._thresholds[key] = chi_square.quantile(gate.probability, dim)
         return self._thresholds[key]
 
     def _apply(self, name, sample, gate, extra, count, inflated=False):
