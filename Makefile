@@ -28,11 +28,15 @@ surge-model: $(STAMP)
 		--out models/surge_default.npz --force
 
 # The numpy tiers run on every core (pytest-xdist, one test file per worker at a time: module
-# fixtures are built once); the tests over DDS run after them, one at a time, since they
-# replay at real time and two replays on one DDS domain would mix. Both parts always run.
+# fixtures are built once), in the order given: the scenario files, the longest, first, and
+# the short unit files fill in after. (xdist's default reorder puts the files with most tests
+# first, so the scenario files, of a few long tests each, started last.) The tests over DDS
+# run after them, one at a time, since they replay at real time and two replays on one DDS
+# domain would mix. Both parts always run.
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -n auto --dist loadfile test/unit test/scenario; \
+	$(BIN)/python -m pytest -n auto --dist loadfile --no-loadscope-reorder \
+		test/scenario test/unit; \
 	numpy=$$?; $(BIN)/python -m pytest test/ros; dds=$$?; \
 	test $$numpy = 0 && test $$dds = 0
 
