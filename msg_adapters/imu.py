@@ -24,6 +24,21 @@ from msg_adapters.kit import float_array
 _IDENTITY = np.eye(3)
 
 
+def _rotator(R):
+    """Return ``rotate(x, y, z)``: the array ``R @ (x, y, z)``, summed in float arithmetic.
+
+    At IMU rate numpy's matmul of one 3-vector costs more than its nine products. Both IMU
+    readers rotate with this, so they agree to the bit.
+    """
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(R, dtype=float).tolist()
+    array = np.array
+
+    def rotate(x, y, z):
+        return array((r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
+                      r20 * x + r21 * y + r22 * z))
+    return rotate
+
+
 def imu_from_msg(msg, convention='flu', R_b_s=None, covariances=True):
     """``ImuSample`` (FRD body, rad/s and m/s²) of a raw Imu message.
 
@@ -44,14 +59,15 @@ def imu_from_msg(msg, convention='flu', R_b_s=None, covariances=True):
         A non-finite rate or specific force, or an invalid covariance, naming the field.
     """
     R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
-    omega = vector3(msg.angular_velocity, 'angular_velocity')
-    f = vector3(msg.linear_acceleration, 'linear_acceleration')
+    rotate = _rotator(R)
+    omega = rotate(*vector3(msg.angular_velocity, 'angular_velocity').tolist())
+    f = rotate(*vector3(msg.linear_acceleration, 'linear_acceleration').tolist())
     if not covariances:
-        return ImuSample(t=stamp_to_sec(msg.header.stamp), omega_ib_b=R @ omega, f_ib_b=R @ f)
+        return ImuSample(t=stamp_to_sec(msg.header.stamp), omega_ib_b=omega, f_ib_b=f)
     return ImuSample(
         t=stamp_to_sec(msg.header.stamp),
-        omega_ib_b=R @ omega,
-        f_ib_b=R @ f,
+        omega_ib_b=omega,
+        f_ib_b=f,
         cov_omega=rotated(R, covariance(msg.angular_velocity_covariance, 3,
                                         'angular_velocity_covariance')),
         cov_f=rotated(R, covariance(msg.linear_acceleration_covariance, 3,
@@ -71,7 +87,7 @@ def imu_cdr_reader(convention='flu', R_b_s=None):
     step. It raises ``MessageError`` for bytes that are not CDR or too short for an Imu, and
     for a non-finite rate or specific force (naming the field).
     """
-    R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
+    rotate = _rotator((_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body)
     unpack = struct.unpack_from
 
     def read(raw):
@@ -91,8 +107,8 @@ def imu_cdr_reader(convention='flu', R_b_s=None):
             raise MessageError('angular_velocity', f'non-finite value {[wx, wy, wz]}')
         if not (_isfinite(fx) and _isfinite(fy) and _isfinite(fz)):
             raise MessageError('linear_acceleration', f'non-finite value {[fx, fy, fz]}')
-        return ImuSample(t=sec + nanosec * 1e-9, omega_ib_b=R @ np.array((wx, wy, wz)),
-                         f_ib_b=R @ np.array((fx, fy, fz)))
+        return ImuSample(t=sec + nanosec * 1e-9, omega_ib_b=rotate(wx, wy, wz),
+                         f_ib_b=rotate(fx, fy, fz))
     return read
 
 
