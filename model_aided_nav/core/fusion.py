@@ -402,10 +402,16 @@ class Fusion:
         self.pending = [m for m in self.pending if m[1].t > self.t]
         first = None
         for measurement in due:
-            index = self._index_at(measurement[1].t)
+            stats, t = self.stats[measurement[0]], measurement[1].t
+            if t < self.history[0].t:  # an IMU gap longer than the history pushed it out
+                stats.rejected_stale += 1
+                continue
+            stats.last_stamp = t if stats.last_stamp is None else max(stats.last_stamp, t)
+            index = self._index_at(t)
             self.history[index].measurements.append(measurement)
             first = index if first is None else min(first, index)
-        self._replay(first, due)
+        if first is not None:
+            self._replay(first, due)
 
     def _corrected(self, values):
         # Floats, not numpy scalars: the strapdown's scalar arithmetic costs twice as much in
@@ -538,14 +544,14 @@ class Fusion:
         if sample.t < self.history[0].t:
             stats.rejected_stale += 1
             return
-        stats.last_stamp = sample.t
         measurement = (name, sample, gate, extra)
         if sample.t > self.t + 1e-9:  # ahead of the IMU: wait until it gets there
             if len(self.pending) >= self.history.maxlen:
                 stats.rejected_stale += 1  # the IMU stopped: do not hoard
                 return
-            self.pending.append(measurement)
+            self.pending.append(measurement)  # health counts it pending, its stamp once placed
             return
+        stats.last_stamp = sample.t
         index = self._index_at(sample.t)
         self.history[index].measurements.append(measurement)
         self._replay(index, [measurement])
@@ -655,6 +661,9 @@ class Fusion:
     def health(self, now):
         """``HealthStatus`` per input and for the filter, at time ``now`` (s)."""
         out = []
+        pending = {}
+        for measurement in self.pending:
+            pending[measurement[0]] = pending.get(measurement[0], 0) + 1
         for name, s in self.stats.items():
             if s.received == 0:
                 continue
@@ -664,8 +673,9 @@ class Fusion:
             message = 'ok' if level == OK else f'{s.consecutive_rejections} rejected in a row'
             values = {'received': s.received, 'applied': s.applied,
                       'rejected_invalid': s.rejected_invalid, 'rejected_gate': s.rejected_gate,
-                      'rejected_stale': s.rejected_stale, 'last_nis': s.last_nis,
-                      'age_s': float('nan') if age is None else age, **s.notes}
+                      'rejected_stale': s.rejected_stale, 'pending': pending.get(name, 0),
+                      'last_nis': s.last_nis, 'age_s': float('nan') if age is None else age,
+                      **s.notes}
             out.append(HealthStatus(f'fusion: {name}', level, message, values))
         if self.initialized:
             eig = float(np.linalg.eigvalsh(self.P).min())

@@ -63,6 +63,43 @@ def test_a_measurement_stamped_inside_an_imu_gap_lands_at_its_own_time():
     assert abs(step.t - 3.0) < 0.011
 
 
+def test_a_measurement_stamped_in_a_gap_longer_than_the_history_is_stale_not_misplaced():
+    fusion = started(config=replace(FusionConfig(), history_s=2.0))
+    for k in range(1, 101):
+        fusion.imu(level_imu(0.01 * k))
+    fusion.depth(DepthSample(t=3.0, depth=31.0, var=1e-4))  # waits for the IMU
+    fusion.depth(DepthSample(t=9.5, depth=31.0, var=1e-4))
+    fusion.imu(level_imu(10.0))
+    fusion.imu(level_imu(10.01))  # the 9-s gap is bridged; the history keeps its last 2 s
+    depth = fusion.stats['depth']
+    assert not fusion.pending and depth.rejected_stale == 1 and depth.applied == 1
+    assert fusion.history[0].t > 3.0
+    step = next(s for s in fusion.history if s.measurements)
+    assert abs(step.t - 9.5) < 0.011 and len(step.measurements) == 1
+
+
+def test_a_measurement_stamped_far_ahead_waits_in_plain_sight():
+    """A wild future stamp is held, not applied, and shown as pending.
+
+    The sensor's age is that of the last measurement placed, not of the one held.
+    """
+    fusion = started()
+    for k in range(1, 101):
+        fusion.imu(level_imu(0.01 * k))
+    fusion.depth(DepthSample(t=0.95, depth=30.0, var=1e-4))
+    fusion.depth(DepthSample(t=1.0 + 86400.0, depth=500.0, var=1e-4))  # a day ahead
+    for k in range(101, 201):
+        fusion.imu(level_imu(0.01 * k))
+    status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: depth')
+    assert status.values['pending'] == 1 and status.values['applied'] == 1
+    assert abs(status.values['age_s'] - 1.05) < 1e-9
+    fusion.depth(DepthSample(t=1.995, depth=30.0, var=1e-4))
+    status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: depth')
+    assert status.values['pending'] == 1 and status.values['applied'] == 2
+    assert abs(status.values['age_s'] - 0.005) < 1e-9
+    assert abs(fusion.nominal.nav.h + 30.0) < 0.1
+
+
 def test_a_lone_imu_stamp_far_ahead_is_dropped_and_navigation_goes_on():
     fusion = started()
     for k in range(1, 101):
