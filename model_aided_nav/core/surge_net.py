@@ -28,6 +28,7 @@ import numpy as np
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import param
+from model_aided_nav.core.stamps import ForwardJumps
 from model_aided_nav.core.types import VelocitySample
 from model_aided_nav.core.vehicle import ModelInputError, propeller_surge, require_actuators
 
@@ -109,8 +110,11 @@ class FeatureSampler:
     the same rows come out whatever the arrival order within the histories. ``push_*`` return
     ``[(t_k, row or None, reason)]``; a row is None when an input is missing, stale or bad.
     A sample stamped at or before the previous one of its input is dropped and counted in
-    ``stale``. Across a gap of more than ``MAX_CATCH_UP_S`` (a restart, a wild stamp) the grid
-    jumps ahead with one invalid row instead of walking every grid time in between.
+    ``stale``. A sample stamped more than ``max_age_s`` after the previous one of its input
+    waits for the next to confirm it (``stamps.ForwardJumps``): a lone wild stamp is dropped
+    and counted in ``wild``, where it would have made every later sample stale. Across a gap
+    of more than ``MAX_CATCH_UP_S`` (a restart, a clock step) the grid jumps ahead with one
+    invalid row instead of walking every grid time in between.
     """
 
     HISTORY = 64
@@ -122,6 +126,10 @@ class FeatureSampler:
         self.states = deque(maxlen=self.HISTORY)     # (t, (p, q, r), pitch)
         self.next_k = None
         self.stale = {'actuators': 0, 'state': 0}
+        self.wild = {'actuators': 0, 'state': 0}
+        # ForwardJumps needs a positive jump: with max_age_s 0, one grid period.
+        jump_s = config.max_age_s or self.period
+        self._jumps = {name: ForwardJumps(jump_s) for name in self.wild}
 
     def push_actuators(self, t, values):
         """Add an actuator sample (core names → rad/s or rad)."""
@@ -133,13 +141,18 @@ class FeatureSampler:
                           (t, tuple(float(w) for w in omega_eb_b), float(pitch)))
 
     def _push(self, name, history, entry):
-        if history and entry[0] <= history[-1][0]:
-            self.stale[name] += 1
-            return []
-        history.append(entry)
-        if self.next_k is None:
-            self.next_k = math.ceil(entry[0] / self.period - 1e-9)
-        return self._release()
+        passed, wild = self._jumps[name].push(entry[0], entry)
+        self.wild[name] += wild
+        rows = []
+        for t, entry in passed:
+            if history and t <= history[-1][0]:
+                self.stale[name] += 1
+                continue
+            history.append(entry)
+            if self.next_k is None:
+                self.next_k = math.ceil(t / self.period - 1e-9)
+            rows += self._release()
+        return rows
 
     def _release(self):
         rows = []
@@ -439,6 +452,7 @@ class SurgeEstimator:
         out.update({f'out_of_range.{k}': v for k, v in self.outside.items()})
         out.update({f'{k}.invalid': v for k, v in self.invalid.items()})
         out.update({f'{k}.stale': v for k, v in self.sampler.stale.items()})
+        out.update({f'{k}.wild_stamps': v for k, v in self.sampler.wild.items()})
         out['window_filled'] = len(self.rows)
         if self.last_reason:
             out['last_invalid_row'] = self.last_reason

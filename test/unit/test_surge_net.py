@@ -163,6 +163,7 @@ def test_estimator_windows_outputs_and_diagnostics(tmp_path):
     health = est.health()
     assert health['rows.invalid_rows'] >= 1 and 'actuators' in health['last_invalid_row']
     assert health['state.stale'] == 1 and health['state.invalid'] == 1
+    assert health['actuators.wild_stamps'] == 0 and health['state.wild_stamps'] == 0
     assert health['out_of_range.shaft.propeller'] > 0
     assert 'out_of_range.prop_surge' not in health
     # The estimator's output is the forward pass of the rows it made.
@@ -178,11 +179,20 @@ def test_estimator_rejects_a_vehicle_that_does_not_fit(tmp_path):
         SurgeEstimator(SurgeNet.load(tmp_path / 'm.npz'), other)
 
 
-def test_sampler_jumps_a_wild_stamp_instead_of_walking_to_it():
+def test_sampler_drops_a_lone_wild_stamp_and_jumps_a_clock_step():
     s = FeatureSampler(SPEC, 1.0)
     out = []
     for k in range(30):
         out += s.push_actuators(0.1 * k, values()) + s.push_state(0.1 * k, (0.0, 0.0, 0.0), 0.0)
-    out += s.push_actuators(1e9, values())  # a wild stamp: not 1e9 grid times
-    assert len(out) < 10 and 'gap' in out[-1][2]
-    assert s.push_actuators(2.95, values()) == [] and s.stale['actuators'] == 1
+    assert s.push_actuators(1e9, values()) == []  # a corrupted header: held
+    for k in range(30, 60):  # the next sample shows it wild; the input goes on
+        out += s.push_actuators(0.1 * k, values()) + s.push_state(0.1 * k, (0.0, 0.0, 0.0), 0.0)
+    assert s.wild == {'actuators': 1, 'state': 0} and s.stale['actuators'] == 0
+    assert [t for t, *_ in out] == [float(t) for t in range(6)]
+    assert all(row is not None for _, row, _ in out)
+    # Both inputs step 1e9 s ahead together (a clock step): one invalid row, not 1e9 of them.
+    rows = []
+    for k in range(20):
+        t = 1e9 + 0.1 * k
+        rows += s.push_actuators(t, values()) + s.push_state(t, (0.0, 0.0, 0.0), 0.0)
+    assert 'gap' in rows[0][2] and len(rows) < 10 and rows[-1][1] is not None
