@@ -1,57 +1,18 @@
 """``identify`` on the simulator's speed_steps recovers a vehicle that flies a different mission.
 
-The issue's bar: fitted on speed_steps, the model's water-relative surge and sway errors
-against truth on another scenario (square_current, not used for fitting) have MAE <= 0.02 m/s;
-the same for a vehicle whose mass, drag and propeller differ by 30 % from the REMUS 100 prior
-(only its weighed rigid body is given to identify). Run with ``-s`` to see the numbers.
+The issue's bar (``identified.check``): fitted on speed_steps, the REMUS 100's water-relative
+surge and sway errors against truth on square_current (not used for fitting) have MAE <= 0.02
+m/s, fitted against truth and against the DVL-aided navigation. Run with ``-s`` to see the
+numbers. The vehicle 30 % off the prior is in test_identified_other_vehicle.py.
 """
 
 import json
 
 import numpy as np
-import pytest
-import yaml
 
-from model_aided_nav.core.config import to_mapping
+from identified import CHECK_S, FIT_S, REMUS, check, identify, show
 from model_aided_nav.core.vehicle import load_vehicle
-from model_aided_nav.resources import find
 from model_aided_nav.tools.cli import main
-
-FIT_S, CHECK_S = 1800.0, 900.0  # speed steps 1.0, 1.5, 0.7, 1.8, 1.2, 2.0 m/s; two squares
-REMUS = find('config/vehicles', 'remus100')
-BIGGER = {  # the "different vehicle": 30 % heavier (ballasted the same), sleeker, stronger
-    'rigid_body': {'mass_kg': 1.3 * 30.48, 'weight_n': 1.3 * 299.0,
-                   'buoyancy_n': 1.3 * 299.0 + 7.0,
-                   'inertia_kg_m2': [1.3 * 0.177, 1.3 * 3.45, 1.3 * 3.45]},
-    'hydrodynamics': {'X_uu': 0.7 * -1.62, 'X_u': 1.3 * -0.3, 'Y_vv': 1.3 * -131.0,
-                      'Y_uv': 0.7 * -38.2, 'N_rr': 0.7 * -94.0, 'N_uv': 1.3 * -24.0},
-    'propeller': {'thrust_coefficient': 1.3 * 2.695e-4},
-}
-
-def identify(tmp_path, fit_bag, check_bag, prior):
-    out, report = tmp_path / 'vehicle.yaml', tmp_path / 'report.json'
-    assert main(['identify', str(fit_bag), '--validate', str(check_bag), '--vehicle',
-                 str(prior), '--out', str(out), '--report', str(report)]) == 0
-    return load_vehicle(out), json.loads(report.read_text())
-
-
-def show(label, report):
-    v = report['validation']
-    print(f"\n{label}: surge MAE {v['surge_mae_m_s']:.4f} m/s, sway MAE "
-          f"{v['sway_mae_m_s']:.4f} m/s, yaw rate MAE {v['yaw_rate_mae_rad_s']:.5f} rad/s "
-          f"({v['yaw_rate_window_s']:.0f}-s open-loop windows); propeller model alone: surge "
-          f"MAE {v['propeller_model_surge_mae_m_s']:.4f} m/s; warnings {report['warnings']}")
-
-
-def check(report, vehicle):
-    v = report['validation']
-    assert not v['in_sample'] and v['samples'] > 0.9 * CHECK_S * 10
-    assert v['surge_mae_m_s'] <= 0.02
-    assert v['sway_mae_m_s'] <= 0.02
-    assert vehicle.model.propeller_gain > 0.0
-    assert vehicle.model.sigma_m_s[0] == pytest.approx(v['surge_rms_m_s'])
-    for name, p in report['parameters'].items():
-        assert p['std_error'] > 0.0, name
 
 
 def test_identified_remus_flies_square_current(simulated, tmp_path):
@@ -61,20 +22,6 @@ def test_identified_remus_flies_square_current(simulated, tmp_path):
     show('REMUS 100', report)
     check(report, vehicle)
     assert vehicle.identification['bags'] == [str(fit)]
-
-
-def test_a_vehicle_30_percent_off_the_prior_is_recovered(simulated, tmp_path):
-    fit, _, _ = simulated('speed_steps', duration_s=FIT_S, vehicle_overrides=BIGGER)
-    held_out, _, _ = simulated('square_current', duration_s=CHECK_S, vehicle_overrides=BIGGER)
-    prior = to_mapping(load_vehicle(REMUS))  # REMUS hydrodynamics, the new vehicle's weights
-    prior['rigid_body'].update(BIGGER['rigid_body'])
-    prior_path = tmp_path / 'prior.yaml'
-    prior_path.write_text(yaml.safe_dump(prior))
-    vehicle, report = identify(tmp_path, fit, held_out, prior_path)
-    show('REMUS +-30 %', report)
-    check(report, vehicle)
-    fitted = report['parameters']['propeller.thrust_coefficient']['value']
-    assert abs(fitted - 1.3 * 2.695e-4) < abs(fitted - 2.695e-4)  # moved towards the truth
 
 
 def test_identified_from_the_dvl_aided_navigation_as_on_a_real_vehicle(simulated, tmp_path):
