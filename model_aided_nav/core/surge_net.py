@@ -144,11 +144,11 @@ class FeatureSampler:
         passed, wild = self._jumps[name].push(entry[0], entry)
         self.wild[name] += wild
         rows = []
-        for t, entry in passed:
+        for t, item in passed:
             if history and t <= history[-1][0]:
                 self.stale[name] += 1
                 continue
-            history.append(entry)
+            history.append(item)
             if self.next_k is None:
                 self.next_k = math.ceil(t / self.period - 1e-9)
             rows += self._release()

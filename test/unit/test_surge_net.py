@@ -190,7 +190,7 @@ def test_sampler_drops_a_lone_wild_stamp_and_jumps_a_clock_step():
     assert s.wild == {'actuators': 1, 'state': 0} and s.stale['actuators'] == 0
     assert [t for t, *_ in out] == [float(t) for t in range(6)]
     assert all(row is not None for _, row, _ in out)
-    # Both inputs step 1e9 s ahead together (a clock step): one invalid row, not 1e9 of them.
+    # Both inputs step 1e9 s ahead together (a clock step): a few invalid rows, not 1e9.
     rows = []
     for k in range(20):
         t = 1e9 + 0.1 * k
