@@ -18,7 +18,7 @@ next sample is accepted with its noise inflated to the gate, so a filter that dr
 re-acquires instead of ignoring a sensor forever.
 """
 
-from collections import deque
+from collections import Counter, deque
 from dataclasses import dataclass, field
 import math
 from typing import Optional
@@ -400,18 +400,12 @@ class Fusion:
         if not due:
             return
         self.pending = [m for m in self.pending if m[1].t > self.t]
-        first = None
-        for measurement in due:
-            stats, t = self.stats[measurement[0]], measurement[1].t
-            if t < self.history[0].t:  # an IMU gap longer than the history pushed it out
-                stats.rejected_stale += 1
-                continue
-            stats.last_stamp = t if stats.last_stamp is None else max(stats.last_stamp, t)
-            index = self._index_at(t)
-            self.history[index].measurements.append(measurement)
-            first = index if first is None else min(first, index)
-        if first is not None:
-            self._replay(first, due)
+        # In stamp order, so that each sensor's last stamp is its newest. One that an IMU gap
+        # longer than the history pushed out is stale.
+        placed = [i for i in (self._place(m) for m in sorted(due, key=lambda m: m[1].t))
+                  if i is not None]
+        if placed:
+            self._replay(min(placed), due)
 
     def _corrected(self, values):
         # Floats, not numpy scalars: the strapdown's scalar arithmetic costs twice as much in
@@ -541,9 +535,6 @@ class Fusion:
                                            and not self._finite(sample)):
             stats.rejected_invalid += 1
             return
-        if sample.t < self.history[0].t:
-            stats.rejected_stale += 1
-            return
         measurement = (name, sample, gate, extra)
         if sample.t > self.t + 1e-9:  # ahead of the IMU: wait until it gets there
             if len(self.pending) >= self.history.maxlen:
@@ -551,10 +542,23 @@ class Fusion:
                 return
             self.pending.append(measurement)  # health counts it pending, its stamp once placed
             return
-        stats.last_stamp = sample.t
-        index = self._index_at(sample.t)
+        index = self._place(measurement)
+        if index is not None:
+            self._replay(index, [measurement])
+
+    def _place(self, measurement):
+        """Put a measurement on the history step of its stamp; return the step's index.
+
+        None, counted stale, when the stamp is older than the history.
+        """
+        stats, t = self.stats[measurement[0]], measurement[1].t
+        if t < self.history[0].t:
+            stats.rejected_stale += 1
+            return None
+        stats.last_stamp = t
+        index = self._index_at(t)
         self.history[index].measurements.append(measurement)
-        self._replay(index, [measurement])
+        return index
 
     def _index_at(self, t):
         """Index of the last history step at or before ``t`` (bisection)."""
@@ -661,9 +665,7 @@ class Fusion:
     def health(self, now):
         """``HealthStatus`` per input and for the filter, at time ``now`` (s)."""
         out = []
-        pending = {}
-        for measurement in self.pending:
-            pending[measurement[0]] = pending.get(measurement[0], 0) + 1
+        pending = Counter(measurement[0] for measurement in self.pending)
         for name, s in self.stats.items():
             if s.received == 0:
                 continue
