@@ -21,6 +21,10 @@ class InputMonitor:
         self.timeouts = dict(timeouts)
         self.required = set(required)
         self.window_s = window_s
+        self.clear()
+
+    def clear(self):
+        """Forget every arrival and count, as at start (a node restarted on a time jump)."""
         self.arrivals = {topic: deque() for topic in self.timeouts}
         self.counts = dict.fromkeys(self.timeouts, 0)
         self.lost = dict.fromkeys(self.timeouts, 0)

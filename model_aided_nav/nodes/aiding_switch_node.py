@@ -20,8 +20,8 @@ from model_aided_nav.core.config import param
 from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, input_qos, \
-    log_config, seconds, spin
+from model_aided_nav.nodes.common import NodeRos, TimeJumps, declare_config, input_events, \
+    input_qos, log_config, seconds, spin
 from model_aided_nav.settings import Interfaces
 
 NAME = 'aiding_switch_node'
@@ -60,6 +60,7 @@ class AidingSwitchNode(Node):
         self.inputs = ['dvl/twist', model_topic]
         self.monitor = InputMonitor(NAME, {'dvl/twist': ros.dvl_timeout_s,
                                            model_topic: ros.model_timeout_s})
+        self.jumps = TimeJumps(self, self.restart)
         kind = topics.OUTPUTS[switch_io.GROUND]
         self.publishers_ = {
             name: self.create_publisher(self.kit.cls(kind), name, ros.output_depth)
@@ -77,6 +78,11 @@ class AidingSwitchNode(Node):
                                      lambda msg, topic=topic: self.on_input(topic, msg), qos,
                                      event_callbacks=input_events(self, topic, self.monitor))
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def restart(self):
+        """Start afresh (``TimeJumps``): no source until the new replay's first input."""
+        self.io = switch_io.SwitchIO(self.kit, self.config.switch, self.config.interfaces)
+        self.monitor.clear()
 
     def on_input(self, topic, msg):
         """Route one message; publish what the switch selects. Never raises."""
@@ -106,7 +112,7 @@ class AidingSwitchNode(Node):
             level, message = OK, f'aiding source: {core.source}'
         statuses = [HealthStatus(f'{NAME}: switch', level, message, values)]
         self.diagnostics_pub.publish(ad.diagnostic_array(
-            self.kit, now, statuses + self.monitor.health(now)))
+            self.kit, now, statuses + self.monitor.health(now) + self.jumps.health()))
 
 
 def main(args=None):

@@ -25,6 +25,8 @@ from typing import Literal
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import ParameterException
+from rclpy.clock import JumpThreshold
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -34,10 +36,12 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 import msg_adapters as ad
 from model_aided_nav import topics, vehicle_io
 from model_aided_nav.core.config import ConfigError, from_mapping, param, to_mapping
+from model_aided_nav.core.types import OK, HealthStatus
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.nodes.executor import LeanExecutor
 
 INT_MAX = 2 ** 63 - 1
+JUMP_BACK_S = 1.0  # sim time stepping back by more restarts a node (``TimeJumps``)
 
 
 def _leaves(cls, prefix=''):
@@ -155,6 +159,8 @@ class NodeRos:
     output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
                               'for a recorder that may fall behind')
     status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0, doc='diagnostics')
+    restart_on_time_jump: bool = param(True, doc='start afresh when sim time steps back '
+                                       f'by more than {JUMP_BACK_S:g} s (a replay restarted)')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -163,6 +169,48 @@ class VelocitySourceRos(NodeRos):
 
     actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
     state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
+
+
+class TimeJumps:
+    """Start a node afresh when its sim time steps back: a replay started again.
+
+    Every node rejects what is stamped at or before what it has already taken (the IMU, the
+    actuators, the fused states), so a bag replayed a second time into running nodes gave
+    nothing until its stamps passed the first replay's end. Under ``use_sim_time`` a step
+    back of ``/clock`` by more than ``JUMP_BACK_S`` calls ``restart`` (the node rebuilds its
+    estimator and bookkeeping from its configuration, as at start), logs it and counts it in
+    ``health``; ``ros.restart_on_time_jump: false`` keeps the old behaviour. A node on its
+    own (wall) clock, as on a vehicle, is never restarted this way: its clock does not step
+    back, and data whose stamps do is rejected as stale, as before.
+    """
+
+    def __init__(self, node, restart):
+        self.node, self.restart = node, restart
+        self.count, self.last_step_s = 0, None
+        self._handle = node.get_clock().create_jump_callback(JumpThreshold(
+            min_forward=None, min_backward=Duration(nanoseconds=-int(JUMP_BACK_S * 1e9)),
+            on_clock_change=False), post_callback=self._jumped) \
+            if node.config.ros.restart_on_time_jump else None
+
+    def _jumped(self, jump):
+        """Restart (in the ``/clock`` callback); log a failing restart, do not raise it."""
+        self.count += 1
+        self.last_step_s = -jump.delta.nanoseconds * 1e-9
+        self.node.get_logger().warning(
+            f'sim time stepped back {self.last_step_s:.1f} s (a replay restarted): '
+            'starting afresh')
+        try:
+            self.restart()
+        except Exception as err:  # noqa: B902 - in the /clock callback: log, keep the node
+            self.node.get_logger().error(f'restart: {type(err).__name__}: {err}')
+
+    def health(self):
+        """Return a status once the node has restarted (none before)."""
+        if not self.count:
+            return []
+        return [HealthStatus(f'{self.node.get_name()}: time', OK,
+                             f'restarted {self.count}x: sim time stepped back',
+                             {'restarts': self.count, 'last_step_back_s': self.last_step_s})]
 
 
 class VelocitySourceNode(Node):
@@ -181,9 +229,11 @@ class VelocitySourceNode(Node):
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
-        self.io = self.make_io(vehicle_io.vehicle_of(config.interfaces))
+        self.vehicle = vehicle_io.vehicle_of(config.interfaces)
+        self.io = self.make_io(self.vehicle)
         self.errors = 0
         self.monitor = InputMonitor(self.NAME, self.timeouts(), required=self.REQUIRED)
+        self.jumps = TimeJumps(self, self.restart)
         self.velocity_pub = self.create_publisher(
             self.kit.cls(topics.OUTPUTS[self.IO.OUTPUT]), self.IO.OUTPUT, ros.output_depth)
         self.diagnostics_pub = self.create_publisher(
@@ -195,6 +245,11 @@ class VelocitySourceNode(Node):
                                      lambda msg, topic=topic: self.on_input(topic, msg), qos,
                                      event_callbacks=input_events(self, topic, self.monitor))
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def restart(self):
+        """Start afresh (``TimeJumps``): a new IO object, the inputs' arrivals forgotten."""
+        self.io = self.make_io(self.vehicle)
+        self.monitor.clear()
 
     def timeouts(self):
         """Input timeouts, s."""
@@ -216,7 +271,7 @@ class VelocitySourceNode(Node):
     def publish_status(self, status, now):
         """Publish ``status`` with the inputs' arrival statuses."""
         self.diagnostics_pub.publish(ad.diagnostic_array(
-            self.kit, now, [status] + self.monitor.health(now)))
+            self.kit, now, [status] + self.monitor.health(now) + self.jumps.health()))
 
 
 def seconds(node):

@@ -25,7 +25,7 @@ from model_aided_nav.core.types import ERROR, HealthStatus
 from model_aided_nav.ingest import Ingest
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.ordering import ArrivalOrder
-from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, \
+from model_aided_nav.nodes.common import NodeRos, TimeJumps, declare_config, input_events, \
     input_qos, log_config, seconds, spin
 from model_aided_nav.settings import NavConfig
 
@@ -71,22 +71,18 @@ class FusionNode(Node):
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
-        self.fusion = Fusion(config.fusion)
-        self.ingest = Ingest(self.fusion, config)
         self.monitor = InputMonitor('fusion_node', {
             'imu/data_raw': ros.imu_timeout_s, 'aiding/ground_velocity': ros.velocity_timeout_s,
             'aiding/water_velocity': ros.velocity_timeout_s, 'pressure': ros.depth_timeout_s,
             'fix': ros.fix_timeout_s, 'compass': None, 'actuators/joint_states': None},
             required={'imu/data_raw'})
-        self.outputs = outputs.NavOutputs(
-            self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
-            rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
+        self._start()
+        self.jumps = TimeJumps(self, self.restart)
         self.internal_errors = 0
         # nav_bringup: callbacks handed each raw IMU message, and each published output of
         # a topic as (topic, message)
         self.imu_shared_with = []
         self.outputs_shared_with = {}
-        self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
         self.last_imu_take_ns = 0
         self.quiet_ns = int(max(ros.imu_timeout_s, ros.reorder_window_s) * 1e9)
         self.publishers_ = {topic: self.create_publisher(self.kit.cls(topics.OUTPUTS[topic]),
@@ -103,6 +99,21 @@ class FusionNode(Node):
         # Reception times are wall-clock, so is the timer that releases messages when the
         # inputs go quiet (a sim clock stops with the replay).
         self.create_timer(ros.reorder_window_s, self.release_without_imu, clock=Clock())
+
+    def _start(self):
+        """Build the estimator, its input and output state and the reorder queue."""
+        config, ros = self.config, self.config.ros
+        self.fusion = Fusion(config.fusion)
+        self.ingest = Ingest(self.fusion, config)
+        self.outputs = outputs.NavOutputs(
+            self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
+            rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
+        self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
+
+    def restart(self):
+        """Start afresh (``TimeJumps``): the held messages of the replay before are dropped."""
+        self._start()
+        self.monitor.clear()
 
     def on_message(self, topic, sensor, msg, info):
         """Take one input message; apply what is due in order of publication (``ordering``)."""
@@ -151,7 +162,7 @@ class FusionNode(Node):
 
     def input_health(self):
         """Arrival statistics of the inputs, and the node's own error count."""
-        statuses = self.monitor.health(seconds(self))
+        statuses = self.monitor.health(seconds(self)) + self.jumps.health()
         if self.internal_errors:
             statuses.append(HealthStatus('fusion_node: internal', ERROR,
                                             f'{self.internal_errors} messages raised', {}))

@@ -21,7 +21,7 @@ from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.ingest import imu_reader
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import NodeRos, declare_config, input_events, \
+from model_aided_nav.nodes.common import NodeRos, TimeJumps, declare_config, input_events, \
     input_qos, log_config, seconds, spin
 from model_aided_nav.settings import Interfaces
 
@@ -62,17 +62,14 @@ class InsNode(Node):
         ros = config.ros
         self.kit = ad.rclpy_kit()
         self.convention = ad.get_convention(config.interfaces.output_convention)
-        self.encode_odometry = ad.OdometryEncoder(self.convention.name)
         self.read_imu = imu_reader(config.interfaces)
-        self.predictor = OutputPredictor(ros.buffer_s, jump_s=ros.imu_timeout_s)
-        self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
-        self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
-                       'nav/imu_bias/accel': (0.0, 0.0, 0.0)}
+        self._start()
         self.rejected = 0
         self.monitor = InputMonitor('ins_node', {'imu/data_raw': ros.imu_timeout_s,
                                                  'nav/odometry': ros.fused_timeout_s,
                                                  'nav/fix': ros.fused_timeout_s},
                                     required={'imu/data_raw'})
+        self.jumps = TimeJumps(self, self.restart)
         self.odometry_pub = self.create_publisher(
             self.kit.cls(topics.OUTPUTS['ins/odometry']), 'ins/odometry', ros.output_depth)
         self.diagnostics_pub = self.create_publisher(
@@ -80,6 +77,20 @@ class InsNode(Node):
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
         if subscribe:
             self._subscribe(input_qos(ros.input_reliability == 'reliable', ros.input_depth))
+
+    def _start(self):
+        """Build the predictor, the fused state being collected and the biases."""
+        self.encode_odometry = ad.OdometryEncoder(self.convention.name)
+        self.predictor = OutputPredictor(self.config.ros.buffer_s,
+                                         jump_s=self.config.ros.imu_timeout_s)
+        self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
+        self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
+                       'nav/imu_bias/accel': (0.0, 0.0, 0.0)}
+
+    def restart(self):
+        """Start afresh (``TimeJumps``): waiting for a fused state of the new replay."""
+        self._start()
+        self.monitor.clear()
 
     def _subscribe(self, qos):
         self.create_subscription(
@@ -165,7 +176,7 @@ class InsNode(Node):
                 'free_inertial_s': free, 'imu_rejected': self.predictor.rejected,
                 'imu_superseded': self.predictor.superseded,
                 'messages_rejected': self.rejected})
-        statuses = [status] + self.monitor.health(now)
+        statuses = [status] + self.monitor.health(now) + self.jumps.health()
         if self.monitor.timed_out('imu/data_raw', now):
             statuses[0] = HealthStatus('ins_node: predictor', ERROR, 'no IMU', status.values)
         self.diagnostics_pub.publish(ad.diagnostic_array(self.kit, now, statuses))

@@ -39,15 +39,19 @@ class Recorder(Node):
     def __init__(self, context, names):
         super().__init__('recorder', context=context)
         self.raw = {t: [] for t in names}
+        self.marks = []  # {topic: count} at the end of each replay (``replay_through``)
         self.kit = ad.rclpy_kit()
         for topic, store in self.raw.items():
             self.create_subscription(self.kit.cls(topics.OUTPUTS[topic]), topic, store.append,
                                      input_qos(True, 100000), raw=True)
 
-    def messages(self, topic):
-        """Return the messages received on ``topic``, deserialized."""
+    def messages(self, topic, replay=None):
+        """Return the messages received on ``topic`` (during one replay: 0, 1, …), deserialized."""
         cls = self.kit.cls(topics.OUTPUTS[topic])
-        return [deserialize_message(raw, cls) for raw in self.raw[topic]]
+        raw = self.raw[topic]
+        if replay is not None:
+            raw = raw[self.marks[replay - 1][topic] if replay else 0:self.marks[replay][topic]]
+        return [deserialize_message(m, cls) for m in raw]
 
     def messages_at(self, topic, index):
         """Return one received message of ``topic``, deserialized."""
@@ -88,19 +92,23 @@ QUEUE = 50000
 
 
 def last_stamp(topic, stamp_ns):
-    """Return a ``settle`` predicate: ``topic`` has a message stamped at/after ``stamp_ns``."""
+    """Return a ``settle`` predicate: ``topic`` has a message stamped at/after ``stamp_ns``.
+
+    The latest message counts only if it came in the replay under way (``Recorder.marks``).
+    """
     def done(recorder):
-        if not recorder.raw[topic]:
+        if len(recorder.raw[topic]) <= (recorder.marks[-1][topic] if recorder.marks else 0):
             return False
         return ad.stamp_to_ns(recorder.messages_at(topic, -1).header.stamp) >= stamp_ns
     return done
 
 
 def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, rate,
-                   done=None):
+                   done=None, times=1):
     """Start ``nodes`` ({name: ros args}), replay ``inputs`` of the bag, record ``outputs``.
 
-    ``done``: see ``Recorder.settle``.
+    ``done``: see ``Recorder.settle``. The bag is replayed ``times`` times into the same
+    nodes, each replay once the nodes have settled from the one before.
 
     Returns the recorder, the replay's printed counts and {node: (exit code, output)}.
     """
@@ -116,11 +124,13 @@ def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, 
         while any(recorder.count_publishers(t) < 1 for t in outputs):
             assert time.monotonic() < deadline, 'the nodes never advertised their outputs'
             time.sleep(0.05)
-        player = launch('model-aided-nav', 'replay', str(bag_path), '--rate', str(rate),
-                        '--depth', str(QUEUE), '--topics', *inputs, '--wait-for', *wait_for)
-        played = player.communicate(timeout=900)[0]
-        assert player.returncode == 0, played
-        recorder.settle(timeout_s=600.0, done=done)
+        for _ in range(times):
+            player = launch('model-aided-nav', 'replay', str(bag_path), '--rate', str(rate),
+                            '--depth', str(QUEUE), '--topics', *inputs, '--wait-for', *wait_for)
+            played = player.communicate(timeout=900)[0]
+            assert player.returncode == 0, played
+            recorder.settle(timeout_s=600.0, done=done)
+            recorder.marks.append({t: len(m) for t, m in recorder.raw.items()})
         codes = {name: stop(p) for name, p in processes.items()}
     finally:
         executor.shutdown()
