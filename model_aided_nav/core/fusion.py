@@ -49,6 +49,11 @@ class ImuNoise:
     gap_s: float = param(0.5, unit='s', lo=0.001,
                          doc='longer gaps are bridged and reported; a lone sample stamped '
                              'this far ahead is a wild stamp')
+    gap_attitude_rw_deg_rt_s: float = param(
+        1.0, unit='deg/sqrt(s)', lo=0.0,
+        doc='while a gap is bridged: attitude random walk of the motion the held sample misses')
+    gap_velocity_rw_m_s_rt_s: float = param(
+        0.1, unit='m/s/sqrt(s)', lo=0.0, doc='the same, of velocity')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -168,11 +173,19 @@ class FusionConfig:
         0.1, unit='s', lo=0.0, hi=1.0, doc='P is propagated over up to this long with one '
         'transition matrix (and at every measurement); 0: at every IMU step')
 
-    def process_noise(self, inflated=False):
-        """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn."""
+    def process_noise(self, inflated=False, bridged=False):
+        """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn.
+
+        ``bridged``: over the steps that bridge an IMU gap, holding the last sample, the
+        motion it misses adds the ``imu.gap_*`` random walks to the IMU's own noise.
+        """
         i, c, m = self.imu, self.colored, self.model
+        vrw, arw = i.accel_vrw_m_s_rt_h / 60.0, i.gyro_arw_deg_rt_h * DEG / 60.0
+        if bridged:
+            vrw, arw = math.hypot(vrw, i.gap_velocity_rw_m_s_rt_s), \
+                math.hypot(arw, i.gap_attitude_rw_deg_rt_s * DEG)
         return eskf.ProcessNoise(
-            accel_vrw=i.accel_vrw_m_s_rt_h / 60.0, gyro_arw=i.gyro_arw_deg_rt_h * DEG / 60.0,
+            accel_vrw=vrw, gyro_arw=arw,
             gyro_bias_sigma=i.gyro_bias_deg_h * DEG / 3600.0, gyro_bias_tau_s=i.gyro_bias_tau_s,
             accel_bias_sigma=i.accel_bias_ug * 9.80665e-6, accel_bias_tau_s=i.accel_bias_tau_s,
             model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma_m_s,
@@ -212,30 +225,31 @@ class _Anchor:
     """Where the covariance was last computed: ``P`` with the nominal state at that time.
 
     The covariance of a later time is ``Φ P Φᵀ + Qd`` over the time elapsed since, with one
-    ``F`` built at ``nominal`` (``Fusion._propagated``). ``inflated`` is the noise level of the
-    steps that follow (None until the first one).
+    ``F`` built at ``nominal`` (``Fusion._propagated``). ``level`` is the process noise of the
+    steps that follow, ``(inflated, bridged)`` (None until the first one).
     """
 
-    __slots__ = ('P', 'nominal', 'inflated')
+    __slots__ = ('P', 'nominal', 'level')
 
-    def __init__(self, P, nominal, inflated=None):
-        self.P, self.nominal, self.inflated = P, nominal, inflated
+    def __init__(self, P, nominal, level=None):
+        self.P, self.nominal, self.level = P, nominal, level
 
 
 class _Step:
     """One IMU step of the history: the state after the step, before its measurements.
 
     Its covariance is ``anchor`` propagated over ``elapsed`` seconds. ``inflated`` is the
-    noise level (Algorithm 1) in force over the step.
+    noise level (Algorithm 1) in force over the step, ``bridged`` whether it bridges a gap.
     """
 
-    __slots__ = ('t', 'imu', 'nominal', 'anchor', 'elapsed', 'measurements', 'inflated')
+    __slots__ = ('t', 'imu', 'nominal', 'anchor', 'elapsed', 'measurements', 'inflated',
+                 'bridged')
 
-    def __init__(self, t, imu, nominal, anchor, elapsed, inflated=False):
+    def __init__(self, t, imu, nominal, anchor, elapsed, inflated=False, bridged=False):
         self.t, self.imu, self.nominal = t, imu, nominal
         self.anchor, self.elapsed = anchor, elapsed
         self.measurements = []
-        self.inflated = inflated
+        self.inflated, self.bridged = inflated, bridged
 
 
 class Fusion:
@@ -250,9 +264,12 @@ class Fusion:
     def __init__(self, config):
         self.config = config
         self.noise = config.process_noise()
-        # Nominal and in-a-turn process models (Algorithm 1), keyed by "inflated".
+        # Nominal and in-a-turn noise (Algorithm 1), keyed by "inflated"; the process models
+        # also by "bridged" (an IMU gap), as ``_Anchor.level``.
         self.noises = {False: self.noise, True: config.process_noise(inflated=True)}
-        self.processes = {k: eskf.ProcessModel(n) for k, n in self.noises.items()}
+        self.processes = {(inflated, bridged): eskf.ProcessModel(config.process_noise(
+            inflated=inflated, bridged=bridged)) for inflated in (False, True)
+            for bridged in (False, True)}
         m = config.model
         self.noise_level = NoiseLevel(m.rudder_threshold_deg * DEG, m.settle_s)
         self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
@@ -326,7 +343,7 @@ class Fusion:
     def _propagated(self, anchor, elapsed, imu_raw):
         """``anchor.P`` propagated over ``elapsed`` s, F at the anchor's state and this sample."""
         nominal = anchor.nominal
-        process = self.processes[bool(anchor.inflated)]
+        process = self.processes[anchor.level or (False, False)]
         f = np.array([imu_raw[3] - nominal.b_a[0], imu_raw[4] - nominal.b_a[1],
                       imu_raw[5] - nominal.b_a[2]])
         Phi, Qd = eskf.discretize(process.F(nominal, f), process.Qc, elapsed)
@@ -375,7 +392,8 @@ class Fusion:
         stats.applied += 1
         stats.last_stamp = t
         # A gap is crossed in steps of the nominal period holding the last sample; each is a
-        # history step, so measurements stamped inside the gap land at their own time.
+        # history step, so measurements stamped inside the gap land at their own time, and
+        # the covariance grows by what the held sample misses (``imu.gap_*``).
         n = 1
         if dt > self.config.imu.gap_s:
             self.gap_bridges += 1
@@ -385,11 +403,11 @@ class Fusion:
             end = values if i == n else last
             t_step = t_last + dt * i / n
             inflated = self._inflated(t_step)
-            self._advance(self._previous_imu, last, end, dt / n, inflated)
+            self._advance(self._previous_imu, last, end, dt / n, inflated, n > 1)
             self._previous_imu = last
             self.t = t_step
             self.history.append(_Step(self.t, end, self.nominal, self._anchor, self._elapsed,
-                                      inflated))
+                                      inflated, n > 1))
         self._last_imu = (t, values)
         self.t = t
         self._release_pending()
@@ -417,18 +435,18 @@ class Fusion:
     def _inflated(self, t):
         return self.config.model.switching and self.noise_level.inflated(t)
 
-    def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False):
+    def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False, bridged=False):
         """One IMU step of the nominal state; the covariance when a period is full.
 
         P is computed at the end of the step when ``covariance_period_s`` has elapsed since
-        the anchor (every step with 0), before the step when the noise level changes.
+        the anchor (every step with 0), before the step when the process noise changes.
         """
-        anchor = self._anchor
-        if anchor.inflated is None or self._elapsed == 0.0:
-            anchor.inflated = inflated
-        elif anchor.inflated != inflated:
+        anchor, level = self._anchor, (inflated, bridged)
+        if anchor.level is None or self._elapsed == 0.0:
+            anchor.level = level
+        elif anchor.level != level:
             self._reanchor()
-            self._anchor.inflated = inflated
+            self._anchor.level = level
         a, b = self._corrected(a_raw), self._corrected(b_raw)
         previous = None if previous_raw is None else self._corrected(previous_raw)
         nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
@@ -588,7 +606,7 @@ class Fusion:
             if i > index:
                 previous = self.history[i - 2].imu if i >= 2 else None
                 self._advance(previous, self.history[i - 1].imu, step.imu,
-                              step.t - self.history[i - 1].t, step.inflated)
+                              step.t - self.history[i - 1].t, step.inflated, step.bridged)
                 step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, \
                     self._elapsed
             for measurement in sorted(step.measurements, key=lambda m: m[1].t):

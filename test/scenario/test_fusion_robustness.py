@@ -8,7 +8,7 @@ the truth at the end.
 import numpy as np
 import pytest
 
-from faults import FIXTURE, faulty_bag
+from faults import FIXTURE, faulty_bag, shifted_stamp
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.evaluation import track
@@ -62,6 +62,34 @@ def test_the_estimate_stays_finite_and_close(faulty_run):
     assert all(np.all(np.isfinite(o.p_n)) and np.all(np.isfinite(o.P_pose)) for o in odometry)
     errors = track(out)
     assert errors.horizontal[-100:].max() < 3.0
+
+
+def test_after_a_silent_minute_the_fixes_are_taken_again(tmp_path):
+    """Every topic silent for a minute (a logger or computer stall) from 90 s on.
+
+    The filter bridges the gap holding the last IMU sample; the truth resumes where it
+    stopped, so the bridged estimate is ~90 m off. Its covariance must have grown with the
+    motion the held sample missed (``imu.gap_*``), so that the fixes and DVL after the gap
+    are taken, not gated as wild points: without that, 26 of the 30 fixes after it were
+    gated and the estimate was still 86 m off at the end.
+    """
+    with BagReader(FIXTURE) as bag, \
+            BagWriter(tmp_path / 'stall', custom_data=bag.custom_data) as out:
+        resumed = bag.start_ns * 1e-9 + 150.0
+        for r in bag.records(list(bag.topics)):
+            late = r.t_recv_ns - bag.start_ns > 90e9
+            out.write(r.topic, r.t_recv_ns + int(late * 60e9),
+                      shifted_stamp(r.msg, 60.0) if late else r.msg)
+    baseline = run_offline(FIXTURE, tmp_path / 'base', NavConfig())['stats']
+    stats = run_offline(tmp_path / 'stall', tmp_path / 'out', NavConfig())['stats']
+    assert stats['fix']['rejected_gate'] == baseline['fix']['rejected_gate']
+    assert stats['dvl']['rejected_gate'] == baseline['dvl']['rejected_gate']
+    errors = track(tmp_path / 'out')
+    after = errors.t >= resumed
+    assert errors.horizontal[~after].max() < 10.0 < errors.horizontal[after][0]
+    t = errors.t[after] - errors.t[after][0]
+    assert errors.horizontal[after][t > 5.0].max() < 2.0, errors.horizontal[after][t > 5.0].max()
+    assert errors.horizontal[-100:].max() < 1.0
 
 
 def test_missing_optional_topics_degrade_and_are_reported(tmp_path):

@@ -10,6 +10,7 @@ from model_aided_nav.core.fusion import Fusion, FusionConfig
 from model_aided_nav.core.types import DepthSample, ImuSample, VelocitySample
 
 LAT = math.radians(59.5)
+DEG = math.pi / 180.0
 
 
 def level_imu(t):
@@ -61,6 +62,37 @@ def test_a_measurement_stamped_inside_an_imu_gap_lands_at_its_own_time():
     assert fusion.gap_bridges == 1
     step = next(s for s in fusion.history if s.measurements)
     assert abs(step.t - 3.0) < 0.011
+
+
+def test_a_bridged_gap_grows_the_covariance_by_the_motion_the_held_sample_misses():
+    """Over a 30-s gap the heading and velocity 1σ grow by the ``imu.gap_*`` random walks."""
+    runs = {}
+    for gap in (False, True):
+        fusion = started()
+        for k in range(1, 101):
+            fusion.imu(level_imu(0.01 * k))
+        end = 31.0 if gap else 1.0
+        for k in range(1, 101):  # one more second, after the gap or not
+            fusion.imu(level_imu(end + 0.01 * k))
+        runs[gap] = np.diag(fusion.P)
+    imu = FusionConfig().imu
+    heading = math.sqrt(runs[True][8] - runs[False][8])
+    down = math.sqrt(runs[True][5] - runs[False][5])
+    north = math.sqrt(runs[True][3] - runs[False][3])
+    # 30 s of bridging at 1 deg/√s and 0.1 m/s/√s (the IMU's own noise is orders smaller).
+    # Level, heading and the down velocity grow by their own walk alone; the horizontal
+    # velocity far more, as tilt errors turn gravity into it.
+    assert abs(heading - imu.gap_attitude_rw_deg_rt_s * DEG * math.sqrt(30.0)) < 0.02 * heading
+    assert abs(down - imu.gap_velocity_rw_m_s_rt_s * math.sqrt(30.0)) < 0.02 * down
+    assert north > 10 * down
+    # Steps outside the gap are not bridged: the noise returns to the IMU's own.
+    fusion = started()
+    fusion.imu(level_imu(0.01))
+    fusion.imu(level_imu(2.0))
+    fusion.imu(level_imu(2.01))  # confirms the gap: 0.01 to 2 s is bridged, then a step
+    bridged = [round(s.t, 6) for s in fusion.history if s.bridged]
+    assert len(bridged) == 199 and bridged[0] == 0.02 and bridged[-1] == 2.0
+    assert not fusion.history[-1].bridged
 
 
 def test_a_measurement_stamped_in_a_gap_longer_than_the_history_is_stale_not_misplaced():
@@ -184,7 +216,7 @@ def test_the_covariance_period_changes_p_by_little_and_zero_is_every_step():
     # (0.1 s) computes P once over the 10 steps, F at the start.
     zero = started(config=replace(FusionConfig(), covariance_period_s=0.0))
     period = started()
-    process = zero.processes[False]
+    process = zero.processes[(False, False)]
     P, start, f = zero.P, zero.nominal, np.array([0.0, 0.0, -9.82])
     for k in range(1, 11):
         nominal = zero.nominal
