@@ -1,8 +1,8 @@
 """From input messages to the fusion core: the one place both fusion_node and ``run`` use.
 
 ``Ingest.handle(sensor, msg)`` converts a message with ``msg_adapters`` and hands it to the
-fusion core (or, before start-up, to the initializer). A message that cannot be converted is
-counted as invalid for its sensor; nothing raises.
+fusion core (or, before start-up and after the core dropped its state, to the initializer).
+A message that cannot be converted is counted as invalid for its sensor; nothing raises.
 """
 
 from functools import partial
@@ -49,6 +49,7 @@ class Ingest:
         self.fusion = fusion
         self.interfaces = i = config.interfaces
         self.use = set(use)
+        self.init_config = config.init
         self.initializer = None if fusion.initialized else Initializer(fusion, config.init)
         self.convert = {
             'imu': imu_reader(i),
@@ -95,3 +96,5 @@ class Ingest:
                 self.initializer.measurement(sensor, sample)
             return
         self.apply[sensor](sample)
+        if not self.fusion.initialized:  # it dropped its state (an IMU gap beyond the bridge)
+            self.initializer = Initializer(self.fusion, self.init_config)

@@ -13,9 +13,12 @@ Robustness. Non-finite or structurally bad samples are rejected by the adapters 
 counted. IMU samples that repeat or go back in time are rejected; a gap longer than
 ``imu_gap_s`` is bridged by sub-steps holding the last sample, and reported, once the next
 sample confirms it: a lone sample stamped that far ahead is a wild stamp, dropped
-(``core.stamps``). χ² gating per sensor: after ``reacquire_after`` consecutive rejections the
-next sample is accepted with its noise inflated to the gate, so a filter that drifted
-re-acquires instead of ignoring a sensor forever.
+(``core.stamps``). Beyond ``imu.max_bridge_s`` the INS has nothing left to carry (and
+bridging a clock step of a day would take minutes): the state is dropped and the filter starts
+again through the initializer, as at start-up. χ² gating per sensor: after
+``reacquire_after`` consecutive rejections the next sample is accepted with its noise
+inflated to the gate, so a filter that drifted re-acquires instead of ignoring a sensor
+forever.
 """
 
 from collections import Counter, deque
@@ -54,6 +57,9 @@ class ImuNoise:
         doc='while a gap is bridged: attitude random walk of the motion the held sample misses')
     gap_velocity_rw_m_s_rt_s: float = param(
         0.1, unit='m/s/sqrt(s)', lo=0.0, doc='the same, of velocity')
+    max_bridge_s: float = param(
+        120.0, unit='s', lo=0.001, doc='a longer gap is not bridged: the filter starts again '
+        'as at start-up (a clock step, a stall the INS cannot carry)')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -289,6 +295,7 @@ class Fusion:
         self.seeded_from_truth = False
         self.waiting = ''  # what the initializer still needs, for diagnostics
         self.gap_bridges = 0
+        self.gap_restarts = 0  # gaps longer than imu.max_bridge_s: the state was dropped
         self.pending = []
         self.R_dvl_b = frames.euler_to_rotmat(*(a * DEG for a in config.dvl.alignment_rpy_deg))
         self._thresholds = {}
@@ -395,6 +402,9 @@ class Fusion:
         # history step, so measurements stamped inside the gap land at their own time, and
         # the covariance grows by what the held sample misses (``imu.gap_*``).
         n = 1
+        if dt > self.config.imu.max_bridge_s:
+            self._lose(t, values, dt)
+            return
         if dt > self.config.imu.gap_s:
             self.gap_bridges += 1
             stats.notes['last_gap_s'] = round(dt, 3)
@@ -411,6 +421,21 @@ class Fusion:
         self._last_imu = (t, values)
         self.t = t
         self._release_pending()
+
+    def _lose(self, t, values, gap_s):
+        """Drop the state after an IMU gap too long to bridge; ``Ingest`` starts it again."""
+        self.gap_restarts += 1
+        imu = self.stats['imu']
+        imu.notes['last_gap_s'] = round(gap_s, 3)
+        for measurement in self.pending:  # waited for the IMU: dropped with the state
+            self.stats[measurement[0]].rejected_stale += 1
+        self.nominal, self._anchor, self._elapsed = None, None, 0.0
+        self._P_cache = (None, None, None)
+        self.history.clear()
+        self.pending = []
+        self._previous_imu, self._last_imu, self._imu_now = None, (t, values), None
+        self.t = t
+        self.waiting = f'waiting for initialization after an IMU gap of {gap_s:.0f} s'
 
     def _release_pending(self):
         """Insert the measurements that were stamped ahead of the IMU, now that it caught up."""
@@ -697,6 +722,7 @@ class Fusion:
                       'last_nis': s.last_nis, 'age_s': float('nan') if age is None else age,
                       **s.notes}
             out.append(HealthStatus(f'fusion: {name}', level, message, values))
+        gaps = {'imu_gaps_bridged': self.gap_bridges, 'restarts_after_gap': self.gap_restarts}
         if self.initialized:
             eig = float(np.linalg.eigvalsh(self.P).min())
             finite = bool(np.all(np.isfinite(self.P)))
@@ -705,11 +731,11 @@ class Fusion:
             out.append(HealthStatus('fusion: filter', level, 'ok' if level == OK else
                                     'covariance not positive definite',
                                     {'min_eigenvalue': eig, 'horizontal_sigma_m': sigma_h,
-                                     'imu_gaps_bridged': self.gap_bridges,
+                                     **gaps,
                                      'model_noise': 'inflated' if self.history and
                                      self.history[-1].inflated else 'nominal',
                                      'seeded_from_truth': self.seeded_from_truth}))
         else:
             out.append(HealthStatus('fusion: filter', WARN, self.waiting or
-                                    'waiting for initialization', {}))
+                                    'waiting for initialization', gaps))
         return out

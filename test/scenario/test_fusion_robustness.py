@@ -64,6 +64,19 @@ def test_the_estimate_stays_finite_and_close(faulty_run):
     assert errors.horizontal[-100:].max() < 3.0
 
 
+def stalled(path, gap_s, at_s=90.0):
+    """Write the fixture stalled: every topic after ``at_s`` later by ``gap_s`` (s).
+
+    Returns the stamp (s) it resumes at.
+    """
+    with BagReader(FIXTURE) as bag, BagWriter(path, custom_data=bag.custom_data) as out:
+        for r in bag.records(list(bag.topics)):
+            late = r.t_recv_ns - bag.start_ns > at_s * 1e9
+            out.write(r.topic, r.t_recv_ns + int(late * gap_s * 1e9),
+                      shifted_stamp(r.msg, gap_s) if late else r.msg)
+        return bag.start_ns * 1e-9 + at_s + gap_s
+
+
 def test_after_a_silent_minute_the_fixes_are_taken_again(tmp_path):
     """Every topic silent for a minute (a logger or computer stall) from 90 s on.
 
@@ -73,13 +86,7 @@ def test_after_a_silent_minute_the_fixes_are_taken_again(tmp_path):
     are taken, not gated as wild points: without that, 26 of the 30 fixes after it were
     gated and the estimate was still 86 m off at the end.
     """
-    with BagReader(FIXTURE) as bag, \
-            BagWriter(tmp_path / 'stall', custom_data=bag.custom_data) as out:
-        resumed = bag.start_ns * 1e-9 + 150.0
-        for r in bag.records(list(bag.topics)):
-            late = r.t_recv_ns - bag.start_ns > 90e9
-            out.write(r.topic, r.t_recv_ns + int(late * 60e9),
-                      shifted_stamp(r.msg, 60.0) if late else r.msg)
+    resumed = stalled(tmp_path / 'stall', 60.0)
     baseline = run_offline(FIXTURE, tmp_path / 'base', NavConfig())['stats']
     stats = run_offline(tmp_path / 'stall', tmp_path / 'out', NavConfig())['stats']
     assert stats['fix']['rejected_gate'] == baseline['fix']['rejected_gate']
@@ -89,6 +96,27 @@ def test_after_a_silent_minute_the_fixes_are_taken_again(tmp_path):
     assert errors.horizontal[~after].max() < 10.0 < errors.horizontal[after][0]
     t = errors.t[after] - errors.t[after][0]
     assert errors.horizontal[after][t > 5.0].max() < 2.0, errors.horizontal[after][t > 5.0].max()
+    assert errors.horizontal[-100:].max() < 1.0
+
+
+def test_after_a_clock_step_of_a_day_the_filter_starts_again(tmp_path):
+    """Every stamp after 90 s a day later (the vehicle computer's clock set at the surface).
+
+    Bridging it would take 8.6 M IMU steps, minutes of a frozen node; beyond
+    ``imu.max_bridge_s`` the filter drops its state and starts again from the next fix,
+    leveling and compass, and says so.
+    """
+    resumed = stalled(tmp_path / 'stall', 86400.0)
+    run_offline(tmp_path / 'stall', tmp_path / 'out', NavConfig())
+    with BagReader(tmp_path / 'out') as bag:
+        last = [r.msg for r in bag.records(['diagnostics'])][-1]
+    filter_ = next(s for s in last.status if s.name == 'fusion: filter')
+    values = {kv.key: kv.value for kv in filter_.values}
+    assert values['restarts_after_gap'] == '1' and values['imu_gaps_bridged'] == '0'
+    errors = track(tmp_path / 'out')
+    after = errors.t >= resumed
+    assert 0.0 < errors.t[after][0] - resumed < 5.0  # a fix, a second of leveling
+    assert errors.horizontal[after].max() < 2.0
     assert errors.horizontal[-100:].max() < 1.0
 
 

@@ -95,6 +95,27 @@ def test_a_bridged_gap_grows_the_covariance_by_the_motion_the_held_sample_misses
     assert not fusion.history[-1].bridged
 
 
+def test_a_gap_beyond_the_bridge_drops_the_state_and_says_so():
+    """A clock step of a day is not bridged (8.6 M steps): the filter starts again."""
+    fusion = started()
+    for k in range(1, 101):
+        fusion.imu(level_imu(0.01 * k))
+    fusion.depth(DepthSample(t=5.0, depth=31.0, var=1e-4))  # waits for the IMU
+    fusion.imu(level_imu(86401.0))
+    assert fusion.initialized  # a lone stamp a day ahead may be wild: held
+    fusion.imu(level_imu(86401.01))  # confirms it
+    assert not fusion.initialized and fusion.gap_restarts == 1 and fusion.gap_bridges == 0
+    assert not fusion.history and not fusion.pending
+    assert fusion.stats['depth'].rejected_stale == 1
+    status = next(s for s in fusion.health(86401.01) if s.name == 'fusion: filter')
+    assert 'after an IMU gap of 86400 s' in status.message
+    assert status.values['restarts_after_gap'] == 1
+    # Started again (here by hand; ``Ingest`` does it with the initializer), it navigates.
+    fusion.initialize(86401.01, started().nominal.nav)
+    fusion.imu(level_imu(86401.02))
+    assert fusion.stats['imu'].applied == 102 and fusion.t == 86401.02
+
+
 def test_a_measurement_stamped_in_a_gap_longer_than_the_history_is_stale_not_misplaced():
     fusion = started(config=replace(FusionConfig(), history_s=2.0))
     for k in range(1, 101):
