@@ -95,7 +95,7 @@ class FusionNode(Node):
                                      partial(self.on_message, topic, sensor), qos,
                                      event_callbacks=input_events(self, topic, self.monitor),
                                      raw=sensor == 'imu')  # CDR bytes: imu_reader decodes
-        self.create_timer(1.0 / ros.status_rate_hz, self.report_when_imu_stops)
+        self.create_timer(1.0 / ros.status_rate_hz, self.report_when_not_navigating)
         # Reception times are wall-clock, so is the timer that releases messages when the
         # inputs go quiet (a sim clock stops with the replay).
         self.create_timer(ros.reorder_window_s, self.release_without_imu, clock=Clock())
@@ -168,10 +168,14 @@ class FusionNode(Node):
                                             f'{self.internal_errors} messages raised', {}))
         return statuses
 
-    def report_when_imu_stops(self):
-        """Publish diagnostics from the timer while no IMU sample drives the outputs."""
-        if self.monitor.timed_out('imu/data_raw', seconds(self)):
-            t = self.fusion.t if self.fusion.t is not None else seconds(self)
+    def report_when_not_navigating(self):
+        """Publish diagnostics from the timer while no IMU step drives the outputs.
+
+        The IMU stopped, or the filter waits for what it starts from (at start-up, after a
+        gap beyond ``imu.max_bridge_s``): the operator sees what it waits for.
+        """
+        if not self.fusion.initialized or self.monitor.timed_out('imu/data_raw', seconds(self)):
+            t = self.fusion.t if self.fusion.initialized else seconds(self)
             self.publishers_['diagnostics'].publish(ad.diagnostic_array(
                 self.kit, t, self.fusion.health(t) + self.input_health()))
 
