@@ -8,6 +8,10 @@ it restarts from it and re-integrates the buffered samples after ``t_f`` with th
 agree to rounding. Between fused states (or when they stop coming) it is a free-inertial INS
 and says so through ``free_inertial_s``.
 
+An IMU gap longer than ``max_gap_s`` is not integrated across (one step of a clock set a day
+ahead moved the output 130 km): the state is dropped until the next fused one, as the filter
+drops its own beyond ``imu.max_bridge_s``.
+
 Position is carried as the fused map position plus the INS displacement since the fused state
 (local NED about the fused point), so the predictor needs no map datum of its own.
 """
@@ -28,8 +32,8 @@ class OutputPredictor:
     ``reset(t, nav, b_g, b_a, p_map_n)`` with fused states; read ``nav``, ``p_map_n()``.
     """
 
-    def __init__(self, buffer_s=2.0, jump_s=0.5):
-        self.buffer_s = buffer_s
+    def __init__(self, buffer_s=2.0, jump_s=0.5, max_gap_s=120.0):
+        self.buffer_s, self.max_gap_s = buffer_s, max_gap_s
         self._jumps = ForwardJumps(jump_s)
         self.samples = deque()
         self.nav = None
@@ -39,6 +43,7 @@ class OutputPredictor:
         self.anchor = None  # (earth.NedFrame at the fused point, its map position p_n)
         self.rejected = 0
         self.superseded = 0  # samples older than a fused state that arrived before them
+        self.dropped = 0  # states dropped at a gap longer than max_gap_s
         self._last = None  # (previous raw, last raw) samples integrated up to ``t``
 
     @property
@@ -69,6 +74,10 @@ class OutputPredictor:
         if self.samples and t <= self.samples[-1][0]:
             self.rejected += 1
             return False
+        if self.nav is not None and t - self.t > self.max_gap_s:
+            self.dropped += 1
+            self.nav = self.t = self.t_fused = None
+            self.samples.clear()
         self.samples.append((t, values))
         while self.samples[-1][0] - self.samples[0][0] > self.buffer_s:
             self.samples.popleft()

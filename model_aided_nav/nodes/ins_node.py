@@ -38,6 +38,9 @@ class InsRos(NodeRos):
     imu_timeout_s: float = param(0.5, unit='s', lo=0.01,
                                  doc='no IMU for longer: reported; a lone sample stamped '
                                      'this far ahead is a wild stamp')
+    max_gap_s: float = param(120.0, unit='s', lo=0.01,
+                             doc='a longer IMU gap drops the state until the next fused one '
+                                 '(fusion_node drops its own beyond imu.max_bridge_s)')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -81,8 +84,9 @@ class InsNode(Node):
     def _start(self):
         """Build the predictor, the fused state being collected and the biases."""
         self.encode_odometry = ad.OdometryEncoder(self.convention.name)
-        self.predictor = OutputPredictor(self.config.ros.buffer_s,
-                                         jump_s=self.config.ros.imu_timeout_s)
+        ros = self.config.ros
+        self.predictor = OutputPredictor(ros.buffer_s, jump_s=ros.imu_timeout_s,
+                                         max_gap_s=ros.max_gap_s)
         self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
         self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
                        'nav/imu_bias/accel': (0.0, 0.0, 0.0)}
@@ -167,7 +171,8 @@ class InsNode(Node):
         now = seconds(self)
         free = self.predictor.free_inertial_s()
         if free is None:
-            status = HealthStatus('ins_node: predictor', WARN, 'waiting for a fused state', {})
+            status = HealthStatus('ins_node: predictor', WARN, 'waiting for a fused state',
+                                  {'dropped_after_gap': self.predictor.dropped})
         else:
             timeout = self.config.ros.fused_timeout_s
             level, message = (OK, 'following fusion') if free <= timeout else \

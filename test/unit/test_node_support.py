@@ -109,6 +109,27 @@ def test_predictor_drops_a_lone_wild_stamp_and_keeps_integrating():
     assert predictor.rejected == 1 and predictor.t == stream[-1][0]
 
 
+def test_predictor_drops_its_state_at_a_gap_it_cannot_carry():
+    stream = list(imu_stream(100))
+    predictor = reset_after(stream[:50], 0.49)
+    day = [(t + 86400.0, values) for t, values in stream[50:]]
+    assert not predictor.imu(*day[0])  # held: a gap or a wild stamp
+    assert predictor.imu(*day[1])  # a gap, confirmed: a day is not integrated in one step
+    assert not predictor.ready and predictor.free_inertial_s() is None
+    assert predictor.dropped == 1 and len(predictor.samples) == 2
+    nav = strapdown.NavState.from_arrays(math.radians(59), math.radians(10), -30.0,
+                                         [1.0, 0.0, 0.0], [0, 0, 0, 1])
+    predictor.reset(day[1][0], nav, np.zeros(3), np.zeros(3), np.zeros(3))
+    for t, values in day[2:]:
+        assert predictor.imu(t, values)
+    assert predictor.ready and predictor.t == day[-1][0]
+    # Under max_gap_s, a gap is integrated across, free-inertial, as before.
+    predictor = reset_after(stream[:50], 0.49)
+    predictor.imu(60.0, stream[50][1])
+    predictor.imu(60.01, stream[51][1])
+    assert predictor.ready and predictor.dropped == 0 and predictor.t == 60.01
+
+
 def test_monitor_reports_rate_age_timeouts_and_losses():
     monitor = InputMonitor('n', {'imu': 0.5, 'fix': None, 'dvl': 2.0}, required={'imu'})
     for k in range(101):
