@@ -8,9 +8,11 @@ it restarts from it and re-integrates the buffered samples after ``t_f`` with th
 agree to rounding. Between fused states (or when they stop coming) it is a free-inertial INS
 and says so through ``free_inertial_s``.
 
-An IMU gap longer than ``max_gap_s`` is not integrated across (one step of a clock set a day
-ahead moved the output 130 km): the state is dropped until the next fused one, as the filter
-drops its own beyond ``imu.max_bridge_s``.
+A gap (longer than ``jump_s``) is crossed as the filter bridges it, in steps of the IMU's
+nominal period (``rate_hz``) holding the last sample; one step across it was 9 m off the
+filter after 60 s (on a slow turn) and NaN after a day. A gap longer than ``max_gap_s`` is not
+crossed: the state is dropped until the next fused one, as the filter drops its own beyond
+``imu.max_bridge_s``.
 
 Position is carried as the fused map position plus the INS displacement since the fused state
 (local NED about the fused point), so the predictor needs no map datum of its own.
@@ -32,8 +34,9 @@ class OutputPredictor:
     ``reset(t, nav, b_g, b_a, p_map_n)`` with fused states; read ``nav``, ``p_map_n()``.
     """
 
-    def __init__(self, buffer_s=2.0, jump_s=0.5, max_gap_s=120.0):
-        self.buffer_s, self.max_gap_s = buffer_s, max_gap_s
+    def __init__(self, buffer_s=2.0, jump_s=0.5, max_gap_s=120.0, rate_hz=100.0):
+        self.buffer_s, self.jump_s, self.max_gap_s, self.rate_hz = \
+            buffer_s, jump_s, max_gap_s, rate_hz
         self._jumps = ForwardJumps(jump_s)
         self.samples = deque()
         self.nav = None
@@ -109,8 +112,14 @@ class OutputPredictor:
         if last is None:  # nothing before the fused stamp: hold this sample over the interval
             last = values
         a, b = self._corrected(last), self._corrected(values)
-        mid = strapdown.midpoint(self._corrected(previous), a, b)
-        self.nav = strapdown.step(self.nav, a, mid, b, t - self.t)
+        previous = self._corrected(previous)
+        dt = t - self.t
+        n = 1 if dt <= self.jump_s else math.ceil(dt * self.rate_hz)
+        for i in range(1, n + 1):  # as Fusion bridges a gap
+            end = b if i == n else a
+            self.nav = strapdown.step(self.nav, a, strapdown.midpoint(previous, a, end), end,
+                                      dt / n)
+            previous = a
         self.t = t
         self._last = (last, values)
 

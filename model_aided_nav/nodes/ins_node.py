@@ -38,6 +38,8 @@ class InsRos(NodeRos):
     imu_timeout_s: float = param(0.5, unit='s', lo=0.01,
                                  doc='no IMU for longer: reported; a lone sample stamped '
                                      'this far ahead is a wild stamp')
+    imu_rate_hz: float = param(100.0, unit='Hz', lo=1.0, doc='a gap is crossed in steps of '
+                               'its period, as fusion_node does (fusion.imu.rate_hz)')
     max_gap_s: float = param(120.0, unit='s', lo=0.01,
                              doc='a longer IMU gap drops the state until the next fused one '
                                  '(fusion_node drops its own beyond imu.max_bridge_s)')
@@ -86,7 +88,7 @@ class InsNode(Node):
         self.encode_odometry = ad.OdometryEncoder(self.convention.name)
         ros = self.config.ros
         self.predictor = OutputPredictor(ros.buffer_s, jump_s=ros.imu_timeout_s,
-                                         max_gap_s=ros.max_gap_s)
+                                         max_gap_s=ros.max_gap_s, rate_hz=ros.imu_rate_hz)
         self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
         self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
                        'nav/imu_bias/accel': (0.0, 0.0, 0.0)}

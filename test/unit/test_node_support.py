@@ -123,11 +123,29 @@ def test_predictor_drops_its_state_at_a_gap_it_cannot_carry():
     for t, values in day[2:]:
         assert predictor.imu(t, values)
     assert predictor.ready and predictor.t == day[-1][0]
-    # Under max_gap_s, a gap is integrated across, free-inertial, as before.
-    predictor = reset_after(stream[:50], 0.49)
-    predictor.imu(60.0, stream[50][1])
-    predictor.imu(60.01, stream[51][1])
-    assert predictor.ready and predictor.dropped == 0 and predictor.t == 60.01
+
+
+def test_predictor_crosses_a_gap_as_the_filter_bridges_it():
+    """A 60-s gap in steps of the IMU period holding the last sample: the filter's state.
+
+    (In one step across it, the predictor was 9.2 m north of the filter, on a 0.02 rad/s turn.)
+    """
+    fusion = Fusion(NavConfig().fusion)
+    fusion.initialize(0.0, strapdown.NavState.from_arrays(
+        math.radians(59), math.radians(10), -30.0, [1.0, 0.5, 0.0], [0, 0, 0, 1]))
+    predictor = OutputPredictor()
+    stream = list(imu_stream(100))
+    stream = stream[:50] + [(t + 60.0, values) for t, values in stream[50:]]
+    for t, values in stream[:50]:
+        fusion.imu(ImuSample(t=t, omega_ib_b=values[:3], f_ib_b=values[3:]))
+        predictor.imu(t, values)
+    predictor.reset(0.49, fusion.nominal.nav, np.zeros(3), np.zeros(3), np.zeros(3))
+    for t, values in stream[50:]:
+        fusion.imu(ImuSample(t=t, omega_ib_b=values[:3], f_ib_b=values[3:]))
+        predictor.imu(t, values)
+    assert fusion.gap_bridges == 1 and predictor.dropped == 0
+    assert predictor.t == fusion.t == stream[-1][0]
+    np.testing.assert_allclose(predictor.nav, fusion.nominal.nav, rtol=0, atol=1e-9)
 
 
 def test_monitor_reports_rate_age_timeouts_and_losses():
