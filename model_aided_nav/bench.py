@@ -235,7 +235,7 @@ def per_call(n=2000, bag=None):
     c = config.fusion
     imu = (1e-5, -2e-5, 3e-5, 0.01, -0.02, -9.81)
     nav, nominal = fusion.nominal.nav, fusion.nominal
-    process = fusion.processes[False]
+    process = fusion.processes[(False, False)]
     f_b = np.array(imu[3:])
     P = fusion.P.copy()
 
