@@ -1,4 +1,4 @@
-"""Wild forward stamps: a sample that jumps ahead of its stream waits for the next to confirm it.
+"""Stamps that jump: forward, held until the next sample; back, confirmed by what follows.
 
 A stream that rejects whatever is stamped at or before its last sample (the IMU in the filter
 and in the output predictor) is at the mercy of one wild stamp: a single IMU message stamped
@@ -19,6 +19,10 @@ One wild sample is caught this way; a burst of wild stamps that run on from each
 indistinguishable from a clock step and passes as one.
 
 Stamps that go back or repeat pass through: the stream's own stale check deals with them.
+When the clock they come from was set back (a bag replayed again without ``/clock``, a vehicle
+clock stepped back) that check takes nothing until the stamps pass the old ones;
+``BackSteps`` tells a step from a glitch (``faults``: a second stamped 30 s back, then the
+stream as before) by ``confirm_s`` of samples behind, in order among themselves.
 """
 
 import math
@@ -57,3 +61,52 @@ class ForwardJumps:
         out.append((t, item))
         self.last = max(self.last, t)
         return out, wild
+
+
+class BackSteps:
+    """Confirm that a stream's clock stepped back: ``push(t)`` is True once it did.
+
+    Confirmed when the samples stamped more than ``step_s`` before the newest one so far have
+    run on, each after the one before and within ``step_s`` of it, for ``confirm_s``; a
+    sample back at the stream as it was ends the run. After a confirmed step the stream
+    starts anew from it. A stamp more than ``step_s`` ahead becomes the newest only once the
+    next sample follows it (as in ``ForwardJumps``): one wild stamp an hour ahead made the
+    whole stream after it look an hour behind.
+    """
+
+    def __init__(self, step_s, confirm_s):
+        self.step_s, self.confirm_s = float(step_s), float(confirm_s)
+        self.last_step_s = None  # how far back the last confirmed step went
+        self.reset()
+
+    def reset(self):
+        """Forget the stream (its owner started afresh)."""
+        self.newest = -math.inf
+        self.ahead = None  # a stamp jumping ahead, until the next sample says gap or wild
+        self.run = None  # (first, last) stamp of the samples behind
+
+    def push(self, t):
+        """Take a stamp (s); True when it confirms a step back."""
+        if not math.isfinite(t):
+            return False
+        if self.ahead is not None:
+            if self.ahead < t <= self.ahead + self.step_s:
+                self.newest = self.ahead  # the stream went on from it: a gap
+            self.ahead = None
+        if t > self.newest + self.step_s > -math.inf:
+            self.ahead = t
+            return False
+        if t >= self.newest - self.step_s:
+            self.newest = max(self.newest, t)
+            self.run = None
+            return False
+        if self.run is None or not self.run[1] < t <= self.run[1] + self.step_s:
+            self.run = (t, t)
+        else:
+            self.run = (self.run[0], t)
+        if self.run[1] - self.run[0] < self.confirm_s:
+            return False
+        self.last_step_s = self.newest - self.run[0]
+        self.reset()
+        self.newest = t
+        return True

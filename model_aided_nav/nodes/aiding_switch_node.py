@@ -88,6 +88,7 @@ class AidingSwitchNode(Node):
         """Route one message; publish what the switch selects. Never raises."""
         self.monitor.seen(topic, seconds(self))
         try:
+            self.jumps.stamp(topic, ad.stamp_to_sec(msg.header.stamp))
             for name, out in self.io.handle(topic, msg):
                 self.publishers_[name].publish(out)
                 if name == switch_io.SOURCE:

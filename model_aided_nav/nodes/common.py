@@ -34,14 +34,17 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
+from msg_adapters import cdr
 from model_aided_nav import topics, vehicle_io
 from model_aided_nav.core.config import ConfigError, from_mapping, param, to_mapping
+from model_aided_nav.core.stamps import BackSteps
 from model_aided_nav.core.types import OK, HealthStatus
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.nodes.executor import LeanExecutor
 
 INT_MAX = 2 ** 63 - 1
-JUMP_BACK_S = 1.0  # sim time stepping back by more restarts a node (``TimeJumps``)
+JUMP_BACK_S = 1.0  # sim time or a main input's stamps stepping back by more restarts a node
+STEP_CONFIRM_S = 5.0  # ... the stamps, once they ran on behind for this long (``TimeJumps``)
 
 
 def _leaves(cls, prefix=''):
@@ -159,8 +162,9 @@ class NodeRos:
     output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
                               'for a recorder that may fall behind')
     status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0, doc='diagnostics')
-    restart_on_time_jump: bool = param(True, doc='start afresh when sim time steps back '
-                                       f'by more than {JUMP_BACK_S:g} s (a replay restarted)')
+    restart_on_time_jump: bool = param(True, doc='start afresh when sim time, or the stamps '
+                                       f'of the main input, step back by more than '
+                                       f'{JUMP_BACK_S:g} s (a replay restarted)')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -172,36 +176,68 @@ class VelocitySourceRos(NodeRos):
 
 
 class TimeJumps:
-    """Start a node afresh when its sim time steps back: a replay started again.
+    """Start a node afresh when its time steps back: a replay started again, a clock set back.
 
     Every node rejects what is stamped at or before what it has already taken (the IMU, the
     actuators, the fused states), so a bag replayed a second time into running nodes gave
-    nothing until its stamps passed the first replay's end. Under ``use_sim_time`` a step
-    back of ``/clock`` by more than ``JUMP_BACK_S`` calls ``restart`` (the node rebuilds its
-    estimator and bookkeeping from its configuration, as at start), logs it and counts it in
-    ``health``; ``ros.restart_on_time_jump: false`` keeps the old behaviour. A node on its
-    own (wall) clock, as on a vehicle, is never restarted this way: its clock does not step
-    back, and data whose stamps do is rejected as stale, as before.
+    nothing until its stamps passed the first replay's end. ``restart`` (the node rebuilds
+    its estimator and bookkeeping from its configuration, as at start) is called, logged and
+    counted in ``health`` when
+
+    - under ``use_sim_time``, ``/clock`` steps back by more than ``JUMP_BACK_S``;
+    - the stamps of a main input the node hands to ``stamp`` (the IMU, the actuators, the
+      velocities) step back by more than ``JUMP_BACK_S`` and run on from there for
+      ``STEP_CONFIRM_S`` (``core.stamps.BackSteps``): a replay without ``/clock``, a
+      vehicle's clock set back. A shorter run behind is a glitch, rejected as stale.
+
+    ``ros.restart_on_time_jump: false`` keeps the old behaviour.
     """
 
     def __init__(self, node, restart):
         self.node, self.restart = node, restart
-        self.count, self.last_step_s = 0, None
+        self.count, self.last_step_s, self.reason = 0, None, None
+        self.enabled = node.config.ros.restart_on_time_jump
+        self._steps = {}  # main input -> BackSteps
         self._handle = node.get_clock().create_jump_callback(JumpThreshold(
             min_forward=None, min_backward=Duration(nanoseconds=-int(JUMP_BACK_S * 1e9)),
-            on_clock_change=False), post_callback=self._jumped) \
-            if node.config.ros.restart_on_time_jump else None
+            on_clock_change=False), post_callback=self._jumped) if self.enabled else None
 
     def _jumped(self, jump):
-        """Restart (in the ``/clock`` callback); log a failing restart, do not raise it."""
+        """Restart (in the ``/clock`` callback)."""
+        self._restart('sim time', -jump.delta.nanoseconds * 1e-9)
+
+    def stamp(self, topic, t):
+        """Watch a main input's stamp ``t`` (s); True if the node restarted on it."""
+        if not self.enabled:
+            return False
+        steps = self._steps.get(topic)
+        if steps is None:
+            steps = self._steps[topic] = BackSteps(JUMP_BACK_S, STEP_CONFIRM_S)
+        if not steps.push(t):
+            return False
+        self._restart(f'{topic} stamps', steps.last_step_s)
+        return True
+
+    def stamp_cdr(self, topic, raw):
+        """``stamp`` of a serialized message that begins with a header; bad bytes: False."""
+        try:
+            _, sec, nanosec, _ = cdr.read_header(raw)
+        except ValueError:
+            return False  # the message's reader rejects and counts it
+        return self.stamp(topic, sec + nanosec * 1e-9)
+
+    def _restart(self, what, step_s):
+        """Restart, log and count it; a failing restart is logged, not raised."""
         self.count += 1
-        self.last_step_s = -jump.delta.nanoseconds * 1e-9
+        self.last_step_s, self.reason = step_s, f'{what} stepped back'
+        for steps in self._steps.values():  # every input starts anew with the node
+            steps.reset()
         self.node.get_logger().warning(
-            f'sim time stepped back {self.last_step_s:.1f} s (a replay restarted): '
+            f'{what} stepped back {step_s:.1f} s (a replay restarted, a clock set back): '
             'starting afresh')
         try:
             self.restart()
-        except Exception as err:  # noqa: B902 - in the /clock callback: log, keep the node
+        except Exception as err:  # noqa: B902 - in a callback: log, keep the node
             self.node.get_logger().error(f'restart: {type(err).__name__}: {err}')
 
     def health(self):
@@ -209,7 +245,7 @@ class TimeJumps:
         if not self.count:
             return []
         return [HealthStatus(f'{self.node.get_name()}: time', OK,
-                             f'restarted {self.count}x: sim time stepped back',
+                             f'restarted {self.count}x: {self.reason}',
                              {'restarts': self.count, 'last_step_back_s': self.last_step_s})]
 
 
@@ -261,6 +297,8 @@ class VelocitySourceNode(Node):
         """Hand one message to the IO object; publish what it releases. Never raises."""
         self.monitor.seen(topic, seconds(self))
         try:
+            if topic == 'actuators/joint_states':
+                self.jumps.stamp(topic, ad.stamp_to_sec(msg.header.stamp))
             for velocity in self.io.handle(topic, msg):
                 self.velocity_pub.publish(velocity)
         except Exception as err:  # noqa: B902 - a defect costs the message, not the node

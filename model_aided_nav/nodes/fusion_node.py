@@ -120,6 +120,7 @@ class FusionNode(Node):
         if sensor == 'imu':
             for share in self.imu_shared_with:  # first: their latency does not wait on ours
                 share(msg)
+            self.jumps.stamp_cdr(topic, msg)  # may restart: what follows is new
         self.monitor.seen(topic, seconds(self))
         self.order.push(info['source_timestamp'], info['received_timestamp'],
                         (topic, sensor, msg))

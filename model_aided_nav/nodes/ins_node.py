@@ -117,6 +117,7 @@ class InsNode(Node):
 
     def _imu(self, msg):
         sample = self.read_imu(msg)
+        self.jumps.stamp('imu/data_raw', sample.t)  # may restart: the predictor is new
         superseded = self.predictor.superseded
         advanced = self.predictor.imu(sample.t, (*sample.omega_ib_b, *sample.f_ib_b))
         # A sample at or before the latest fused state is inside it: nothing new to publish.

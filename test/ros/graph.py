@@ -57,8 +57,10 @@ class Recorder(Node):
         """Return one received message of ``topic``, deserialized."""
         return deserialize_message(self.raw[topic][index], self.kit.cls(topics.OUTPUTS[topic]))
 
-    def settle(self, quiet_s=1.5, timeout_s=60.0, done=None):
+    def settle(self, quiet_s=1.5, timeout_s=60.0, done=None, periodic=()):
         """Wait until the nodes have worked off their queues: no output for ``quiet_s``.
+
+        Topics in ``periodic`` do not count (diagnostics on the wall clock never stop).
 
         With ``done`` (a predicate on the recorder), first wait until it holds: a loaded
         process can pause for longer than ``quiet_s`` with work still queued.
@@ -70,7 +72,7 @@ class Recorder(Node):
             time.sleep(0.2)
         last = None
         while time.monotonic() < deadline:
-            now = sum(len(m) for m in self.raw.values())
+            now = sum(len(m) for t, m in self.raw.items() if t not in periodic)
             if now == last:
                 return
             last = now
@@ -104,11 +106,12 @@ def last_stamp(topic, stamp_ns):
 
 
 def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, rate,
-                   done=None, times=1):
+                   done=None, times=1, replay_args=(), periodic=()):
     """Start ``nodes`` ({name: ros args}), replay ``inputs`` of the bag, record ``outputs``.
 
     ``done``: see ``Recorder.settle``. The bag is replayed ``times`` times into the same
-    nodes, each replay once the nodes have settled from the one before.
+    nodes, each replay once the nodes have settled from the one before. ``replay_args`` go
+    to ``replay`` (``--clock-hz 0``: no ``/clock``); ``periodic``: see ``Recorder.settle``.
 
     Returns the recorder, the replay's printed counts and {node: (exit code, output)}.
     """
@@ -126,10 +129,11 @@ def replay_through(context, launch, nodes, bag_path, inputs, wait_for, outputs, 
             time.sleep(0.05)
         for _ in range(times):
             player = launch('model-aided-nav', 'replay', str(bag_path), '--rate', str(rate),
-                            '--depth', str(QUEUE), '--topics', *inputs, '--wait-for', *wait_for)
+                            '--depth', str(QUEUE), '--topics', *inputs, '--wait-for', *wait_for,
+                            *replay_args)
             played = player.communicate(timeout=900)[0]
             assert player.returncode == 0, played
-            recorder.settle(timeout_s=600.0, done=done)
+            recorder.settle(timeout_s=600.0, done=done, periodic=periodic)
             recorder.marks.append({t: len(m) for t, m in recorder.raw.items()})
         codes = {name: stop(p) for name, p in processes.items()}
     finally:

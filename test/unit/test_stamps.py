@@ -1,8 +1,10 @@
-"""core.stamps: a lone forward jump is held until the next sample says gap or wild stamp."""
+"""core.stamps: forward jumps held until the next sample; steps back confirmed by a run."""
+
+import math
 
 import pytest
 
-from model_aided_nav.core.stamps import ForwardJumps
+from model_aided_nav.core.stamps import BackSteps, ForwardJumps
 
 
 def fed(jumps, stamps):
@@ -46,3 +48,37 @@ def test_a_jump_beyond_a_held_jump_drops_the_first_and_is_judged_itself():
 def test_the_window_must_be_positive():
     with pytest.raises(ValueError, match='jump_s'):
         ForwardJumps(0.0)
+
+
+def steps_at(stamps, step_s=1.0, confirm_s=5.0):
+    """Return the indices of the stamps at which ``BackSteps`` confirms a step back."""
+    steps = BackSteps(step_s, confirm_s)
+    return [i for i, t in enumerate(stamps) if steps.push(t)], steps
+
+
+def test_a_clock_set_back_is_confirmed_once_the_stream_runs_on_behind():
+    before = [100.0 + 0.01 * k for k in range(3000)]  # 100 ... 129.99 s
+    after = [100.0 + 0.01 * k for k in range(1000)]  # the bag again, from 100 s
+    at, steps = steps_at(before + after)
+    assert at == [3000 + 500]  # 5 s into the second run
+    assert abs(steps.last_step_s - 29.99) < 1e-9
+    # The stream goes on from the new clock: no more steps.
+    assert not any(steps.push(110.0 + 0.01 * k) for k in range(100))
+
+
+def test_a_glitch_behind_a_repeat_or_a_late_sample_is_no_step():
+    stream = [100.0 + 0.01 * k for k in range(3000)]
+    glitch = stream[:2000] + [t - 30.0 for t in stream[2000:2100]] + stream[2100:]  # faults
+    assert steps_at(glitch)[0] == []
+    wild = stream[:2000] + [stream[2000] + 3600.0] + stream[2001:]  # faults: an hour ahead
+    assert steps_at(wild)[0] == []
+    gap = stream[:2000] + [t + 10.0 for t in stream[2000:]]  # a real gap, then a step back
+    at, steps = steps_at(gap + [t - 20.0 for t in stream[2000:]])
+    assert at == [3000 + 500] and abs(steps.last_step_s - 39.99) < 1e-9
+    late = stream[:2000] + [110.0, 118.0] * 600 + stream[2000:]  # behind, not in order
+    assert steps_at(late)[0] == []
+    assert steps_at(stream[:500] + [math.nan] * 600 + stream[500:])[0] == []
+    # A run behind broken by the stream as it was starts again from nothing.
+    broken = stream[:2000] + [t - 30.0 for t in stream[2000:2400]] + [120.0] + \
+        [t - 30.0 for t in stream[2401:2800]]
+    assert steps_at(broken)[0] == []
