@@ -1,5 +1,6 @@
 """Run node executables on a replayed bag and record what they publish (for the ROS tests)."""
 
+from contextlib import contextmanager
 import subprocess
 import threading
 import time
@@ -31,6 +32,23 @@ def offline_outputs(bag_path):
         return {'nav': odometry_positions(r.msg for r in bag.records(['nav/odometry'])),
                 'diagnostics': {r.t_stamp_ns: statuses(r.msg)
                                 for r in bag.records(['diagnostics'])}}
+
+
+@contextmanager
+def spinning(context, *nodes):
+    """Spin ``nodes`` on an executor thread for the ``with`` block; destroy them after."""
+    executor = SingleThreadedExecutor(context=context)
+    for node in nodes:
+        executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        executor.shutdown()
+        thread.join(5.0)
+        for node in nodes:
+            node.destroy_node()
 
 
 class Recorder(Node):

@@ -1,10 +1,9 @@
 """fusion_node in-process: while it waits for what it starts from, it says what that is."""
 
-import threading
 import time
 
+from graph import spinning
 import numpy as np
-from rclpy.executors import SingleThreadedExecutor
 
 import msg_adapters as ad
 from model_aided_nav import topics
@@ -27,12 +26,7 @@ def test_fusion_node_reports_what_it_waits_for_while_the_imu_runs(ros_context):
                               diagnostics.append, input_qos(True, 1000))
     imu = probe.create_publisher(kit.cls(topics.CONTRACT['imu/data_raw']), 'imu/data_raw',
                                  input_qos(True, 1000))
-    executor = SingleThreadedExecutor(context=ros_context)
-    executor.add_node(node)
-    executor.add_node(probe)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    try:
+    with spinning(ros_context, node, probe):
         deadline = time.monotonic() + 10.0
         while imu.get_subscription_count() < 1:
             assert time.monotonic() < deadline, 'fusion_node never subscribed'
@@ -47,8 +41,3 @@ def test_fusion_node_reports_what_it_waits_for_while_the_imu_runs(ros_context):
         assert 'waiting for a fix, a compass heading' in filter_[-1].message
         assert {kv.key for kv in filter_[-1].values} == {'imu_gaps_bridged',
                                                          'restarts_after_gap'}
-    finally:
-        executor.shutdown()
-        thread.join(5.0)
-        node.destroy_node()
-        probe.destroy_node()

@@ -1,11 +1,10 @@
 """ins_node in-process: it waits for a fused state, then goes free-inertial and says so."""
 
 import math
-import threading
 import time
 
+from graph import spinning
 import numpy as np
-from rclpy.executors import SingleThreadedExecutor
 
 import msg_adapters as ad
 from model_aided_nav import topics
@@ -34,12 +33,7 @@ def test_ins_node_waits_then_runs_free_inertial(ros_context):
                                   input_qos(True, 10000))
     pubs = {t: probe.create_publisher(kit.cls(topics.CONTRACT[t]), t, input_qos(True, 10000))
             for t in ('imu/data_raw', 'nav/odometry', 'nav/fix')}
-    executor = SingleThreadedExecutor(context=ros_context)
-    executor.add_node(node)
-    executor.add_node(probe)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    try:
+    with spinning(ros_context, node, probe):
         wait(lambda: all(p.get_subscription_count() >= 1 for p in pubs.values()))
         g = 9.81
         imu = [ImuSample(t=100.0 + k * 0.01, omega_ib_b=np.zeros(3),
@@ -68,8 +62,3 @@ def test_ins_node_waits_then_runs_free_inertial(ros_context):
         assert abs(last.t - 104.0) < 1e-6
         # 2.51 s at 1 m/s north from north 10 m, east 20 m (NED, the core's frame).
         assert abs(last.p_n[0] - (10.0 + 2.51)) < 0.01 and abs(last.p_n[1] - 20.0) < 0.01
-    finally:
-        executor.shutdown()
-        thread.join(5.0)
-        node.destroy_node()
-        probe.destroy_node()
