@@ -402,12 +402,12 @@ class Fusion:
         # history step, so measurements stamped inside the gap land at their own time, and
         # the covariance grows by what the held sample misses (``imu.gap_*``).
         n = 1
-        if dt > self.config.imu.max_bridge_s:
-            self._lose(t, values, dt)
-            return
         if dt > self.config.imu.gap_s:
-            self.gap_bridges += 1
             stats.notes['last_gap_s'] = round(dt, 3)
+            if dt > self.config.imu.max_bridge_s:
+                self._lose(t, values, dt)
+                return
+            self.gap_bridges += 1
             n = int(math.ceil(dt * self.config.imu.rate_hz))
         for i in range(1, n + 1):
             end = values if i == n else last
@@ -425,8 +425,6 @@ class Fusion:
     def _lose(self, t, values, gap_s):
         """Drop the state after an IMU gap too long to bridge; ``Ingest`` starts it again."""
         self.gap_restarts += 1
-        imu = self.stats['imu']
-        imu.notes['last_gap_s'] = round(gap_s, 3)
         for measurement in self.pending:  # waited for the IMU: dropped with the state
             self.stats[measurement[0]].rejected_stale += 1
         self.nominal, self._anchor, self._elapsed = None, None, 0.0

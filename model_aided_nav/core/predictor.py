@@ -35,8 +35,7 @@ class OutputPredictor:
     """
 
     def __init__(self, buffer_s=2.0, jump_s=0.5, max_gap_s=120.0, rate_hz=100.0):
-        self.buffer_s, self.jump_s, self.max_gap_s, self.rate_hz = \
-            buffer_s, jump_s, max_gap_s, rate_hz
+        self.buffer_s, self.max_gap_s, self.rate_hz = buffer_s, max_gap_s, rate_hz
         self._jumps = ForwardJumps(jump_s)
         self.samples = deque()
         self.nav = None
@@ -114,7 +113,7 @@ class OutputPredictor:
         a, b = self._corrected(last), self._corrected(values)
         previous = self._corrected(previous)
         dt = t - self.t
-        n = 1 if dt <= self.jump_s else math.ceil(dt * self.rate_hz)
+        n = 1 if dt <= self._jumps.jump_s else math.ceil(dt * self.rate_hz)
         for i in range(1, n + 1):  # as Fusion bridges a gap
             end = b if i == n else a
             self.nav = strapdown.step(self.nav, a, strapdown.midpoint(previous, a, end), end,

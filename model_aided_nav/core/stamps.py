@@ -69,9 +69,8 @@ class BackSteps:
     Confirmed when the samples stamped more than ``step_s`` before the newest one so far have
     run on, each after the one before and within ``step_s`` of it, for ``confirm_s``; a
     sample back at the stream as it was ends the run. After a confirmed step the stream
-    starts anew from it. A stamp more than ``step_s`` ahead becomes the newest only once the
-    next sample follows it (as in ``ForwardJumps``): one wild stamp an hour ahead made the
-    whole stream after it look an hour behind.
+    starts anew from it. The stamps are taken through ``ForwardJumps(step_s)``: one wild
+    stamp an hour ahead made the whole stream after it look an hour behind.
     """
 
     def __init__(self, step_s, confirm_s):
@@ -82,20 +81,19 @@ class BackSteps:
     def reset(self):
         """Forget the stream (its owner started afresh)."""
         self.newest = -math.inf
-        self.ahead = None  # a stamp jumping ahead, until the next sample says gap or wild
+        self.forward = ForwardJumps(self.step_s)
         self.run = None  # (first, last) stamp of the samples behind
 
     def push(self, t):
         """Take a stamp (s); True when it confirms a step back."""
         if not math.isfinite(t):
             return False
-        if self.ahead is not None:
-            if self.ahead < t <= self.ahead + self.step_s:
-                self.newest = self.ahead  # the stream went on from it: a gap
-            self.ahead = None
-        if t > self.newest + self.step_s > -math.inf:
-            self.ahead = t
-            return False
+        stepped = False
+        for passed, _ in self.forward.push(t, None)[0]:
+            stepped = self._take(passed) or stepped
+        return stepped
+
+    def _take(self, t):
         if t >= self.newest - self.step_s:
             self.newest = max(self.newest, t)
             self.run = None
