@@ -18,7 +18,10 @@ bridging a clock step of a day would take minutes): the state is dropped and the
 again through the initializer, as at start-up. χ² gating per sensor: after
 ``reacquire_after`` consecutive rejections the next sample is accepted with its noise
 inflated to the gate, so a filter that drifted re-acquires instead of ignoring a sensor
-forever.
+forever. A measurement stamped ahead of the IMU waits for it; one still more than
+``max_ahead_s`` ahead once the IMU has taken another sample comes from a clock that is ahead
+of the vehicle's (a DVL or topside clock set wrong), not from an IMU that stalled: it is
+rejected and counted (``rejected_ahead``) rather than held, or applied an hour later.
 """
 
 from collections import Counter, deque
@@ -175,6 +178,8 @@ class FusionConfig:
     colored: ColoredStates = param(ColoredStates())
     initial: InitialSigma = param(InitialSigma())
     history_s: float = param(20.0, unit='s', lo=0.1, doc='oldest measurement that is applied')
+    max_ahead_s: float = param(5.0, unit='s', lo=0.0, doc='a measurement stamped further '
+                               'ahead of the IMU, once the IMU has moved on, is rejected')
     covariance_period_s: float = param(
         0.1, unit='s', lo=0.0, hi=1.0, doc='P is propagated over up to this long with one '
         'transition matrix (and at every measurement); 0: at every IMU step')
@@ -221,6 +226,7 @@ class SensorStats:
     rejected_invalid: int = 0
     rejected_gate: int = 0
     rejected_stale: int = 0
+    rejected_ahead: int = 0  # stamped ahead of the IMU by more than max_ahead_s
     consecutive_rejections: int = 0
     last_stamp: Optional[float] = None
     last_nis: float = float('nan')
@@ -436,11 +442,24 @@ class Fusion:
         self.waiting = f'waiting for initialization after an IMU gap of {gap_s:.0f} s'
 
     def _release_pending(self):
-        """Insert the measurements that were stamped ahead of the IMU, now that it caught up."""
-        due = [m for m in self.pending if m[1].t <= self.t]
+        """Insert the measurements that were stamped ahead of the IMU, now that it caught up.
+
+        One still more than ``max_ahead_s`` ahead is rejected: the IMU came on without
+        reaching it, so its clock is ahead of the IMU's.
+        """
+        if not self.pending:
+            return
+        due, waiting, limit = [], [], self.t + self.config.max_ahead_s
+        for m in self.pending:
+            if m[1].t <= self.t:
+                due.append(m)
+            elif m[1].t > limit:
+                self.stats[m[0]].rejected_ahead += 1
+            else:
+                waiting.append(m)
+        self.pending = waiting
         if not due:
             return
-        self.pending = [m for m in self.pending if m[1].t > self.t]
         # In stamp order, so that each sensor's last stamp is its newest. One that an IMU gap
         # longer than the history pushed out is stale.
         placed = [i for i in (self._place(m) for m in sorted(due, key=lambda m: m[1].t))
@@ -711,12 +730,14 @@ class Fusion:
             if s.received == 0:
                 continue
             age = None if s.last_stamp is None else now - s.last_stamp
-            rejected = s.rejected_invalid + s.rejected_gate + s.rejected_stale
+            rejected = s.rejected_invalid + s.rejected_gate + s.rejected_stale + \
+                s.rejected_ahead
             level = WARN if s.consecutive_rejections or (rejected and s.applied == 0) else OK
             message = 'ok' if level == OK else f'{s.consecutive_rejections} rejected in a row'
             values = {'received': s.received, 'applied': s.applied,
                       'rejected_invalid': s.rejected_invalid, 'rejected_gate': s.rejected_gate,
-                      'rejected_stale': s.rejected_stale, 'pending': pending.get(name, 0),
+                      'rejected_stale': s.rejected_stale,
+                      'rejected_ahead': s.rejected_ahead, 'pending': pending.get(name, 0),
                       'last_nis': s.last_nis, 'age_s': float('nan') if age is None else age,
                       **s.notes}
             out.append(HealthStatus(f'fusion: {name}', level, message, values))

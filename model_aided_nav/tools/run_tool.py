@@ -66,7 +66,7 @@ def run(args):
     for sensor, s in summary['stats'].items():
         print(f"  {sensor:8} received {s['received']:7d} applied {s['applied']:7d} "
               f"invalid {s['rejected_invalid']:5d} gated {s['rejected_gate']:5d} "
-              f"stale {s['rejected_stale']:5d}")
+              f"stale {s['rejected_stale']:5d} ahead {s['rejected_ahead']:5d}")
     surge = summary['surge_estimator']
     if surge:
         print(f"  surge network {surge['model']}: {surge['published']} outputs, "

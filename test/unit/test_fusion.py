@@ -131,26 +131,42 @@ def test_a_measurement_stamped_in_a_gap_longer_than_the_history_is_stale_not_mis
     assert abs(step.t - 9.5) < 0.011 and len(step.measurements) == 1
 
 
-def test_a_measurement_stamped_far_ahead_waits_in_plain_sight():
-    """A wild future stamp is held, not applied, and shown as pending.
+def test_a_measurement_stamped_far_ahead_is_rejected_once_the_imu_moves_on():
+    """A clock ahead of the IMU's is not held for a day: it counts ``rejected_ahead``.
 
-    The sensor's age is that of the last measurement placed, not of the one held.
+    One stamped a little ahead waits in plain sight (``pending``) and is applied when the IMU
+    gets there. The sensor's age is that of the last measurement placed.
     """
     fusion = started()
     for k in range(1, 101):
         fusion.imu(level_imu(0.01 * k))
     fusion.depth(DepthSample(t=0.95, depth=30.0, var=1e-4))
     fusion.depth(DepthSample(t=1.0 + 86400.0, depth=500.0, var=1e-4))  # a day ahead
-    for k in range(101, 201):
+    fusion.depth(DepthSample(t=1.0 + FusionConfig().max_ahead_s, depth=30.0, var=1e-4))
+    status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: depth')
+    assert status.values['pending'] == 2 and status.values['rejected_ahead'] == 0
+    fusion.imu(level_imu(1.01))
+    status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: depth')
+    assert status.values['pending'] == 1 and status.values['rejected_ahead'] == 1
+    assert status.values['applied'] == 1 and abs(status.values['age_s'] - 0.06) < 1e-9
+    for k in range(102, 601):
         fusion.imu(level_imu(0.01 * k))
     status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: depth')
-    assert status.values['pending'] == 1 and status.values['applied'] == 1
-    assert abs(status.values['age_s'] - 1.05) < 1e-9
-    fusion.depth(DepthSample(t=1.995, depth=30.0, var=1e-4))
-    status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: depth')
-    assert status.values['pending'] == 1 and status.values['applied'] == 2
-    assert abs(status.values['age_s'] - 0.005) < 1e-9
+    assert status.values['pending'] == 0 and status.values['applied'] == 2
     assert abs(fusion.nominal.nav.h + 30.0) < 0.1
+
+
+def test_measurements_stamped_in_a_long_imu_stall_are_not_taken_for_a_clock_ahead():
+    """While the IMU is silent nothing moves on, so a minute's measurements wait for it."""
+    fusion = started()
+    for k in range(1, 101):
+        fusion.imu(level_imu(0.01 * k))
+    for t in (45.0, 50.0, 58.0):  # inside the last 20 s of history at the end
+        fusion.depth(DepthSample(t=t, depth=31.0, var=1e-4))
+    fusion.imu(level_imu(61.0))  # held: it may be a wild stamp
+    fusion.imu(level_imu(61.01))  # the 60-s gap is bridged, then the depths are placed
+    depth = fusion.stats['depth']
+    assert depth.applied == 3 and depth.rejected_ahead == 0 and not fusion.pending
 
 
 def test_a_lone_imu_stamp_far_ahead_is_dropped_and_navigation_goes_on():
