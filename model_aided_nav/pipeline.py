@@ -154,9 +154,9 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                 return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s
                            for o in outages)
 
-            def to_switch(topic, msg):
+            def to_switch(topic, msg, now=None):
                 """aiding_switch_node's part of the graph: what it selects goes to the filter."""
-                for name, selected in switch.handle(topic, msg):
+                for name, selected in switch.handle(topic, msg, now):
                     if name == switch_io.SOURCE:
                         t_ns = ad.sec_to_ns(fusion.t) if fusion.initialized else \
                             ad.stamp_to_ns(msg.header.stamp)
@@ -184,7 +184,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                 if dropped(sensor, record.t_stamp_ns or record.t_recv_ns):
                     continue
                 if topic in switch_io.INPUTS:
-                    to_switch(topic, record.msg)
+                    to_switch(topic, record.msg, record.t_recv_ns * 1e-9)
                 else:
                     ingest.handle(sensor, record.msg)
                 if model is not None and sensor == 'actuators':

@@ -25,15 +25,18 @@ class SwitchIO:
         self.invalid = dict.fromkeys(INPUTS, 0)
         self.last_error = ''
 
-    def handle(self, topic, msg):
-        """Route one input message; return the (topic, message) pairs now due."""
+    def handle(self, topic, msg, now=None):
+        """Route one input message; return the (topic, message) pairs now due.
+
+        ``now`` is when it arrived (s, the vehicle's clock; None: unknown).
+        """
         try:
             if topic == 'dvl/twist':
                 if self.core.config.mode == 'dvl':  # every sample, unread: the filter judges
                     forward = self.core.dvl(ad.stamp_to_ns(msg.header.stamp) * 1e-9)
                 else:
                     sample = ad.velocity_from_twist(msg, self.dvl_convention)
-                    forward = self.core.dvl(sample.t, tuple(sample.v))
+                    forward = self.core.dvl(sample.t, tuple(sample.v), now)
                 out = [(GROUND, msg)] if forward else []
             elif INPUTS[topic] == self.model_source:
                 t = ad.stamp_to_ns(msg.header.stamp) * 1e-9

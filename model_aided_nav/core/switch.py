@@ -11,10 +11,11 @@ Modes:
 
 The DVL is trusted after ``recover_samples`` good samples in a row and distrusted at the
 first bad one or when no good sample has come for ``timeout_s`` (freshness). A sample is bad
-when its velocity is not finite (a DVL's "no bottom lock") or faster than
-``max_speed_m_s``. A trusted DVL that timed out starts over: after a failure, the hysteresis
-asks for a run of good samples again, so a flickering DVL does not flip the source every
-second.
+when its velocity is not finite (a DVL's "no bottom lock"), faster than ``max_speed_m_s``,
+or stamped more than ``timeout_s`` after it arrived (``now``): a DVL clock ahead of the
+vehicle's, whose samples the filter cannot place (``dvl_ahead``). A trusted DVL that timed
+out starts over: after a failure, the hysteresis asks for a run of good samples again, so a
+flickering DVL does not flip the source every second.
 
 The switch only routes measurements; the filter state is continuous through a switch
 because nothing is reset (the test checks that the fused position does not jump).
@@ -71,7 +72,8 @@ class AidingSwitch:
         self.last_good_t = None
         self.last_t = None  # latest DVL stamp seen
         self.counts = {'dvl_good': 0, 'dvl_bad': 0, 'dvl_forwarded': 0,
-                       'model_forwarded': 0, 'model_dropped': 0, 'dvl_lost': 0}
+                       'model_forwarded': 0, 'model_dropped': 0, 'dvl_lost': 0,
+                       'dvl_ahead': 0}
         self.source = None
         self.changes = []
 
@@ -80,10 +82,11 @@ class AidingSwitch:
         return self.trusted and self.last_good_t is not None and \
             t - self.last_good_t <= self.config.timeout_s
 
-    def dvl(self, t, v=None):
+    def dvl(self, t, v=None, now=None):
         """Take a DVL sample at ``t``, velocity ``v`` (3, NaN without bottom lock); True: forward.
 
-        In ``dvl`` mode every sample goes, unread (``v`` may be None).
+        ``now`` is when it arrived (s, the vehicle's clock; None: unknown). In ``dvl`` mode
+        every sample goes, unread (``v`` may be None).
         """
         c = self.config
         if c.mode == 'dvl':
@@ -95,8 +98,11 @@ class AidingSwitch:
         if self.trusted and not self.dvl_trusted(t):
             self._lose(t)
         self.last_t = t
-        good = all(math.isfinite(x) for x in v) and math.sqrt(sum(x * x for x in v)) <= \
-            c.max_speed_m_s
+        ahead = now is not None and t > now + c.timeout_s
+        if ahead:
+            self.counts['dvl_ahead'] += 1
+        good = not ahead and all(math.isfinite(x) for x in v) and \
+            math.sqrt(sum(x * x for x in v)) <= c.max_speed_m_s
         if good:
             self.counts['dvl_good'] += 1
             self.good_run += 1

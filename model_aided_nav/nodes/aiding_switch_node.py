@@ -86,10 +86,12 @@ class AidingSwitchNode(Node):
 
     def on_input(self, topic, msg):
         """Route one message; publish what the switch selects. Never raises."""
-        self.monitor.seen(topic, seconds(self))
+        now = seconds(self)
+        self.monitor.seen(topic, now)
         try:
             self.jumps.stamp(topic, ad.stamp_to_sec(msg.header.stamp))
-            for name, out in self.io.handle(topic, msg):
+            # On sim time before the first /clock the clock reads 0: arrival unknown.
+            for name, out in self.io.handle(topic, msg, now if now > 0.0 else None):
                 self.publishers_[name].publish(out)
                 if name == switch_io.SOURCE:
                     self.get_logger().info(f'aiding source: {out.data}')

@@ -93,3 +93,25 @@ def test_repeated_and_backwards_dvl_stamps_are_not_forwarded():
     assert switch.dvl(1.0, GOOD)
     assert not switch.dvl(1.0, GOOD) and not switch.dvl(0.5, GOOD)
     assert switch.dvl(2.0, GOOD)
+
+
+def test_a_dvl_stamped_ahead_of_its_arrival_is_not_trusted():
+    """A DVL clock an hour ahead: its samples are bad, so ``auto`` flies the model, steadily.
+
+    Trusted, they would be forwarded to a filter that cannot place them, and the model's
+    samples (stamped on the vehicle's clock, an hour 'before' the DVL's) dropped.
+    """
+    switch = AidingSwitch(SwitchConfig(mode='auto', recover_samples=2))
+    out = []
+    for k in range(20):
+        if switch.dvl(k + 3600.0, GOOD, now=k + 0.1):
+            out.append(('dvl', k))
+        if switch.model(k + 0.5):
+            out.append(('model', k))
+    assert out == [('model', k) for k in range(20)]
+    assert switch.counts['dvl_ahead'] == 20 and switch.counts['dvl_forwarded'] == 0
+    assert [s for _, s in switch.changes] == ['kinetic']
+    # Within the timeout of its arrival (a DVL's own clock a little off) it is still good.
+    switch = AidingSwitch(SwitchConfig(mode='auto', recover_samples=2))
+    assert [switch.dvl(k + 1.0, GOOD, now=float(k)) for k in range(3)] == [False, True, True]
+    assert switch.counts['dvl_ahead'] == 0
