@@ -40,7 +40,7 @@ class SwitchIO:
                 out = [(GROUND, msg)] if forward else []
             elif INPUTS[topic] == self.model_source:
                 t = ad.stamp_to_ns(msg.header.stamp) * 1e-9
-                out = [(WATER, msg)] if self.core.model(t) else []
+                out = [(WATER, msg)] if self.core.model(t, now) else []
             else:
                 return []  # the other model source: not this switch's
         except (ad.MessageError, ValueError, AttributeError, TypeError) as err:

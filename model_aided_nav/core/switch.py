@@ -12,10 +12,14 @@ Modes:
 The DVL is trusted after ``recover_samples`` good samples in a row and distrusted at the
 first bad one or when no good sample has come for ``timeout_s`` (freshness). A sample is bad
 when its velocity is not finite (a DVL's "no bottom lock"), faster than ``max_speed_m_s``,
-or stamped more than ``timeout_s`` after it arrived (``now``): a DVL clock ahead of the
-vehicle's, whose samples the filter cannot place (``dvl_ahead``). A trusted DVL that timed
-out starts over: after a failure, the hysteresis asks for a run of good samples again, so a
-flickering DVL does not flip the source every second.
+stamped more than ``timeout_s`` after it arrived (``now``: a DVL clock ahead of the
+vehicle's, whose samples the filter cannot place, ``dvl_ahead``), or more than ``timeout_s``
+before the latest model sample (a DVL clock behind the vehicle's, or a DVL that late: not
+fresh where the model is, ``dvl_behind``). Judged on stamps alone, a DVL ahead was trusted
+and the model dropped; one behind was trusted at its own stamps and not at the model's, and
+the source flipped at every sample. A trusted DVL that timed out starts over: after a
+failure, the hysteresis asks for a run of good samples again, so a flickering DVL does not
+flip the source every second.
 
 The switch only routes measurements; the filter state is continuous through a switch
 because nothing is reset (the test checks that the fused position does not jump).
@@ -71,9 +75,10 @@ class AidingSwitch:
         self.good_run = 0
         self.last_good_t = None
         self.last_t = None  # latest DVL stamp seen
+        self.model_t = None  # latest model stamp seen (not ahead of its arrival)
         self.counts = {'dvl_good': 0, 'dvl_bad': 0, 'dvl_forwarded': 0,
                        'model_forwarded': 0, 'model_dropped': 0, 'dvl_lost': 0,
-                       'dvl_ahead': 0}
+                       'dvl_ahead': 0, 'dvl_behind': 0}
         self.source = None
         self.changes = []
 
@@ -99,9 +104,10 @@ class AidingSwitch:
             self._lose(t)
         self.last_t = t
         ahead = now is not None and t > now + c.timeout_s
-        if ahead:
-            self.counts['dvl_ahead'] += 1
-        good = not ahead and all(math.isfinite(x) for x in v) and \
+        behind = self.model_t is not None and t < self.model_t - c.timeout_s
+        if ahead or behind:
+            self.counts['dvl_ahead' if ahead else 'dvl_behind'] += 1
+        good = not (ahead or behind) and all(math.isfinite(x) for x in v) and \
             math.sqrt(sum(x * x for x in v)) <= c.max_speed_m_s
         if good:
             self.counts['dvl_good'] += 1
@@ -125,9 +131,12 @@ class AidingSwitch:
         self.good_run = 0
         self.counts['dvl_lost'] += 1
 
-    def model(self, t):
-        """Take a model-source sample at ``t``; True if it goes to the filter."""
+    def model(self, t, now=None):
+        """Take a model-source sample at ``t`` (arrived at ``now``); True: to the filter."""
         c = self.config
+        if (now is None or t <= now + c.timeout_s) and (self.model_t is None
+                                                         or t > self.model_t):
+            self.model_t = t
         if c.mode in ('model', 'dl', 'both'):
             forward = True
         elif c.mode == 'auto':

@@ -115,3 +115,23 @@ def test_a_dvl_stamped_ahead_of_its_arrival_is_not_trusted():
     switch = AidingSwitch(SwitchConfig(mode='auto', recover_samples=2))
     assert [switch.dvl(k + 1.0, GOOD, now=float(k)) for k in range(3)] == [False, True, True]
     assert switch.counts['dvl_ahead'] == 0
+
+
+def test_a_dvl_behind_the_model_is_not_fresh_and_the_source_does_not_flip():
+    """A DVL clock an hour behind is not fresh: ``auto`` stays on the model.
+
+    Trusted at its own stamps and not at the model's, it made ``aiding/source`` flip at every
+    sample.
+
+    A model sample stamped far ahead of its arrival does not set the model's time.
+    """
+    switch = AidingSwitch(SwitchConfig(mode='auto', recover_samples=2))
+    samples = [(t if v is None else t - 3600.0, v)
+               for t, v in interleaved(0, 20, lambda k: GOOD)]
+    out = feed(switch, samples)
+    assert out == [('model', k + 0.5) for k in range(20)]
+    # The first DVL sample came before any model sample: judged on its own, it was good.
+    assert switch.counts['dvl_behind'] == 19 and [s for _, s in switch.changes] == ['kinetic']
+    switch = AidingSwitch(SwitchConfig(mode='auto', recover_samples=1))
+    switch.model(3600.0, now=0.0)  # wild: the DVL is not judged against it
+    assert switch.dvl(1.0, GOOD, now=1.0) and switch.counts['dvl_behind'] == 0
