@@ -7,6 +7,7 @@ their acoustic latency, DVL at 1 Hz). Nothing here asserts a time: the numbers a
 - ``throughput``: the offline pipeline per aiding mode, wall time and × real time;
 - ``profile``: one instrumented run; seconds in each part of the work (timers wrapped around
   the functions that do it, so each second is counted once);
+- ``io_only``: the bag I/O of a run without the estimation, the ceiling of this I/O stack;
 - ``per_call``: median and 99th percentile of single calls on a filter in a realistic state,
   and of one forward pass of each surge network (Table 1 sizes, one 10-s window);
 - ``graph``: the node processes over Fast DDS with the bag replayed at 1×: CPU per process
@@ -30,14 +31,14 @@ import time
 
 import numpy as np
 
-from model_aided_nav import outputs, vehicle_io
+from model_aided_nav import outputs, pipeline, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import eskf, strapdown, surge_net
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.types import DepthSample, FixSample, ImuSample, OrientationSample, \
     VelocitySample
 from model_aided_nav.core.vehicle import Inputs, KineticModel
-from model_aided_nav.ingest import imu_reader
+from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest, imu_reader
 from model_aided_nav.pipeline import Outage, run_offline
 from model_aided_nav.settings import NavConfig
 
@@ -197,6 +198,41 @@ def profile(bag, work, mode='auto'):
             'imu_steps': steps, 'imu_steps_repropagated': again,
             'note': 'timers add about 1 µs per wrapped call; the inclusive re-run time '
                     'overlaps the parts'}
+
+
+def io_only(bag, written):
+    """Time a run's bag I/O without the estimation: what no faster filter can take off.
+
+    Reads ``bag`` as ``run`` does (the IMU decoded from its bytes, the other inputs and the
+    truth deserialized, the inputs converted to core samples), then writes the messages of
+    ``written`` (that ``run``'s output bag) to a new bag, deleted after.
+    """
+    seconds = bag_seconds(bag)
+    config = NavConfig()
+    convert = Ingest(Fusion(config.fusion), config).convert
+    start, read = time.perf_counter(), 0
+    with BagReader(bag) as reader:
+        for record in reader.records(pipeline.bag_topics()[1], raw=pipeline.RAW):
+            read += 1
+            sensor = SENSOR_OF_TOPIC.get(record.topic.lstrip('/'))
+            if sensor is not None:
+                try:
+                    convert[sensor](record.msg)
+                except ValueError:  # a bad message costs its conversion, as in ``run``
+                    pass
+    read_s = time.perf_counter() - start
+    with BagReader(written) as reader:
+        records = list(reader.records(list(reader.topics)))
+    copy = Path(written).with_name(Path(written).name + '_io_only')
+    shutil.rmtree(copy, ignore_errors=True)
+    start = time.perf_counter()
+    with BagWriter(copy) as out:
+        for record in records:
+            out.write(record.topic, record.t_recv_ns, record.msg)
+    write_s = time.perf_counter() - start
+    shutil.rmtree(copy, ignore_errors=True)
+    return {'bag_s': seconds, 'read_s': read_s, 'messages_read': read, 'write_s': write_s,
+            'messages_written': len(records), 'x_real_time': seconds / (read_s + write_s)}
 
 
 def _stats(ns):

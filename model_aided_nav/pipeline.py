@@ -20,6 +20,13 @@ from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
 
 ALWAYS = {'imu', 'depth', 'fix', 'heading', 'actuators'}  # whatever the aiding mode
 OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
+RAW = ('imu/data_raw',)  # read as bytes: ``ingest.imu_reader`` decodes them as the nodes do
+
+
+def bag_topics():
+    """Return the topics ``run`` reads, with their types: ``(inputs, inputs and truth)``."""
+    inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
+    return inputs, {**inputs, **topics.TRUTH}
 
 
 @dataclass(frozen=True)
@@ -96,8 +103,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
         {'model'} if model_io else set())
     fusion = Fusion(config.fusion)
-    inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
-    wanted = {**inputs, **topics.TRUTH}  # records() checks every type
+    inputs, wanted = bag_topics()  # records() checks every type
     with BagReader(bag_path) as bag:
         # The graph runs its own model source; model outputs recorded in the bag are not read.
         produced = {vehicle_io.OUTPUT, surge_io.OUTPUT} if model_io else set()
@@ -172,8 +178,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     if not dropped(SENSOR_OF_TOPIC[model_io.OUTPUT], stamp_ns):
                         to_switch(model_io.OUTPUT, velocity)
 
-            # The IMU as bytes: imu_reader decodes them as the nodes' raw subscriptions do.
-            for i, record in enumerate(bag.records(wanted, raw=('imu/data_raw',))):
+            for i, record in enumerate(bag.records(wanted, raw=RAW)):
                 topic = record.topic.lstrip('/')
                 if topic in topics.TRUTH:
                     out.write(topic, record.t_recv_ns, record.msg)

@@ -5,7 +5,8 @@ Simulates a deterministic bag (``hugin_dropout``: navigation-grade IMU at 100 Hz
 
 1. the offline pipeline's throughput in each aiding mode (``auto`` and ``both`` fly a DVL
    outage over the middle third), as × real time;
-2. where the time of one ``auto`` run goes (timers around the functions doing each part);
+2. where the time of one ``auto`` run goes (timers around the functions doing each part),
+   and its bag I/O alone, without the estimation: the ceiling of this I/O stack;
 3. the cost of single calls (median and 99th percentile, µs);
 4. the node processes over Fast DDS with the bag replayed at 1×: CPU % of one core per
    process and in total, resident memory, IMU-to-``ins/odometry`` latency; as on a vehicle
@@ -53,6 +54,10 @@ def _table(result):
     lines.append(f"  IMU steps: {p['imu_steps']} forward, {p['imu_steps_repropagated']} "
                  f"re-propagated after late measurements ({p['history_reruns_s']:.1f} s "
                  'inclusive)')
+    io = result['io_only']
+    lines.append(f"  bag I/O alone, no estimation: read and decode {io['messages_read']} "
+                 f"messages {io['read_s']:.1f} s, write {io['messages_written']} "
+                 f"{io['write_s']:.1f} s: {io['x_real_time']:.0f}x real time")
     lines += ['', 'per call (µs):           median      p99']
     for name, s in result['per_call'].items():
         if isinstance(s, dict):
@@ -96,6 +101,7 @@ def run_bench(args, report=print):
         result['throughput'] = bench.throughput(bag, root, repeat=args.repeat, report=report)
         report('profiling one auto run...')
         result['profile'] = bench.profile(bag, root)
+        result['io_only'] = bench.io_only(bag, root / 'run_auto')
         report('timing single calls...')
         result['per_call'] = bench.per_call(calls, bag)
         if not args.no_graph:

@@ -28,6 +28,9 @@ def test_quick_bench_writes_every_part(tmp_path):
     assert math.isclose(sum(profile['seconds'].values()), profile['wall_s'], rel_tol=1e-9)
     assert profile['seconds']['strapdown (RK4)'] > 0.0
     assert profile['imu_steps'] > 2000  # 30 s at 100 Hz
+    io = result['io_only']
+    assert io['messages_read'] > 3000 and io['messages_written'] > 300
+    assert io['read_s'] > 0.0 and io['write_s'] > 0.0 and io['x_real_time'] > 0.0
     for name, cost in result['per_call'].items():
         assert 0.0 < cost['median_us'] <= cost['p99_us'], name
     assert {f'network forward: {a}' for a in ('mlp', 'lstm', 'cnn', 'clstm')} <= \
