@@ -22,6 +22,10 @@ forever. A measurement stamped ahead of the IMU waits for it; one still more tha
 ``max_ahead_s`` ahead once the IMU has taken another sample comes from a clock that is ahead
 of the vehicle's (a DVL or topside clock set wrong), not from an IMU that stalled: it is
 rejected and counted (``rejected_ahead``) rather than held, or applied an hour later.
+
+The IMU's rate by its stamps is in ``health()``; one more than ``RATE_TOLERANCE`` off
+``imu.rate_hz`` is a warning, as the history (``history_s`` × the rate, in samples) and the
+gap bridge are sized by it: a 200-Hz IMU under the 100-Hz default kept 10 s of history.
 """
 
 from collections import Counter, deque
@@ -39,6 +43,7 @@ from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolutio
 
 L = eskf.LAYOUT
 DEG = math.pi / 180.0
+RATE_TOLERANCE = 0.1  # relative: the IMU's rate by its stamps against imu.rate_hz
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -298,6 +303,7 @@ class Fusion:
         self._previous_imu = None
         self._last_imu = None
         self._jumps = ForwardJumps(config.imu.gap_s)
+        self._periods = deque(maxlen=500)  # the IMU's latest sample intervals, not gaps
         self.seeded_from_truth = False
         self.waiting = ''  # what the initializer still needs, for diagnostics
         self.gap_bridges = 0
@@ -408,7 +414,9 @@ class Fusion:
         # history step, so measurements stamped inside the gap land at their own time, and
         # the covariance grows by what the held sample misses (``imu.gap_*``).
         n = 1
-        if dt > self.config.imu.gap_s:
+        if dt <= self.config.imu.gap_s:
+            self._periods.append(dt)
+        else:
             stats.notes['last_gap_s'] = round(dt, 3)
             if dt > self.config.imu.max_bridge_s:
                 self._lose(t, values, dt)
@@ -740,6 +748,12 @@ class Fusion:
                       'rejected_ahead': s.rejected_ahead, 'pending': pending.get(name, 0),
                       'last_nis': s.last_nis, 'age_s': float('nan') if age is None else age,
                       **s.notes}
+            if name == 'imu' and self._periods:
+                values['rate_hz'] = rate = 1.0 / float(np.median(self._periods))
+                nominal = self.config.imu.rate_hz
+                if abs(rate - nominal) > RATE_TOLERANCE * nominal:
+                    level = WARN
+                    message = f'{rate:.3g} Hz by its stamps, but imu.rate_hz is {nominal:g}'
             out.append(HealthStatus(f'fusion: {name}', level, message, values))
         gaps = {'imu_gaps_bridged': self.gap_bridges, 'restarts_after_gap': self.gap_restarts}
         if self.initialized:

@@ -265,3 +265,19 @@ def test_the_covariance_period_changes_p_by_little_and_zero_is_every_step():
     elapsed = sum(0.01 * k - 0.01 * (k - 1) for k in range(1, 11))
     np.testing.assert_array_equal(period.P, eskf.predict(
         started().P, *eskf.discretize(process.F(start, f), process.Qc, elapsed)))
+
+
+def test_an_imu_faster_than_its_configured_rate_is_a_warning():
+    """The IMU's rate by its stamps is reported, and a mismatch warned.
+
+    ``imu.rate_hz`` sizes the history in samples: a 200-Hz IMU under the 100-Hz default kept
+    10 s of it, silently.
+    """
+    for rate, level in ((100.0, 0), (200.0, 1)):
+        fusion = started()
+        for k in range(1, 3001):
+            fusion.imu(level_imu(k / rate))
+        status = next(s for s in fusion.health(fusion.t) if s.name == 'fusion: imu')
+        assert abs(status.values['rate_hz'] - rate) < 1e-6 and status.level == level
+    assert status.message == '200 Hz by its stamps, but imu.rate_hz is 100'
+    assert len(fusion.history) == 2000 and fusion.history[-1].t - fusion.history[0].t < 10.0
