@@ -204,7 +204,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     progress(i / max(total, 1))
             if not fusion.initialized:
                 raise ValueError(f'{bag_path}: the filter never initialized (it needs a fix, '
-                                 'a compass and a second of IMU, or --init-from-truth)')
+                                 'a compass and a second of IMU, or --init-from-truth); at '
+                                 f'the end it was {fusion.waiting or "waiting"}')
             counts = dict(out.counts)
     return {'counts': counts, 'missing_inputs': missing,
             'vehicle_model': model.health() if model_io is vehicle_io else None,

@@ -10,6 +10,10 @@ level frame has horizontal components ``(Ω cos L cos ψ, -Ω cos L sin ψ)``, s
 ``ψ = atan2(-ω_y, ω_x)`` (Titterton & Weston 2004, §10.2), with a heading error of about
 ``sqrt(b_g² + N²/T) / (Ω cos L)`` for gyro bias ``b_g``, angle random walk ``N`` and window
 ``T``, which becomes the initial heading variance.
+
+A fix stamped more than the filter's ``max_ahead_s`` ahead of the IMU is from a clock ahead
+of the vehicle's, as the filter judges its fixes: it is not started from (carried "forward"
+by its negative age, it was moved back along the velocity), and the wait says so.
 """
 
 from collections import deque
@@ -81,6 +85,7 @@ class Initializer:
         self.orientation = None
         self.dvl_v = None
         self.restarts = 0  # gyrocompass windows spoiled by motion
+        self.fixes_ahead = 0  # fixes stamped more than max_ahead_s ahead of the IMU
 
     def _window_s(self):
         c = self.config
@@ -100,8 +105,12 @@ class Initializer:
             self.samples.popleft()
         c = self.config
         waiting = []
+        ahead_s = self.fusion.config.max_ahead_s
+        if self.fix is not None and self.fix.t > sample.t + ahead_s:
+            self.fix, self.fixes_ahead = None, self.fixes_ahead + 1
         if c.position == 'fix' and self.fix is None:
-            waiting.append('a fix')
+            waiting.append(f'a fix ({self.fixes_ahead} stamped more than {ahead_s:g} s ahead '
+                           'of the IMU)' if self.fixes_ahead else 'a fix')
         if c.heading == 'compass' and self.orientation is None:
             waiting.append('a compass heading')
         span = self.samples[-1][0] - self.samples[0][0]

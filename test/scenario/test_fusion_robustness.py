@@ -120,6 +120,45 @@ def test_after_a_clock_step_of_a_day_the_filter_starts_again(tmp_path):
     assert errors.horizontal[-100:].max() < 1.0
 
 
+def clock_off(path, topic, seconds):
+    """Write the fixture with ``topic``'s stamps ``seconds`` later: its clock off."""
+    with BagReader(FIXTURE) as bag, BagWriter(path, custom_data=bag.custom_data) as out:
+        for r in bag.records(list(bag.topics)):
+            out.write(r.topic, r.t_recv_ns,
+                      shifted_stamp(r.msg, seconds) if r.topic == '/' + topic else r.msg)
+
+
+def test_fixes_from_a_clock_ahead_are_rejected_and_the_start_says_so(tmp_path):
+    """USBL fixes stamped 30 s ahead are rejected, and not started from.
+
+    Held, they were applied where the vehicle had been (44 m off at the end).
+    """
+    clock_off(tmp_path / 'in', 'fix', 30.0)
+    with pytest.raises(ValueError, match=r'waiting for a fix \(\d+ stamped more than 5 s '
+                       r'ahead of the IMU\)'):
+        run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig())
+    stats = run_offline(tmp_path / 'in', tmp_path / 'seeded', NavConfig(),
+                        init_from_truth=True)['stats']['fix']
+    assert stats['applied'] == stats['rejected_gate'] == 0 and stats['rejected_ahead'] > 50
+    assert track(tmp_path / 'seeded').horizontal.max() < 10.0
+
+
+@pytest.mark.parametrize('seconds', [3600.0, -3600.0])
+def test_a_dvl_clock_an_hour_off_leaves_auto_on_the_model(tmp_path, seconds):
+    """A DVL clock an hour ahead or behind is not trusted.
+
+    Ahead, it looked fresh against the model's stamps and shut the model out, with no
+    velocity aiding left; behind, ``aiding/source`` flipped at every sample.
+    """
+    clock_off(tmp_path / 'in', 'dvl/twist', seconds)
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), aiding='auto')
+    with BagReader(tmp_path / 'out') as bag:
+        assert [r.msg.data for r in bag.records(['aiding/source'])] == ['kinetic']
+    assert summary['switch']['dvl_ahead' if seconds > 0 else 'dvl_behind'] > 150
+    assert summary['stats']['model']['applied'] > 150
+    assert 'dvl' not in summary['stats']  # none forwarded to the filter
+
+
 def test_missing_optional_topics_degrade_and_are_reported(tmp_path):
     """A log with only IMU, fixes and compass: no DVL, no pressure. It runs and says so."""
     with BagReader(FIXTURE) as bag, BagWriter(tmp_path / 'thin') as out:

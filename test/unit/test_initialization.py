@@ -1,5 +1,6 @@
 """Start-up: leveling, gyrocompassing at rest, parameters, and what it waits for."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -95,6 +96,20 @@ def test_sensors_start_waits_for_a_fix_and_a_heading():
     compass = OrientationSample(t=0.5, q_n_b=frames.euler_to_quat(0.0, 0.0, 0.5))
     fusion, _ = run(InitConfig(), at_rest(2.0, 0.0, 0.0, 0.5, rng), fix=fix, compass=compass)
     assert fusion.initialized and fusion.waiting == ''
+
+
+def test_a_fix_stamped_far_ahead_of_the_imu_is_not_started_from():
+    """A fix from a clock 30 s ahead was carried back 30 s along the velocity; now it waits."""
+    rng = np.random.default_rng(3)
+    compass = OrientationSample(t=0.5, q_n_b=frames.euler_to_quat(0.0, 0.0, 0.5))
+    ahead = FixSample(t=30.5, lat=LAT, lon=LON, h=0.0, cov_ned=np.eye(3) * 4.0)
+    fusion, initializer = run(InitConfig(), at_rest(2.0, 0.0, 0.0, 0.5, rng), fix=ahead,
+                              compass=compass)
+    assert not fusion.initialized and initializer.fixes_ahead == 1
+    assert fusion.waiting == 'waiting for a fix (1 stamped more than 5 s ahead of the IMU)'
+    initializer.measurement('fix', replace(ahead, t=2.5))  # a little ahead: the IMU lags
+    initializer.imu(ImuSample(t=2.0, omega_ib_b=np.zeros(3), f_ib_b=np.array([0, 0, -9.8])))
+    assert fusion.initialized
 
 
 def test_a_parameter_start_without_its_values_fails_at_load():
