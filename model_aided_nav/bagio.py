@@ -3,7 +3,9 @@
 Reading gives one stream of ``BagRecord(topic, t_recv_ns, t_stamp_ns, msg)`` in receive-time
 order (the order the messages were recorded), restricted to the topics asked for, each checked
 against the type expected of it. Only those connections are deserialized, with the ROS 2 Jazzy
-type store, so a log that also holds a vehicle's custom messages reads fine.
+type store, so a log that also holds a vehicle's custom messages reads fine. Topic names are
+fully qualified (``/imu/data_raw``) whether the recorder wrote them so or without the leading
+slash (``imu/data_raw``).
 
 Writing goes to a hidden sibling folder that is renamed to the requested path only when the
 writer closes without an error; a failed run leaves nothing that looks like a finished bag.
@@ -84,7 +86,7 @@ class BagReader:
         self.topics = {}
         self._connections = {}
         for conn in self._reader.connections:
-            self._connections.setdefault(conn.topic, []).append(conn)
+            self._connections.setdefault(resolve(conn.topic), []).append(conn)
         for topic, conns in self._connections.items():
             types = {c.msgtype for c in conns}
             if len(types) > 1:
@@ -170,7 +172,7 @@ class BagReader:
             return
         try:
             for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
-                yield conn.topic, conn.msgtype, t_recv, bytes(raw)
+                yield resolve(conn.topic), conn.msgtype, t_recv, bytes(raw)
         except Exception as err:
             raise BagError(
                 f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
@@ -193,26 +195,28 @@ class BagReader:
         if not conns:
             return
         raw_topics = {resolve(t) for t in raw}
+        names = {conn.id: resolve(conn.topic) for conn in conns}
         for conn in conns:
             fields = self.typestore.fielddefs[conn.msgtype][1]
-            if conn.topic in raw_topics and fields[0][0] != 'header':
+            if names[conn.id] in raw_topics and fields[0][0] != 'header':
                 raise BagError(f'{self.path}: topic {conn.topic}: {conn.msgtype} has no '
                                'header to read raw')
         deserialize = self.typestore.deserialize_cdr
         try:
             for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
-                if conn.topic in raw_topics:
+                topic = names[conn.id]
+                if topic in raw_topics:
                     raw = bytes(raw)
                     _, sec, nanosec, _ = cdr.read_header(raw)
-                    yield BagRecord(conn.topic, t_recv, sec * 1_000_000_000 + nanosec, raw)
+                    yield BagRecord(topic, t_recv, sec * 1_000_000_000 + nanosec, raw)
                     continue
                 try:
                     msg = deserialize(raw, conn.msgtype)
                 except Exception as err:
-                    raise BagError(f'{self.path}: topic {conn.topic}: message at {t_recv} ns '
+                    raise BagError(f'{self.path}: topic {topic}: message at {t_recv} ns '
                                    f'does not deserialize as {conn.msgtype} '
                                    f'({_one_line(err)})') from None
-                yield BagRecord(conn.topic, t_recv, _stamp_ns(msg), msg)
+                yield BagRecord(topic, t_recv, _stamp_ns(msg), msg)
         except BagError:
             raise
         except Exception as err:

@@ -156,3 +156,25 @@ def test_declared_topic_without_messages_is_in_the_bag(tmp_path):
         bag.write('imu/data_raw', 1, imu(0.0))
     with BagReader(Path(path)) as bag:
         assert bag.topics['/nav/fix'].count == 0
+
+
+def test_topics_recorded_without_the_leading_slash_are_read(tmp_path):
+    """``imu/data_raw`` (as DESIGN's contract names it) reads as ``/imu/data_raw``."""
+    typestore = jazzy_typestore()
+    path = tmp_path / 'relative'
+    writer = Writer(path, version=8, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conn = writer.add_connection('imu/data_raw', 'sensor_msgs/msg/Imu', typestore=typestore)
+    for i in range(5):
+        t = 100.0 + 0.1 * i
+        writer.write(conn, ad.sec_to_ns(t), typestore.serialize_cdr(imu(t), conn.msgtype))
+    writer.close()
+    with BagReader(path) as bag:
+        assert list(bag.topics) == ['/imu/data_raw']
+        assert bag.check({'imu/data_raw': 'sensor_msgs/msg/Imu'},
+                         required=['imu/data_raw']) == []
+        records = list(bag.records(['/imu/data_raw']))
+        raw = list(bag.records(['imu/data_raw'], raw=['imu/data_raw']))
+        played = list(bag.serialized(['imu/data_raw']))
+    assert [r.topic for r in records + raw] == ['/imu/data_raw'] * 10
+    assert [p[0] for p in played] == ['/imu/data_raw'] * 5
