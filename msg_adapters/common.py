@@ -45,9 +45,10 @@ def quaternion(msg, field):
 def covariance(values, n, field, block=0):
     """Read the ``block``-th n×n diagonal block of a row-major covariance, or ``None``.
 
-    REP-145: ``-1`` in the first element of the array means "not provided"; an all-zero matrix
-    means "unknown" (sensor_msgs). Both give ``None``. A non-finite, asymmetric or negative-
-    variance matrix is an error naming ``field``.
+    REP-145, per block: ``-1`` in the block's first element means "this block is not
+    provided" (a DVL driver marks its unused angular block so, with -1 on its diagonal); an
+    all-zero block means "unknown" (sensor_msgs). Both give ``None``. A non-finite, asymmetric
+    or negative-variance block is a ``MessageError`` naming ``field``.
     """
     # Array methods, not np.any/np.all: this runs three times per fused state at 10 Hz in
     # several nodes, and the module functions' dispatch was most of its cost.
@@ -56,18 +57,29 @@ def covariance(values, n, field, block=0):
     if size * size != flat.size or size < n * (block + 1):
         raise MessageError(field, f'expected a square covariance with an {n}x{n} block {block}, '
                                   f'got {flat.size} elements')
-    if flat[0] == -1.0:
-        return None
     s = slice(n * block, n * (block + 1))
     P = flat.reshape(size, size)[s, s]
-    if not P.any():
+    if P[0, 0] == -1.0 or not P.any():
         return None
     if not np.isfinite(P).all():
-        raise MessageError(field, 'non-finite covariance')
+        raise MessageError(field, f'non-finite covariance (block {block})')
     asymmetry = np.abs(P - P.T).max()
     if (P.diagonal() < 0.0).any() or asymmetry > 1e-9 * np.abs(P).max() + 1e-12:
-        raise MessageError(field, 'covariance is not symmetric with non-negative variances')
+        raise MessageError(field, f'covariance block {block} is not symmetric with '
+                                  'non-negative variances')
     return P.copy()
+
+
+def sensor_covariance(values, n, field, block=0):
+    """``(covariance or None, reason)`` of a driver's message: ``covariance`` that never raises.
+
+    A malformed covariance costs the covariance, not the measurement: it reads as ``None``
+    ("use the configured noise") with the reason it was not taken (``''`` when it was).
+    """
+    try:
+        return covariance(values, n, field, block), ''
+    except MessageError as err:
+        return None, str(err)
 
 
 def covariance_field(P, size):

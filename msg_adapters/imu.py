@@ -16,7 +16,7 @@ from model_aided_nav.core import frames
 from model_aided_nav.core.types import ImuSample, OrientationSample
 from msg_adapters import cdr
 from msg_adapters.common import covariance, covariance_field, not_provided, quaternion, \
-    rotated, sec_to_ns, stamp_to_sec, vector3
+    rotated, sec_to_ns, sensor_covariance, stamp_to_sec, vector3
 from msg_adapters.conventions import get_convention
 from msg_adapters.errors import MessageError
 from msg_adapters.kit import float_array
@@ -118,6 +118,9 @@ def orientation_from_msg(msg, convention='enu', R_b_s=None):
     The message orientation is the sensor attitude in the world axes of ``convention``;
     ``R_b_s`` is the sensor mounting rotation as in ``imu_from_msg``.
 
+    A malformed orientation covariance costs the covariance (None, the reason in
+    ``cov_error``), not the attitude.
+
     Raises
     ------
     MessageError
@@ -129,12 +132,9 @@ def orientation_from_msg(msg, convention='enu', R_b_s=None):
     R_w_s = frames.quat_to_rotmat(quaternion(msg.orientation, 'orientation'))
     R_n_s = conv.R_world @ R_w_s @ conv.R_body
     R_n_b = R_n_s if R_b_s is None else R_n_s @ np.asarray(R_b_s).T
-    return OrientationSample(
-        t=stamp_to_sec(msg.header.stamp),
-        q_n_b=frames.rotmat_to_quat(R_n_b),
-        cov_att_n=rotated(conv.R_world, covariance(msg.orientation_covariance, 3,
-                                                   'orientation_covariance')),
-    )
+    cov, error = sensor_covariance(msg.orientation_covariance, 3, 'orientation_covariance')
+    return OrientationSample(t=stamp_to_sec(msg.header.stamp), q_n_b=frames.rotmat_to_quat(R_n_b),
+                             cov_att_n=rotated(conv.R_world, cov), cov_error=error)
 
 
 def _imu_msg(kit, t, frame_id, q=None, cov_att=None, omega=None, cov_omega=None, f=None,

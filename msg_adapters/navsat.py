@@ -2,14 +2,14 @@
 
 The header stamp is the fix's time of validity, which may be seconds before the message
 arrives. NavSatFix covariance is in ENU (m²); the core wants NED. ``position_covariance_type``
-0 (unknown) gives ``cov_ned=None``.
+0 (unknown) gives ``cov_ned=None``; so does a malformed one, with the reason in ``cov_error``.
 """
 
 import numpy as np
 
 from model_aided_nav.core.frames import R_ENU_NED, rotate_covariance
 from model_aided_nav.core.types import FixSample
-from msg_adapters.common import covariance, covariance_field, sec_to_ns, stamp_to_sec
+from msg_adapters.common import covariance_field, sec_to_ns, sensor_covariance, stamp_to_sec
 from msg_adapters.errors import MessageError
 
 STATUS_NO_FIX = -1
@@ -26,7 +26,7 @@ def fix_from_navsat(msg):
     Raises
     ------
     MessageError
-        Non-finite or out-of-range latitude/longitude/altitude, or an invalid covariance.
+        Non-finite or out-of-range latitude/longitude/altitude.
     """
     t = stamp_to_sec(msg.header.stamp)
     lat, lon, alt = float(msg.latitude), float(msg.longitude), float(msg.altitude)
@@ -36,11 +36,12 @@ def fix_from_navsat(msg):
                                ('altitude', alt, np.inf)):
         if not np.isfinite(value) or abs(value) > bound:
             raise MessageError(name, f'invalid value {value}')
-    cov = None
+    cov, error = None, ''
     if int(msg.position_covariance_type) != COVARIANCE_TYPE_UNKNOWN:
-        cov_enu = covariance(msg.position_covariance, 3, 'position_covariance')
+        cov_enu, error = sensor_covariance(msg.position_covariance, 3, 'position_covariance')
         cov = None if cov_enu is None else rotate_covariance(R_ENU_NED, cov_enu)
-    return FixSample(t=t, lat=np.radians(lat), lon=np.radians(lon), h=alt, cov_ned=cov)
+    return FixSample(t=t, lat=np.radians(lat), lon=np.radians(lon), h=alt, cov_ned=cov,
+                     cov_error=error)
 
 
 def fix_to_navsat(kit, sample, frame_id, service=0):

@@ -27,20 +27,22 @@ def depth_from_pressure(msg, density_kg_m3=DENSITY_KG_M3, atmosphere_pa=ATMOSPHE
                         gravity_m_s2=GRAVITY_M_S2):
     """``DepthSample`` (m, positive down; variance m², None if 0 = unknown) of a FluidPressure.
 
+    A negative or non-finite variance costs the variance (None, the reason in ``cov_error``).
+
     Raises
     ------
     MessageError
-        Non-finite pressure or a negative/non-finite variance.
+        Non-finite pressure.
     """
     rho_g = _check(density_kg_m3, gravity_m_s2)
     p = float(msg.fluid_pressure)
     var = float(msg.variance)
     if not np.isfinite(p):
         raise MessageError('fluid_pressure', f'non-finite value {p}')
-    if not np.isfinite(var) or var < 0.0:
-        raise MessageError('variance', f'must be finite and >= 0, got {var}')
+    error = '' if np.isfinite(var) and var >= 0.0 else 'variance: not finite and >= 0'
     return DepthSample(t=stamp_to_sec(msg.header.stamp), depth=(p - atmosphere_pa) / rho_g,
-                       var=var / rho_g ** 2 if var > 0.0 else None)
+                       var=var / rho_g ** 2 if var > 0.0 and not error else None,
+                       cov_error=error)
 
 
 def depth_to_pressure(kit, sample, frame_id, density_kg_m3=DENSITY_KG_M3,

@@ -3,6 +3,8 @@
 Everything here is in core conventions (``core.frames``): NED navigation frame, FRD body (or
 sensor) frame, SI units, radians, time ``t`` as float seconds. A covariance of ``None`` means
 "not provided by the source" (REP-145); the consumer then applies its configured default.
+``cov_error`` says why a source's covariance was not taken (malformed: not symmetric, a
+negative variance, NaN) while its measurement was; ``''`` when nothing was wrong.
 """
 
 from dataclasses import dataclass, field
@@ -41,6 +43,7 @@ class VelocitySample:
     cov_v: Optional[Array] = None
     omega: Optional[Array] = None
     cov_omega: Optional[Array] = None
+    cov_error: str = ''
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,6 +53,7 @@ class OrientationSample:
     t: float
     q_n_b: Array
     cov_att_n: Optional[Array] = None
+    cov_error: str = ''
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,6 +63,7 @@ class DepthSample:
     t: float
     depth: float
     var: Optional[float] = None
+    cov_error: str = ''
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +80,7 @@ class FixSample:
     h: float
     cov_ned: Optional[Array] = None
     has_fix: bool = True
+    cov_error: str = ''
 
 
 @dataclass(frozen=True, slots=True)

@@ -254,6 +254,48 @@ def test_dvl_twist_flu_to_frd_and_nan_passes(kit):
     assert np.all(np.isnan(no_lock.v)) and no_lock.cov_v is None
 
 
+def dvl_twist(kit, covariance):
+    twist = kit.new('geometry_msgs/msg/Twist', linear=kit.vector3([1.0, 0.2, -0.05]),
+                    angular=kit.vector3([0.0, 0.0, 0.0]))
+    return kit.new('geometry_msgs/msg/TwistWithCovarianceStamped',
+                   header=kit.header(ad.sec_to_ns(3.0), 'dvl_link'),
+                   twist=kit.new('geometry_msgs/msg/TwistWithCovariance', twist=twist,
+                                 covariance=np.asarray(covariance, dtype=float).ravel()))
+
+
+def test_dvl_unused_angular_block_marked_minus_one_is_not_provided(kit):
+    """REP-145 per block: a driver's -1 diagonal on the angular block leaves the velocity's."""
+    cov = np.diag([4e-5, 4e-5, 4e-5, -1.0, -1.0, -1.0])
+    sample = ad.velocity_from_twist(dvl_twist(kit, cov), 'flu')
+    np.testing.assert_allclose(sample.cov_v, np.eye(3) * 4e-5)
+    assert sample.cov_omega is None and sample.cov_error == ''
+    # -1 in the linear block's first element: the velocity's is not provided, not malformed.
+    cov[0, 0] = -1.0
+    sample = ad.velocity_from_twist(dvl_twist(kit, cov), 'flu')
+    assert sample.cov_v is None and sample.cov_error == ''
+
+
+@pytest.mark.parametrize('linear', [np.diag([1e-4, -1e-4, 1e-4]),
+                                    np.array([[1e-4, 5e-5, 0.0], [0.0, 1e-4, 0.0],
+                                              [0.0, 0.0, 1e-4]]),
+                                    np.diag([1e-4, np.nan, 1e-4])])
+def test_a_malformed_covariance_costs_the_covariance_not_the_measurement(kit, linear):
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = linear
+    sample = ad.velocity_from_twist(dvl_twist(kit, cov), 'flu')
+    np.testing.assert_allclose(sample.v, [1.0, -0.2, 0.05])
+    assert sample.cov_v is None and 'twist.covariance' in sample.cov_error
+    fix = kit.new('sensor_msgs/msg/NavSatFix', header=kit.header(0, 'usbl'),
+                  status=kit.new('sensor_msgs/msg/NavSatStatus', status=0, service=0),
+                  latitude=60.0, longitude=10.0, altitude=-5.0,
+                  position_covariance=linear.ravel(), position_covariance_type=3)
+    fix = ad.fix_from_navsat(fix)
+    assert fix.has_fix and fix.cov_ned is None and 'position_covariance' in fix.cov_error
+    compass = ad.orientation_from_msg(raw_imu(kit, [0.0] * 3, [0.0] * 3,
+                                              q=[0.0, 0.0, 0.0, 1.0], cov_q=linear.ravel()))
+    assert compass.cov_att_n is None and 'orientation_covariance' in compass.cov_error
+
+
 def test_world_twist_enu_current_to_ned(kit):
     # 0.1 m/s towards the east, published in map (ENU) as nav/current is.
     msg = ad.velocity_to_twist_stamped(kit, VelocitySample(t=0.0, v=np.array([0.0, 0.1, 0.0])),
@@ -280,6 +322,10 @@ def test_pressure_to_depth(kit):
                   fluid_pressure=float('inf'), variance=0.0)
     with pytest.raises(ad.MessageError, match='fluid_pressure'):
         ad.depth_from_pressure(bad)
+    negative = kit.new('sensor_msgs/msg/FluidPressure', header=kit.header(0, ''),
+                       fluid_pressure=111325.0, variance=-4.0)
+    depth = ad.depth_from_pressure(negative)  # costs the variance, not the depth
+    assert depth.depth > 0.9 and depth.var is None and 'variance' in depth.cov_error
 
 
 def test_navsat_fix_covariance_enu_to_ned(kit):
