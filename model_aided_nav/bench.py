@@ -34,7 +34,7 @@ import numpy as np
 from model_aided_nav import outputs, pipeline, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import eskf, strapdown, surge_net
-from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.fusion import Fusion, TimelineEntry
 from model_aided_nav.core.types import DepthSample, FixSample, ImuSample, OrientationSample, \
     VelocitySample
 from model_aided_nav.core.vehicle import Inputs, KineticModel
@@ -156,7 +156,7 @@ def _instrumented():
     for name in ('discretize', 'predict'):
         timers.wrap(eskf, name, 'covariance propagation (F, Φ, Qd, P)')
     timers.wrap(eskf.ProcessModel, 'F', 'covariance propagation (F, Φ, Qd, P)')
-    timers.wrap(Fusion, '_apply', lambda args: f'update: {args[1]}')
+    timers.wrap(Fusion, '_apply', lambda args: f'update: {args[1].name}')
     timers.wrap(vehicle_io.VehicleModelIO, 'handle', 'vehicle model (node core)')
     timers.wrap(outputs.NavOutputs, 'due', 'output messages')
     original_replay, original_advance = Fusion._replay, Fusion._advance
@@ -288,22 +288,21 @@ def per_call(n=2000, bag=None):
     t = fusion.t
     samples = {
         'dvl': (VelocitySample(t=t, v=np.array([1.5, 0.0, 0.0]),
-                               cov_v=np.eye(3) * 1e-4), c.dvl.gate, None),
-        'depth': (DepthSample(t=t, depth=30.0 - 0.05, var=0.0025), c.depth.gate, None),
+                               cov_v=np.eye(3) * 1e-4), c.dvl.gate),
+        'depth': (DepthSample(t=t, depth=30.0 - 0.05, var=0.0025), c.depth.gate),
         'fix': (FixSample(t=t, lat=nav.lat, lon=nav.lon, h=nav.h, cov_ned=np.eye(3) * 4.0),
-                c.fix.gate, None),
+                c.fix.gate),
         'heading': (OrientationSample(t=t, q_n_b=nav.q_n_b, cov_att_n=np.eye(3) * 1e-4),
-                    c.heading.gate, None),
+                    c.heading.gate),
         'model': (VelocitySample(t=t, v=np.array([1.5, 0.0, 0.0]), cov_v=np.eye(3) * 1e-3,
-                                 omega=np.zeros(3), cov_omega=np.eye(3)), c.model.gate,
-                  c.model.sigma_m_s),
+                                 omega=np.zeros(3), cov_omega=np.eye(3)), c.model.gate),
     }
-    for name, (sample, gate, extra) in samples.items():
+    for name, (sample, gate) in samples.items():
         state = (fusion.nominal, fusion.P)
 
-        def update(name=name, sample=sample, gate=gate, extra=extra, state=state):
+        def update(name=name, sample=sample, gate=gate, state=state):
             fusion.nominal, fusion.P = state  # the same prior every call
-            fusion._apply(name, sample, gate, extra, count=False)
+            fusion._apply(TimelineEntry(name, sample, gate), count=False)
         result[f'update: {name}'] = _stats(_time_calls(update, n))
     prior = (fusion.nominal, fusion.P)
 
@@ -344,7 +343,7 @@ def random_network(arch, n_features, seed=0):
 
 def _decode_cost(bag, config, n):
     """One IMU message from its bytes to an ``ImuSample``, as ``run`` and the nodes read it."""
-    read = imu_reader(config.interfaces)
+    read = imu_reader(config.interfaces, config.fusion.imu)
     with BagReader(bag) as reader:
         raws = []
         for _, _, _, raw in reader.serialized(['imu/data_raw']):

@@ -12,7 +12,7 @@ import numpy as np
 import msg_adapters as ad
 from model_aided_nav import topics
 from model_aided_nav.bagio import BagReader
-from model_aided_nav.core import earth
+from model_aided_nav.core import earth, frames
 
 
 @dataclass
@@ -57,8 +57,19 @@ def track(estimate_bag, truth_bag=None):
     return _track(estimate_bag, truth_bag)[0]
 
 
+def truth_translation(estimate_bag):
+    """Return the truth's point (base_link FLU, m) as the run recorded it; zeros if none."""
+    with BagReader(estimate_bag) as bag:
+        text = bag.custom_data.get('model_aided_nav.truth_translation_m')
+    return np.array([float(v) for v in text.split(',')]) if text else np.zeros(3)
+
+
 def _track(estimate_bag, truth_bag):
-    """``Track`` and the estimate's full NED covariances at its stamps."""
+    """``Track`` and the estimate's full NED covariances at its stamps.
+
+    ``nav/fix`` is base_link's position; a truth of another point (``truth_translation``) is
+    moved to base_link with its own attitude first.
+    """
     t, est, cov = read_fixes(estimate_bag, 'nav/fix')
     t_ref, ref, _ = read_fixes(truth_bag or estimate_bag, 'sim/ground_truth_fix')
     if len(t) == 0 or len(t_ref) < 2:
@@ -68,8 +79,23 @@ def _track(estimate_bag, truth_bag):
     truth = np.column_stack([np.interp(t, t_ref, ref[:, i]) for i in range(3)])
     datum = earth.Datum(float(truth[0, 0]), float(truth[0, 1]), 0.0)
     truth_ned = earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
+    offset = truth_translation(estimate_bag)
+    if offset.any():
+        t_q, q = _attitudes(truth_bag or estimate_bag, 'sim/ground_truth')
+        R_n_b = frames.quat_to_rotmat(q[np.clip(np.searchsorted(t_q, t), 0, len(t_q) - 1)])
+        truth_ned = truth_ned - R_n_b @ (frames.R_FLU_FRD @ offset)
     error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - truth_ned
     return Track(t, error, np.sqrt(np.diagonal(cov, axis1=1, axis2=2)), truth_ned), cov
+
+
+def _attitudes(path, topic):
+    t, q = [], []
+    with BagReader(path) as bag:
+        for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
+            nav = ad.nav_solution_from_odometry(record.msg)
+            t.append(nav.t)
+            q.append(nav.q_n_b)
+    return np.array(t), np.array(q)
 
 
 def _odometry(path, topic):

@@ -6,16 +6,12 @@ A message that cannot be converted is counted as invalid for its sensor; nothing
 """
 
 from functools import partial
-import math
 
 import msg_adapters as ad
-from model_aided_nav.core import frames
 from model_aided_nav.core.initialization import Initializer
 from model_aided_nav.core.types import ActuatorSample
 from model_aided_nav.core.vehicle import effective_rudder
 from model_aided_nav.vehicle_io import joint_map, vehicle_of
-
-DEG = math.pi / 180.0
 
 SENSOR_OF_TOPIC = {
     'imu/data_raw': 'imu', 'dvl/twist': 'dvl', 'pressure': 'depth', 'fix': 'fix',
@@ -25,13 +21,15 @@ SENSOR_OF_TOPIC = {
 ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
 
 
-def imu_reader(interfaces):
-    """Return a converter of raw Imu messages to body-frame ``ImuSample`` for these interfaces.
+def imu_reader(interfaces, imu):
+    """Return a converter of raw Imu messages to body-frame ``ImuSample``.
 
-    It takes a message or its CDR bytes (a node's raw subscription). The message covariances
-    are not read: the filter's IMU noise is its configuration.
+    ``imu`` is the filter's IMU section (``fusion.imu``: its ``mounting``), ``interfaces``
+    gives the messages' axes. It takes a message or its CDR bytes (a node's raw
+    subscription). The message covariances are not read: the filter's IMU noise is its
+    configuration.
     """
-    R_b_imu = frames.euler_to_rotmat(*(a * DEG for a in interfaces.imu_mounting_rpy_deg))
+    R_b_imu = imu.mounting.R_b_s()
     convention = interfaces.imu_convention
     read_cdr = ad.imu_cdr_reader(convention, R_b_imu)
 
@@ -51,13 +49,14 @@ class Ingest:
         self.use = set(use)
         self.init_config = config.init
         self.initializer = None if fusion.initialized else Initializer(fusion, config.init)
+        R_b_compass = config.fusion.heading.mounting.R_b_s()
         self.convert = {
-            'imu': imu_reader(i),
+            'imu': imu_reader(i, config.fusion.imu),
             'dvl': lambda m: ad.velocity_from_twist(m, i.dvl_convention),
             'depth': lambda m: ad.depth_from_pressure(m, i.water_density_kg_m3,
                                                       i.atmosphere_pa, i.gravity_m_s2),
             'fix': ad.fix_from_navsat,
-            'heading': lambda m: ad.orientation_from_msg(m, i.compass_convention),
+            'heading': lambda m: ad.orientation_from_msg(m, i.compass_convention, R_b_compass),
             'model': lambda m: ad.velocity_from_twist(m, i.output_convention),
             'dl': lambda m: ad.velocity_from_twist(m, i.output_convention),
             'actuators': self._actuators,
@@ -83,10 +82,11 @@ class Ingest:
             return
         try:
             sample = self.convert[sensor](msg)
-        except (ad.MessageError, ValueError, AttributeError, TypeError):
+        except (ad.MessageError, ValueError, AttributeError, TypeError) as err:
             stats = self.fusion.stats[sensor]
             stats.received += 1
-            stats.rejected_invalid += 1
+            stats.reject('invalid', str(err) if isinstance(err, ad.MessageError) else
+                         f'not a valid message ({type(err).__name__})')
             return
         if self.initializer is not None:
             if sensor == 'imu':

@@ -52,11 +52,11 @@ class NavOutputs:
     def fast(self, t):
         """Build the odometry and geodetic fix messages of the estimate."""
         kit, f, conv = self.kit, self.fusion, self.convention
-        s = f.nominal.nav
+        lat, lon, h, _, pose = f.base_link()
         return [
             ('nav/odometry', ad.nav_solution_to_odometry(kit, f.solution(self.datum), conv)),
-            ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=s.lat, lon=s.lon, h=s.h,
-                                                        cov_ned=f.P[0:3, 0:3]), 'base_link')),
+            ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=lat, lon=lon, h=h,
+                                                        cov_ned=pose[:3, :3]), 'base_link')),
         ]
 
     def slow(self, t):

@@ -14,8 +14,11 @@ import msg_adapters as ad
 from model_aided_nav import outputs, surge_io, switch_io, topics, vehicle_io
 from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import earth, frames, strapdown
+from model_aided_nav.core.eskf import LAYOUT as L
 from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.mounting import Mounting
 from model_aided_nav.core.switch import MODES
+from model_aided_nav.core.types import OK
 from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
 
 ALWAYS = {'imu', 'depth', 'fix', 'heading', 'actuators'}  # whatever the aiding mode
@@ -80,12 +83,43 @@ def truth_start(bag, t_ns):
                      'sim/ground_truth_fix, which the bag does not have')
 
 
+def _initial_sigmas(sigmas):
+    """Return ``--init-error``'s 1σ in SI, by error-state block: vel, att, ba, bg."""
+    return {'v': sigmas.get('vel', 0.0), 'att': math.radians(sigmas.get('att_deg', 0.0)),
+            'ba': sigmas.get('ba_mg', 0.0) * 9.80665e-3,
+            'bg': math.radians(sigmas.get('bg_deg_h', 0.0)) / 3600.0}
+
+
 def draw_initial_error(rng, sigmas):
     """Draw initial errors from 1σ values: vel (m/s), att_deg, ba_mg, bg_deg_h."""
-    return {'vel': rng.normal(0.0, sigmas.get('vel', 0.0), 3),
-            'att': rng.normal(0.0, math.radians(sigmas.get('att_deg', 0.0)), 3),
-            'ba': rng.normal(0.0, sigmas.get('ba_mg', 0.0) * 9.80665e-3, 3),
-            'bg': rng.normal(0.0, math.radians(sigmas.get('bg_deg_h', 0.0)) / 3600.0, 3)}
+    s = _initial_sigmas(sigmas)
+    return {'vel': rng.normal(0.0, s['v'], 3), 'att': rng.normal(0.0, s['att'], 3),
+            'ba': rng.normal(0.0, s['ba'], 3), 'bg': rng.normal(0.0, s['bg'], 3)}
+
+
+def widened(P, sigmas):
+    """``P`` with each block of ``--init-error`` at least as wide as the errors drawn for it."""
+    P = P.copy()
+    for block, sigma in _initial_sigmas(sigmas).items():
+        index = np.arange(L.size)[getattr(L, block)]
+        P[index, index] = np.maximum(P[index, index], sigma ** 2)
+    return P
+
+
+def truth_at_imu(odometry, fix, config):
+    """Return the IMU's ``NavState`` from a truth sample of its own point.
+
+    The filter navigates the IMU (``fusion.imu.mounting``); a log's truth refers to its own
+    point (``interfaces.truth_translation_m``): ``p + R r``, ``v + R (ω × r)`` with ``r`` from
+    the truth's point to the IMU.
+    """
+    r = config.fusion.imu.mounting.r_b_m(Mounting(
+        translation_m=config.interfaces.truth_translation_m))
+    R_n_b = frames.quat_to_rotmat(odometry.q_n_b)
+    lat, lon, h = earth.ned_to_geodetic(R_n_b @ r, earth.Datum(fix.lat, fix.lon, fix.h)) \
+        if r.any() else (fix.lat, fix.lon, fix.h)
+    v_n = odometry.v_eb_n + R_n_b @ np.cross(odometry.omega_eb_b, r)
+    return strapdown.NavState.from_arrays(lat, lon, h, v_n, odometry.q_n_b)
 
 
 def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_truth=False,
@@ -115,22 +149,25 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         if init_from_truth:
             first_imu = next(bag.records({'imu/data_raw': topics.INPUTS['imu/data_raw']}))
             odometry, fix = truth_start(bag, first_imu.t_stamp_ns)
-            nav = strapdown.NavState.from_arrays(fix.lat, fix.lon, fix.h, odometry.v_eb_n,
-                                                 odometry.q_n_b)
+            nav = truth_at_imu(odometry, fix, config)
             b_g = b_a = None
+            P = config.fusion.initial_covariance()
             if init_error:
                 e = draw_initial_error(np.random.default_rng(seed), init_error)
                 q = frames.quat_multiply(frames.rotvec_to_quat(e['att']), nav.q_n_b)
                 nav = strapdown.NavState.from_arrays(nav.lat, nav.lon, nav.h,
                                                      nav.v_eb_n + e['vel'], q)
                 b_g, b_a = -e['bg'], -e['ba']
-            fusion.initialize(odometry.t, nav, b_g=b_g, b_a=b_a)
+                P = widened(P, init_error)
+            fusion.initialize(odometry.t, nav, P, b_g=b_g, b_a=b_a)
             fusion.seeded_from_truth = True
         ingest = Ingest(fusion, config, use=used)
         label = f'{aiding}:dl' if aiding in ('auto', 'both') and source == 'dl' else aiding
         custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': label,
                   'model_aided_nav.start_ns': str(start_ns),
                   'model_aided_nav.seeded_from_truth': str(bool(init_from_truth)).lower(),
+                  'model_aided_nav.truth_translation_m': ','.join(
+                      repr(v) for v in config.interfaces.truth_translation_m),
                   'model_aided_nav.outages': ';'.join(f'{o.sensor}:{o.start_s}:{o.end_s}'
                                                       for o in outages)}
         for key in ('model_aided_nav.datum', 'model_aided_nav.scenario'):
@@ -207,9 +244,14 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                                  'a compass and a second of IMU, or --init-from-truth); at '
                                  f'the end it was {fusion.waiting or "waiting"}')
             counts = dict(out.counts)
-    return {'counts': counts, 'missing_inputs': missing,
+            start_s = start_ns * 1e-9
+            health = [{'name': h.name, 'level': h.level, 'message': h.message}
+                      for h in fusion.health(fusion.t) if h.level != OK]
+            events = [{'t_s': t - start_s, 'sensor': sensor, 'level': level, 'message': text}
+                      for t, sensor, level, text in fusion.events]
+    return {'counts': counts, 'missing_inputs': missing, 'health': health, 'events': events,
             'vehicle_model': model.health() if model_io is vehicle_io else None,
             'surge_estimator': model.health() if model_io is surge_io else None,
             'switch': {**switch.core.counts, 'invalid': sum(switch.invalid.values())},
             'seeded_from_truth': bool(init_from_truth),
-            'stats': {k: vars(v) for k, v in fusion.stats.items() if v.received}}
+            'stats': {k: v.counts() for k, v in fusion.stats.items() if v.received}}

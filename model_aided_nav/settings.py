@@ -9,6 +9,8 @@ runs as a velocity sensor), ``surge_estimator`` (the surge network as one) and `
 
 from dataclasses import dataclass
 import math
+import os
+from pathlib import Path
 from typing import Literal, Optional
 
 from model_aided_nav.core import earth
@@ -25,8 +27,6 @@ class Interfaces:
     """How the vehicle's messages are to be read and written."""
 
     imu_convention: Literal['flu', 'frd'] = param('flu', doc='REP-145 FLU by default')
-    imu_mounting_rpy_deg: tuple[float, float, float] = param(
-        (0.0, 0.0, 0.0), unit='deg', doc='R_b_imu as roll, pitch, yaw')
     dvl_convention: Literal['flu', 'frd'] = param('flu')
     compass_convention: Literal['enu', 'ned'] = param('enu')
     output_convention: Literal['enu', 'ned'] = param('enu')
@@ -36,8 +36,12 @@ class Interfaces:
                                 doc='for pressure to depth')
     datum_deg_m: Optional[tuple[float, float, float]] = param(
         None, doc="map origin lat (deg), lon (deg), h (m); default: the bag's, or the first fix")
-    vehicle: str = param('remus100', doc='vehicle file (config/vehicles name, or a path): '
-                         'actuator joint names and fin mixing, and the 3-DOF model')
+    vehicle: str = param('remus100', doc='vehicle file (config/vehicles name, or a path, '
+                         "relative to the navigation YAML's folder): actuator joint names "
+                         'and fin mixing, and the 3-DOF model')
+    truth_translation_m: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0), unit='m', doc="the point a log's truth (sim/ground_truth) refers "
+        'to, in base_link (FLU): for --init-from-truth and evaluation')
 
     def datum(self):
         """Return the configured map origin as an ``earth.Datum``, or None."""
@@ -58,6 +62,11 @@ class NavConfig:
     surge_estimator: SurgeEstimatorConfig = param(SurgeEstimatorConfig())
     switch: SwitchConfig = param(SwitchConfig())
 
+    def __post_init__(self):
+        if self.init.heading == 'gyrocompass' and not self.fusion.imu.earth_rate:
+            raise ValueError("init.heading: gyrocompass needs gyros that sense the earth's "
+                             'rotation, and fusion.imu.earth_rate is false')
+
 
 NODE_ONLY_KEYS = ('ros', 'use_sim_time')
 
@@ -77,16 +86,39 @@ def ros_parameters(data):
     return {k: v for k, v in merged.items() if k not in NODE_ONLY_KEYS}
 
 
-def load_nav_config(path=None):
-    """Load a navigation YAML or ROS parameter file (defaults without a path).
+FILE_KEYS = (('interfaces', 'vehicle'), ('surge_estimator', 'model'))
+"""Keys naming a file: a relative path is taken from the folder of the YAML that gives it."""
 
-    ``ConfigError`` names the file and the key.
+
+def _with_files_resolved(data, folder):
+    """Return ``data`` with each ``FILE_KEYS`` value that names a file in ``folder`` absolute.
+
+    A value that is not such a file (a package name like ``remus100``) stays as it is.
     """
-    if path is None:
+    for section, key in FILE_KEYS:
+        value = (data.get(section) or {}).get(key) if isinstance(data, dict) else None
+        if isinstance(value, str) and not Path(value).is_absolute() and \
+                (folder / value).is_file():
+            data = merge(data, {section: {key: str((folder / value).resolve())}})
+    return data
+
+
+def load_nav_config(paths=None):
+    """Load navigation YAMLs or ROS parameter files, merged in order (defaults without one).
+
+    ``paths`` is one path or a list: each file overlays the ones before it, key by key, as
+    a vehicle's file and a mission's changes would. ``ConfigError`` names the file and the key.
+    """
+    if paths is None:
         return NavConfig()
+    paths = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
+    merged = {}
+    for path in paths:
+        data = ros_parameters(read_yaml(path)) or {}
+        if not isinstance(data, dict):
+            raise ConfigError(f'{path}: expected a mapping of navigation keys')
+        merged = merge(merged, _with_files_resolved(data, Path(path).resolve().parent))
     try:
-        return from_mapping(NavConfig, ros_parameters(read_yaml(path)))
+        return from_mapping(NavConfig, merged)
     except ConfigError as err:
-        message = str(err)
-        raise ConfigError(message if message.startswith(str(path)) else f'{path}: {message}') \
-            from None
+        raise ConfigError(f'{" + ".join(str(p) for p in paths)}: {err}') from None

@@ -3,7 +3,8 @@
 Each takes the nominal state (``eskf.Nominal``) and a sample in core types and gives the
 innovation ``y = z - h(x̂)``, the Jacobian ``H`` (∂h/∂δx over ``eskf.LAYOUT``) and the noise
 ``R``; None when the sample carries nothing usable (a DVL without bottom lock, a fix without a
-fix). Notation as in Hegrenæs et al. (2008) §III-C.
+fix). ``R`` is the sample's covariance as the sensor's ``Noise`` policy takes it. Notation as
+in Hegrenæs et al. (2008) §III-C.
 """
 
 import math
@@ -28,11 +29,40 @@ def _H(rows):
     return np.zeros((rows, LAYOUT.size))
 
 
-def _noise(cov, sigma, n=3):
-    """Return the sample's own covariance if it has one, else the configured 1σ squared."""
-    if cov is not None:
-        return np.asarray(cov, dtype=float)
-    return np.diag(np.broadcast_to(np.asarray(sigma, dtype=float) ** 2, (n,))).astype(float)
+POLICIES = ('message', 'config', 'max')
+
+
+class Noise(NamedTuple):
+    """How one sensor's measurement noise ``R`` is chosen from its messages' covariances.
+
+    ``policy``: ``message`` takes the message's covariance when it has one; ``config`` always
+    takes ``sigma``; ``max`` takes the message's with each axis's variance raised to at least
+    ``floor``² (the correlations kept), since drivers report their own noise, not the
+    lever-arm, time-sync and misalignment errors around it. A message without a covariance
+    (none given, not provided, or malformed) gets ``sigma`` under every policy. ``sigma`` and
+    ``floor`` are 1σ, a scalar or one per axis.
+    """
+
+    sigma: object
+    policy: str = 'message'
+    floor: object = 0.0
+
+    def R(self, cov, n=3):
+        """Noise covariance (n, n) for a sample's covariance ``cov`` (None: not given)."""
+        if cov is None or self.policy == 'config':
+            return np.diag(np.broadcast_to(np.asarray(self.sigma, dtype=float) ** 2, (n,)))
+        cov = np.asarray(cov, dtype=float)
+        if self.policy == 'message':
+            return cov
+        variance = cov.diagonal()
+        target = np.maximum(variance, np.broadcast_to(np.asarray(self.floor, float) ** 2, (n,)))
+        if (target == variance).all():
+            return cov
+        positive = variance > 0.0
+        scale = np.sqrt(np.divide(target, variance, out=np.ones(n), where=positive))
+        out = cov * np.outer(scale, scale)
+        out[~positive, ~positive] = target[~positive]
+        return out
 
 
 def omega_in_n(nav):
@@ -40,7 +70,7 @@ def omega_in_n(nav):
     return earth.earth_rate_n(nav.lat) + earth.transport_rate_n(nav.lat, nav.h, nav.v_eb_n)
 
 
-def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, sigma):
+def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, noise):
     """Bottom-track velocity in the DVL frame (paper eq. 9, with lever arm and alignment).
 
     ``z = (1 + s) (I - S(θ)) R_dvl_b (R_b_n v_eb^n + ω_nb^b × r_b_dvl)`` with the estimated
@@ -66,10 +96,10 @@ def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, sigma):
     H[:, LAYOUT.bg] = A @ S_r
     H[:, LAYOUT.dvl.start] = u - np.cross(theta, u)
     H[:, LAYOUT.dvl.start + 1:LAYOUT.dvl.stop] = scale * frames.skew(u)
-    return Measurement('dvl', sample.v - predicted, H, _noise(sample.cov_v, sigma))
+    return Measurement('dvl', sample.v - predicted, H, noise.R(sample.cov_v))
 
 
-def water_velocity(nominal, sample, sigma, name='model'):
+def water_velocity(nominal, sample, noise, name='model'):
     """Water-relative body velocity from the vehicle model or the network (paper eqs. 10-14).
 
     ``z = v_wb^b`` (heave output 0), predicted ``R_b_n (v_eb^n - v_ew^n) - Δv_wb^b``. The paper
@@ -88,22 +118,26 @@ def water_velocity(nominal, sample, sigma, name='model'):
     H[:, LAYOUT.att] = R_b_n @ frames.skew(relative_n)
     H[:, LAYOUT.c] = -R_b_n
     H[:, LAYOUT.m] = -np.eye(3)
-    return Measurement(name, sample.v - predicted, H, _noise(sample.cov_v, sigma))
+    return Measurement(name, sample.v - predicted, H, noise.R(sample.cov_v))
 
 
-def depth(nominal, sample, r_b_p, sigma):
-    """Depth of the pressure port: ``z = -h + (R_n_b r_b_p)_D`` (m)."""
+def depth(nominal, sample, r_b_p, noise, surface_h=0.0):
+    """Depth of the pressure port below the water surface (m).
+
+    ``z = h_s - h + (R_n_b r_b_p)_D`` with the surface at ellipsoidal height ``h_s``
+    (``surface_h``: the geoid at sea, a lake's altitude).
+    """
     nav = nominal.nav
     lever_n = nav.R_n_b @ r_b_p
-    predicted = -nav.h + lever_n[2]
+    predicted = surface_h - nav.h + lever_n[2]
     H = _H(1)
     H[0, LAYOUT.p.start + 2] = 1.0
     H[0, LAYOUT.att] = -frames.skew(lever_n)[2]
-    R = np.array([[sample.var if sample.var is not None else sigma ** 2]])
+    R = noise.R(None if sample.var is None else np.array([[sample.var]]), 1)
     return Measurement('depth', np.array([sample.depth - predicted]), H, R)
 
 
-def position(nominal, sample, r_b_fix, sigma, name='fix'):
+def position(nominal, sample, r_b_fix, noise, name='fix'):
     """Position fix of an antenna or transponder at lever arm ``r_b_fix`` (NED metres).
 
     The innovation is the geodetic difference mapped to local NED metres at the nominal
@@ -120,10 +154,10 @@ def position(nominal, sample, r_b_fix, sigma, name='fix'):
     H = _H(3)
     H[:, LAYOUT.p] = np.eye(3)
     H[:, LAYOUT.att] = -frames.skew(lever_n)
-    return Measurement(name, y, H, _noise(sample.cov_ned, sigma))
+    return Measurement(name, y, H, noise.R(sample.cov_ned))
 
 
-def heading(nominal, sample, sigma, offset_rad=0.0):
+def heading(nominal, sample, noise, offset_rad=0.0):
     """Heading from a compass: ``z = ψ + hb`` (rad, wrapped innovation).
 
     ``offset_rad`` is added to the measurement (declination, a known mounting yaw); ``hb``
@@ -137,5 +171,6 @@ def heading(nominal, sample, sigma, offset_rad=0.0):
     H = _H(1)
     H[0, LAYOUT.att] = [-R[0, 0] * R[2, 0] / horizontal, -R[1, 0] * R[2, 0] / horizontal, 1.0]
     H[0, LAYOUT.hb] = 1.0
-    var = sample.cov_att_n[2, 2] if sample.cov_att_n is not None else sigma ** 2
-    return Measurement('heading', np.array([y]), H, np.array([[var]]))
+    cov = sample.cov_att_n
+    R = noise.R(None if cov is None else cov[2:, 2:], 1)
+    return Measurement('heading', np.array([y]), H, R)

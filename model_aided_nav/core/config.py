@@ -20,12 +20,24 @@ class ConfigError(ValueError):
     """A configuration value is missing, unknown, of the wrong type or out of range."""
 
 
-def param(default=dataclasses.MISSING, unit='', lo=None, hi=None, doc=''):
-    """Declare a config field with its unit, inclusive range [lo, hi] and description."""
-    metadata = {'unit': unit, 'lo': lo, 'hi': hi, 'doc': doc}
+def param(default=dataclasses.MISSING, unit='', lo=None, hi=None, doc='', per_axis=False):
+    """Declare a config field with its unit, inclusive range [lo, hi] and description.
+
+    ``per_axis``: a tuple of numbers, one per axis, that a file may also give as one number
+    for every axis (``gyro_arw_deg_rt_h: 0.4``).
+    """
+    metadata = {'unit': unit, 'lo': lo, 'hi': hi, 'doc': doc, 'per_axis': per_axis}
     if isinstance(default, (list, dict)):
         raise TypeError('use a tuple, or a default_factory, for container defaults')
     return field(default=default, metadata=metadata)
+
+
+def optional_inner(hint):
+    """``X`` of ``Optional[X]``; other hints as they are."""
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) is typing.Union and type(None) in args:
+        return next(a for a in args if a is not type(None))
+    return hint
 
 
 def _describe(hint):
@@ -120,7 +132,11 @@ def from_mapping(cls, data, path=''):
     for name, f in known.items():
         key_path = f'{path}.{name}' if path else name
         if name in data:
-            value = _convert(hints[name], data[name], key_path)
+            value = data[name]
+            if f.metadata.get('per_axis') and isinstance(value, (int, float)) and \
+                    not isinstance(value, bool):
+                value = [value] * len(typing.get_args(optional_inner(hints[name])))
+            value = _convert(hints[name], value, key_path)
         elif f.default is not dataclasses.MISSING:
             value = f.default
         elif f.default_factory is not dataclasses.MISSING:
@@ -191,5 +207,5 @@ def load(cls, path, section=None):
         raise ConfigError(f'{path}: {err}') from None
 
 
-__all__ = ['ConfigError', 'dataclass', 'from_mapping', 'load', 'merge', 'override', 'param',
-           'read_yaml', 'replace', 'to_mapping']
+__all__ = ['ConfigError', 'dataclass', 'from_mapping', 'load', 'merge', 'optional_inner',
+           'override', 'param', 'read_yaml', 'replace', 'to_mapping']

@@ -83,11 +83,11 @@ class ProcessNoise:
     ``*_sigma``.
     """
 
-    accel_vrw: float       # m/s²/√Hz
-    gyro_arw: float        # rad/s/√Hz
-    gyro_bias_sigma: float  # rad/s
+    accel_vrw: object       # m/s²/√Hz, one or per body axis
+    gyro_arw: object        # rad/s/√Hz, one or per body axis
+    gyro_bias_sigma: object  # rad/s, one or per body axis
     gyro_bias_tau_s: float
-    accel_bias_sigma: float  # m/s²
+    accel_bias_sigma: object  # m/s², one or per body axis
     accel_bias_tau_s: float
     model_sigma: tuple     # m/s per body axis (surge, sway, heave)
     model_tau_s: tuple     # s per body axis
@@ -132,13 +132,14 @@ class ProcessModel:
         self.template = np.zeros((L.size, L.size))
         self.Qc = np.zeros((L.size, L.size))
         self.template[L.p, L.v] = np.eye(3)
-        self.Qc[L.v, L.v] = np.eye(3) * noise.accel_vrw ** 2
-        self.Qc[L.att, L.att] = np.eye(3) * noise.gyro_arw ** 2
+        self.Qc[L.v, L.v] = np.diag(np.broadcast_to(np.square(noise.accel_vrw), 3))
+        self.Qc[L.att, L.att] = np.diag(np.broadcast_to(np.square(noise.gyro_arw), 3))
         for block, sigma, tau in ((L.bg, noise.gyro_bias_sigma, noise.gyro_bias_tau_s),
                                   (L.ba, noise.accel_bias_sigma, noise.accel_bias_tau_s)):
-            decay, q = _markov(sigma, tau)
-            self.template[block, block] = -decay * np.eye(3)
-            self.Qc[block, block] = q * np.eye(3)
+            for i, s in enumerate(np.broadcast_to(np.asarray(sigma, dtype=float), 3)):
+                decay, q = _markov(float(s), tau)
+                self.template[block.start + i, block.start + i] = -decay
+                self.Qc[block.start + i, block.start + i] = q
         for block, sigmas, taus in ((L.m, noise.model_sigma, noise.model_tau_s),
                                     (L.c, noise.current_sigma, noise.current_tau_s)):
             for i, (sigma, tau) in enumerate(zip(sigmas, taus, strict=True)):

@@ -30,13 +30,16 @@ gap bridge are sized by it: a 200-Hz IMU under the 100-Hz default kept 10 s of h
 
 from collections import Counter, deque
 from dataclasses import dataclass, field
+from functools import partial
 import math
-from typing import Optional
+from typing import Callable, Literal, Optional
 
 import numpy as np
 
 from model_aided_nav.core import aiding, chi_square, earth, eskf, frames, strapdown
 from model_aided_nav.core.config import param
+from model_aided_nav.core.consistency import SensorConsistency
+from model_aided_nav.core.mounting import Mounting
 from model_aided_nav.core.noise_level import NoiseLevel
 from model_aided_nav.core.stamps import ForwardJumps
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
@@ -44,19 +47,42 @@ from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolutio
 L = eskf.LAYOUT
 DEG = math.pi / 180.0
 RATE_TOLERANCE = 0.1  # relative: the IMU's rate by its stamps against imu.rate_hz
+UG = 9.80665e-6  # µg in m/s²
+Axes = tuple[float, float, float]
+Policy = Literal['message', 'config', 'max']
+POLICY_DOC = ("noise of a measurement: the message's covariance (message), the configured "
+              "sigma (config), or the message's with each axis at least the floor (max: drivers "
+              'report their own noise, not lever-arm, time-sync or misalignment errors); a '
+              'message without one, or with a malformed one, gets the configured sigma')
 
 
 @dataclass(frozen=True, kw_only=True)
 class ImuNoise:
-    """The filter's IMU error model (navigation-grade FOG defaults)."""
+    """The IMU: where it is (the navigation point), its error model (navigation-grade FOG)."""
 
-    gyro_arw_deg_rt_h: float = param(0.003, unit='deg/sqrt(h)', lo=0.0)
-    accel_vrw_m_s_rt_h: float = param(0.001, unit='m/s/sqrt(h)', lo=0.0)
-    gyro_bias_deg_h: float = param(0.005, unit='deg/h', lo=0.0, doc='initial 1σ and GM σ')
+    mounting: Mounting = param(Mounting(), doc='imu_link in base_link; the filter navigates '
+                               'this point and reports base_link')
+    gyro_arw_deg_rt_h: Axes = param((0.003,) * 3, unit='deg/sqrt(h)', lo=0.0, per_axis=True,
+                                    doc='angle random walk, x y z of the body (FRD)')
+    accel_vrw_m_s_rt_h: Axes = param((0.001,) * 3, unit='m/s/sqrt(h)', lo=0.0, per_axis=True,
+                                     doc='velocity random walk, x y z')
+    gyro_bias_deg_h: Axes = param((0.005,) * 3, unit='deg/h', lo=0.0, per_axis=True,
+                                  doc='Gauss-Markov σ of the gyro biases (their drift)')
     gyro_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
-    accel_bias_ug: float = param(30.0, unit='ug', lo=0.0, doc='initial 1σ and GM σ')
+    gyro_bias_initial_deg_h: Optional[Axes] = param(
+        None, unit='deg/h', lo=0.0, per_axis=True,
+        doc='initial 1σ of the gyro biases (turn-on bias); default: gyro_bias_deg_h')
+    accel_bias_ug: Axes = param((30.0,) * 3, unit='ug', lo=0.0, per_axis=True,
+                                doc='Gauss-Markov σ of the accelerometer biases')
     accel_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
+    accel_bias_initial_ug: Optional[Axes] = param(
+        None, unit='ug', lo=0.0, per_axis=True,
+        doc='initial 1σ of the accelerometer biases; default: accel_bias_ug')
     rate_hz: float = param(100.0, unit='Hz', lo=1.0, doc='nominal sample rate')
+    earth_rate: bool = param(True, doc="the gyros sense the earth's rotation (ω_ib); false "
+                             'for rates derived from an AHRS attitude, as low-cost vehicles '
+                             'log them: the rate w.r.t. n over the interval to the stamp (the '
+                             'earth and transport rates are added, the rate held over it)')
     gap_s: float = param(0.5, unit='s', lo=0.001,
                          doc='longer gaps are bridged and reported; a lone sample stamped '
                              'this far ahead is a wild stamp')
@@ -76,17 +102,26 @@ class Gate:
 
     probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0,
                                doc='probability that a good sample passes')
-    reacquire_after: int = param(10, lo=1, doc='consecutive rejections before re-acquiring')
+    reacquire_after: int = param(
+        10, lo=1, doc='this many rejections in a row, and the filter has lost the sensor: '
+        'the DVL, depth and fixes re-initialize what they observe, the others are taken '
+        'with their noise inflated to the gate')
+    window: int = param(20, lo=2, doc='samples of the windowed NIS and innovation mean; '
+                        'a DVL, depth or fix window above its band, or biased, also '
+                        're-initializes')
+    window_probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0 - 1e-12,
+                                      doc='two-sided band of the windowed NIS')
 
 
 @dataclass(frozen=True, kw_only=True)
 class DvlAiding:
     """DVL mounting and noise."""
 
-    lever_arm_m: tuple[float, float, float] = param((-0.3, 0.0, 0.08), unit='m')
-    alignment_rpy_deg: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='deg',
-                                                          doc='R_dvl_b as roll, pitch, yaw')
-    sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, doc='when the message has none')
+    mounting: Mounting = param(Mounting(translation_m=(-0.3, 0.0, -0.08)),
+                               doc='dvl_link (the frame of its velocities) in base_link')
+    covariance: Policy = param('max', doc=POLICY_DOC)
+    sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, doc='1σ per axis (see covariance)')
+    floor_m_s: float = param(0.005, unit='m/s', lo=0.0, doc='least 1σ per axis with max')
     max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, doc='faster samples are rejected')
     scale_sigma: float = param(0.005, unit='-', lo=0.0, doc='initial 1σ of the scale error')
     misalignment_sigma_deg: float = param(0.5, unit='deg', lo=0.0, doc='initial 1σ per axis')
@@ -97,8 +132,14 @@ class DvlAiding:
 class DepthAiding:
     """Pressure-derived depth."""
 
-    lever_arm_m: tuple[float, float, float] = param((0.1, 0.0, -0.05), unit='m')
-    sigma_m: float = param(0.05, unit='m', lo=1e-4)
+    mounting: Mounting = param(Mounting(translation_m=(0.1, 0.0, 0.05)),
+                               doc='the pressure port in base_link (its rotation is not used)')
+    surface_height_m: float = param(0.0, unit='m', doc='height of the water surface above the '
+                                    'WGS-84 ellipsoid, which depths are below: the geoid '
+                                    'height at sea, the altitude of a lake')
+    covariance: Policy = param('max', doc=POLICY_DOC)
+    sigma_m: float = param(0.05, unit='m', lo=1e-4, doc='1σ (see covariance)')
+    floor_m: float = param(0.01, unit='m', lo=0.0, doc='least 1σ with max')
     gate: Gate = param(Gate())
 
 
@@ -106,9 +147,13 @@ class DepthAiding:
 class FixAiding:
     """Position fixes (USBL transponder or GNSS antenna)."""
 
-    lever_arm_m: tuple[float, float, float] = param((0.3, 0.0, -0.1), unit='m')
-    sigma_m: float = param(2.0, unit='m', lo=1e-3, doc='when the message has none')
-    gate: Gate = param(Gate(probability=0.999, reacquire_after=5))
+    mounting: Mounting = param(Mounting(translation_m=(0.3, 0.0, 0.1)),
+                               doc='the USBL transponder or GNSS antenna in base_link (its '
+                               'rotation is not used)')
+    covariance: Policy = param('max', doc=POLICY_DOC)
+    sigma_m: float = param(2.0, unit='m', lo=1e-3, doc='1σ per axis (see covariance)')
+    floor_m: float = param(0.1, unit='m', lo=0.0, doc='least 1σ per axis with max')
+    gate: Gate = param(Gate(probability=0.999, reacquire_after=5, window=10))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -116,7 +161,11 @@ class HeadingAiding:
     """Compass heading."""
 
     enabled: bool = param(True)
-    sigma_deg: float = param(2.0, unit='deg', lo=1e-3, doc='when the message has none')
+    mounting: Mounting = param(Mounting(), doc='compass_link (the frame whose orientation it '
+                               'reports) in base_link (its translation is not used)')
+    covariance: Policy = param('max', doc=POLICY_DOC)
+    sigma_deg: float = param(2.0, unit='deg', lo=1e-3, doc='1σ (see covariance)')
+    floor_deg: float = param(0.3, unit='deg', lo=0.0, doc='least 1σ with max')
     offset_deg: float = param(0.0, unit='deg', doc='declination / mounting yaw to add')
     offset_sigma_deg: float = param(
         1.0, unit='deg', lo=0.0, doc='initial 1σ of an unknown constant compass offset, '
@@ -146,8 +195,12 @@ class ColoredStates:
 class ModelAiding:
     """Water-relative velocity from the vehicle model or the network, and Algorithm 1."""
 
+    covariance: Policy = param('message', doc=POLICY_DOC + ' (the model nodes publish the '
+                               "identified model's error)")
     sigma_m_s: tuple[float, float, float] = param((0.03, 0.03, 0.1), unit='m/s', lo=1e-4,
-                                                  doc='white noise ξ when the message has none')
+                                                  doc='white noise ξ (see covariance)')
+    floor_m_s: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m/s', lo=0.0,
+                                                  doc='least ξ with max')
     gate: Gate = param(Gate())
     switching: bool = param(True, doc='noise-level switching on rudder (Algorithm 1)')
     rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0)
@@ -196,14 +249,16 @@ class FusionConfig:
         motion it misses adds the ``imu.gap_*`` random walks to the IMU's own noise.
         """
         i, c, m = self.imu, self.colored, self.model
-        vrw, arw = i.accel_vrw_m_s_rt_h / 60.0, i.gyro_arw_deg_rt_h * DEG / 60.0
+        vrw = np.asarray(i.accel_vrw_m_s_rt_h) / 60.0
+        arw = np.asarray(i.gyro_arw_deg_rt_h) * DEG / 60.0
         if bridged:
-            vrw, arw = math.hypot(vrw, i.gap_velocity_rw_m_s_rt_s), \
-                math.hypot(arw, i.gap_attitude_rw_deg_rt_s * DEG)
+            vrw, arw = np.hypot(vrw, i.gap_velocity_rw_m_s_rt_s), \
+                np.hypot(arw, i.gap_attitude_rw_deg_rt_s * DEG)
         return eskf.ProcessNoise(
             accel_vrw=vrw, gyro_arw=arw,
-            gyro_bias_sigma=i.gyro_bias_deg_h * DEG / 3600.0, gyro_bias_tau_s=i.gyro_bias_tau_s,
-            accel_bias_sigma=i.accel_bias_ug * 9.80665e-6, accel_bias_tau_s=i.accel_bias_tau_s,
+            gyro_bias_sigma=np.asarray(i.gyro_bias_deg_h) * DEG / 3600.0,
+            gyro_bias_tau_s=i.gyro_bias_tau_s,
+            accel_bias_sigma=np.asarray(i.accel_bias_ug) * UG, accel_bias_tau_s=i.accel_bias_tau_s,
             model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma_m_s,
             model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
@@ -213,18 +268,34 @@ class FusionConfig:
     def initial_covariance(self):
         """Diagonal initial P of the error state."""
         s, i, c = self.initial, self.imu, self.colored
+        gyro = i.gyro_bias_deg_h if i.gyro_bias_initial_deg_h is None else \
+            i.gyro_bias_initial_deg_h
+        accel = i.accel_bias_ug if i.accel_bias_initial_ug is None else i.accel_bias_initial_ug
         sigma = np.r_[[s.position_m] * 3, [s.velocity_m_s] * 3,
                       [s.tilt_deg * DEG] * 2, [s.heading_deg * DEG],
-                      [i.gyro_bias_deg_h * DEG / 3600.0] * 3, [i.accel_bias_ug * 9.80665e-6] * 3,
+                      np.asarray(gyro) * DEG / 3600.0, np.asarray(accel) * UG,
                       c.model_sigma_m_s, c.current_sigma_m_s, [self.dvl.scale_sigma],
                       [self.dvl.misalignment_sigma_deg * DEG] * 3,
                       [self.heading.offset_sigma_deg * DEG]]
         return np.diag(sigma ** 2)
 
 
+EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
+ALL_REJECTED = 5  # a sensor with this many messages, every one rejected, is an ERROR
+OBSERVES = {'dvl': L.v, 'depth': slice(L.p.start + 2, L.p.stop), 'fix': L.p}
+"""What a primary aiding sensor re-initializes when the filter has lost it."""
+NAVIGATION = slice(L.p.start, L.ba.stop)
+"""The states a restart returns to their initial covariance."""
+
+
 @dataclass
 class SensorStats:
-    """Counters of one input, for diagnostics."""
+    """Counters of one input, for diagnostics.
+
+    ``reason`` is why the last rejected message was rejected; ``covariance_invalid`` counts
+    the messages whose covariance was malformed (``covariance_error`` the last reason), which
+    were taken with the configured noise.
+    """
 
     received: int = 0
     applied: int = 0
@@ -232,10 +303,57 @@ class SensorStats:
     rejected_gate: int = 0
     rejected_stale: int = 0
     rejected_ahead: int = 0  # stamped ahead of the IMU by more than max_ahead_s
-    consecutive_rejections: int = 0
+    consecutive_rejections: int = 0  # outside the gate, since the last one applied
+    unusable_in_a_row: int = 0  # rejected otherwise (invalid, stale, ahead), the same
     last_stamp: Optional[float] = None
     last_nis: float = float('nan')
+    reason: str = ''
+    covariance_invalid: int = 0
+    covariance_error: str = ''
     notes: dict = field(default_factory=dict)
+    log: Optional[Callable] = None  # (level, text): the filter's event log
+
+    @property
+    def rejected(self):
+        """Every rejection, whatever its kind."""
+        return self.rejected_invalid + self.rejected_gate + self.rejected_stale + \
+            self.rejected_ahead
+
+    def counts(self):
+        """Return the counters as a plain dict (for summaries), without the event log."""
+        return {k: v for k, v in vars(self).items() if k != 'log'}
+
+    def reject(self, kind, reason):
+        """Count one rejection of ``kind`` (``invalid``, ``gate``, ``stale``, ``ahead``)."""
+        setattr(self, f'rejected_{kind}', getattr(self, f'rejected_{kind}') + 1)
+        if kind == 'gate':
+            self.consecutive_rejections += 1
+        else:
+            self.unusable_in_a_row += 1
+            if self.unusable_in_a_row == ALL_REJECTED and self.log is not None:
+                self.log(ERROR, f'{ALL_REJECTED} rejected in a row: {reason}')
+        self.reason = reason
+
+    def accept(self):
+        """Count one message applied."""
+        if self.unusable_in_a_row >= ALL_REJECTED and self.log is not None:
+            self.log(OK, f'applied again after {self.unusable_in_a_row} rejected')
+        self.applied += 1
+        self.consecutive_rejections = self.unusable_in_a_row = 0
+
+
+class TimelineEntry:
+    """A measurement on the timeline, and what was decided for it when it was first tried.
+
+    ``action`` is None until then, and afterwards ``SensorConsistency.judge``'s ``(action,
+    inflation)``: a history re-run repeats a re-initialization (so that a re-run does not
+    undo it) and gates the rest again.
+    """
+
+    __slots__ = ('name', 'sample', 'gate', 'action')
+
+    def __init__(self, name, sample, gate):
+        self.name, self.sample, self.gate, self.action = name, sample, gate, None
 
 
 class _Anchor:
@@ -290,7 +408,16 @@ class Fusion:
         m = config.model
         self.noise_level = NoiseLevel(m.rudder_threshold_deg * DEG, m.settle_s)
         self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
-        self.stats = {name: SensorStats() for name in self.SENSORS}
+        self.events = deque(maxlen=1000)  # (t, sensor, level, text), as they happen
+        self.event_count = 0
+        self.stats = {name: SensorStats(log=partial(self._log, name)) for name in self.SENSORS}
+        gates = {'dvl': config.dvl.gate, 'depth': config.depth.gate, 'fix': config.fix.gate,
+                 'heading': config.heading.gate, 'model': config.model.gate,
+                 'dl': config.model.gate}
+        self.consistency = {name: SensorConsistency(g.reacquire_after, g.window,
+                                                    g.window_probability, name in OBSERVES,
+                                                    partial(self._log, name))
+                            for name, g in gates.items()}
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None
         self.t = None
@@ -302,6 +429,7 @@ class Fusion:
         self._P_cache = (None, None, None)
         self._previous_imu = None
         self._last_imu = None
+        self._started = False
         self._jumps = ForwardJumps(config.imu.gap_s)
         self._periods = deque(maxlen=500)  # the IMU's latest sample intervals, not gaps
         self.seeded_from_truth = False
@@ -309,7 +437,22 @@ class Fusion:
         self.gap_bridges = 0
         self.gap_restarts = 0  # gaps longer than imu.max_bridge_s: the state was dropped
         self.pending = []
-        self.R_dvl_b = frames.euler_to_rotmat(*(a * DEG for a in config.dvl.alignment_rpy_deg))
+        # Lever arms from the navigation point (the IMU), body FRD; the DVL's axes.
+        imu = config.imu.mounting
+        self.r_b_dvl = config.dvl.mounting.r_b_m(imu)
+        self.r_b_depth = config.depth.mounting.r_b_m(imu)
+        self.r_b_fix = config.fix.mounting.r_b_m(imu)
+        self.r_b_base = -imu.r_b_m()  # where base_link's origin is, for the outputs
+        self.R_dvl_b = config.dvl.mounting.R_b_s().T
+        c, m = config, config.model
+        model_noise = aiding.Noise(m.sigma_m_s, m.covariance, m.floor_m_s)
+        self.noise_models = {
+            'dvl': aiding.Noise(c.dvl.sigma_m_s, c.dvl.covariance, c.dvl.floor_m_s),
+            'depth': aiding.Noise(c.depth.sigma_m, c.depth.covariance, c.depth.floor_m),
+            'fix': aiding.Noise(c.fix.sigma_m, c.fix.covariance, c.fix.floor_m),
+            'heading': aiding.Noise(c.heading.sigma_deg * DEG, c.heading.covariance,
+                                    c.heading.floor_deg * DEG),
+            'model': model_noise, 'dl': model_noise}
         self._thresholds = {}
         self._decays = {}
         self._map = None  # (datum, earth.NedFrame) of the last solution()
@@ -334,6 +477,7 @@ class Fusion:
         self.pending = []
         self._previous_imu = None
         self._last_imu = None
+        self._started = False  # no IMU sample after the initial time integrated yet
         # The initial state is the first history step: measurements may follow at once.
         self.history.append(_Step(self.t, None, self.nominal, self._anchor, 0.0))
 
@@ -381,13 +525,13 @@ class Fusion:
         stats.received += 1
         values = (*map(float, sample.omega_ib_b), *map(float, sample.f_ib_b))
         if not all(math.isfinite(v) for v in values) or not math.isfinite(sample.t):
-            stats.rejected_invalid += 1
+            stats.reject('invalid', 'non-finite rate, specific force or stamp')
             return
         passed, wild = self._jumps.push(sample.t, values)
         for t, held in passed:
             self._imu(t, held)
         if wild:
-            stats.rejected_invalid += 1
+            stats.reject('invalid', 'a lone stamp far ahead of the others (a wild stamp)')
             stats.notes['wild_stamps'] = self._jumps.wild
 
     def _imu(self, t, values):
@@ -395,20 +539,30 @@ class Fusion:
         if not self.initialized:
             self._last_imu = (t, values)
             return
-        if self._last_imu is None:  # the first sample since initialization
+        if not self.config.imu.earth_rate:
+            values = strapdown.inertial_rate(self.nominal.nav, values)
+        if not self._started:
+            # Until a sample after the initial time: the latest one is held at it, from the
+            # initial time to the first sample after it. Earlier ones are not integrated on
+            # top of the initial state, nor do they set its clock back.
             if t <= self.t + 1e-9:
-                stats.applied += 1
-                self._last_imu = (t, values)
+                if t >= self.t - 1e-9:
+                    stats.accept()
+                else:
+                    stats.notes['before_start'] = stats.notes.get('before_start', 0) + 1
+                self._last_imu = (self.t, values)
                 self.history[-1].imu = values
                 return
-            self._last_imu = (self.t, values)  # held from the initial time to this sample
-            self.history[-1].imu = values
+            if self._last_imu is None:
+                self._last_imu = (self.t, values)
+                self.history[-1].imu = values
+            self._started = True
         t_last, last = self._last_imu
         dt = t - t_last
         if dt <= 0.0:
-            stats.rejected_stale += 1
+            stats.reject('stale', 'stamped at or before the previous sample')
             return
-        stats.applied += 1
+        stats.accept()
         stats.last_stamp = t
         # A gap is crossed in steps of the nominal period holding the last sample; each is a
         # history step, so measurements stamped inside the gap land at their own time, and
@@ -440,7 +594,8 @@ class Fusion:
         """Drop the state after an IMU gap too long to bridge; ``Ingest`` starts it again."""
         self.gap_restarts += 1
         for measurement in self.pending:  # waited for the IMU: dropped with the state
-            self.stats[measurement[0]].rejected_stale += 1
+            self.stats[measurement.name].reject('stale', 'dropped with the state after an '
+                                                         'IMU gap beyond imu.max_bridge_s')
         self.nominal, self._anchor, self._elapsed = None, None, 0.0
         self._P_cache = (None, None, None)
         self.history.clear()
@@ -459,10 +614,11 @@ class Fusion:
             return
         due, waiting, limit = [], [], self.t + self.config.max_ahead_s
         for m in self.pending:
-            if m[1].t <= self.t:
+            if m.sample.t <= self.t:
                 due.append(m)
-            elif m[1].t > limit:
-                self.stats[m[0]].rejected_ahead += 1
+            elif m.sample.t > limit:
+                self.stats[m.name].reject('ahead', 'stamped more than max_ahead_s ahead of '
+                                                   "the IMU (a clock ahead of the vehicle's)")
             else:
                 waiting.append(m)
         self.pending = waiting
@@ -470,7 +626,7 @@ class Fusion:
             return
         # In stamp order, so that each sensor's last stamp is its newest. One that an IMU gap
         # longer than the history pushed out is stale.
-        placed = [i for i in (self._place(m) for m in sorted(due, key=lambda m: m[1].t))
+        placed = [i for i in (self._place(m) for m in sorted(due, key=lambda m: m.sample.t))
                   if i is not None]
         if placed:
             self._replay(min(placed), due)
@@ -499,7 +655,8 @@ class Fusion:
             self._anchor.level = level
         a, b = self._corrected(a_raw), self._corrected(b_raw)
         previous = None if previous_raw is None else self._corrected(previous_raw)
-        nav = strapdown.step(self.nominal.nav, a, strapdown.midpoint(previous, a, b), b, dt)
+        nav = strapdown.step(self.nominal.nav, *strapdown.interval(
+            previous, a, b, held=not self.config.imu.earth_rate), dt)
         self.nominal = self._decay(nav, dt, inflated)
         self._elapsed += dt
         self._imu_now = b_raw
@@ -529,7 +686,7 @@ class Fusion:
         c = self.config.dvl
         if np.all(np.isfinite(sample.v)) and np.linalg.norm(sample.v) > c.max_speed_m_s:
             self.stats['dvl'].received += 1
-            self.stats['dvl'].rejected_invalid += 1
+            self.stats['dvl'].reject('invalid', 'faster than dvl.max_speed_m_s')
             return
         self._measure('dvl', sample, c.gate)
 
@@ -548,7 +705,7 @@ class Fusion:
 
     def water_velocity(self, sample, source='model'):
         """Model or network water-relative body velocity (``VelocitySample``)."""
-        self._measure(source, sample, self.config.model.gate, self.config.model.sigma_m_s)
+        self._measure(source, sample, self.config.model.gate)
 
     def actuators(self, sample):
         """Actuator positions (``ActuatorSample``); the rudder drives Algorithm 1."""
@@ -559,25 +716,24 @@ class Fusion:
             stats.notes['no_rudder'] = stats.notes.get('no_rudder', 0) + 1
             return
         if self.noise_level.rudder(sample.t, rudder):
-            stats.applied += 1
+            stats.accept()
             stats.last_stamp = sample.t
         else:
-            stats.rejected_invalid += 1
+            stats.reject('invalid', 'a non-finite rudder or a stamp before the previous')
 
-    def _model(self, name, nominal, sample, extra):
-        c = self.config
+    def _model(self, name, nominal, sample):
+        c, noise = self.config, self.noise_models[name]
         if name == 'dvl':
             omega = np.array(self._corrected(self._imu_at(sample.t))[:3], dtype=float)
-            return aiding.dvl(nominal, sample, omega, self.R_dvl_b,
-                              np.asarray(c.dvl.lever_arm_m), c.dvl.sigma_m_s)
+            return aiding.dvl(nominal, sample, omega, self.R_dvl_b, self.r_b_dvl, noise)
         if name == 'depth':
-            return aiding.depth(nominal, sample, np.asarray(c.depth.lever_arm_m), c.depth.sigma_m)
+            return aiding.depth(nominal, sample, self.r_b_depth, noise,
+                                c.depth.surface_height_m)
         if name == 'fix':
-            return aiding.position(nominal, sample, np.asarray(c.fix.lever_arm_m), c.fix.sigma_m)
+            return aiding.position(nominal, sample, self.r_b_fix, noise)
         if name == 'heading':
-            return aiding.heading(nominal, sample, c.heading.sigma_deg * DEG,
-                                  c.heading.offset_deg * DEG)
-        return aiding.water_velocity(nominal, sample, extra, name)
+            return aiding.heading(nominal, sample, noise, c.heading.offset_deg * DEG)
+        return aiding.water_velocity(nominal, sample, noise, name)
 
     def _imu_at(self, t):
         for step in reversed(self.history):
@@ -592,21 +748,27 @@ class Fusion:
                 return False
         return math.isfinite(sample.t)
 
-    def _measure(self, name, sample, gate, extra=None):
+    def _measure(self, name, sample, gate):
         stats = self.stats[name]
         stats.received += 1
         if not self.initialized:
-            stats.rejected_stale += 1
+            stats.reject('stale', 'before the filter initialized')
             return
         # NaN velocity is a DVL's "no bottom lock", but a stamp must always be a number.
         if not math.isfinite(sample.t) or (name not in ('dvl', 'model', 'dl')
                                            and not self._finite(sample)):
-            stats.rejected_invalid += 1
+            stats.reject('invalid', 'non-finite value or stamp')
             return
-        measurement = (name, sample, gate, extra)
+        if getattr(sample, 'cov_error', ''):  # taken with the configured noise
+            stats.covariance_invalid += 1
+            if not stats.covariance_error:  # said once
+                self._log(name, WARN, f'malformed covariance, taken with the configured noise: '
+                                      f'{sample.cov_error}')
+            stats.covariance_error = sample.cov_error
+        measurement = TimelineEntry(name, sample, gate)
         if sample.t > self.t + 1e-9:  # ahead of the IMU: wait until it gets there
             if len(self.pending) >= self.history.maxlen:
-                stats.rejected_stale += 1  # the IMU stopped: do not hoard
+                stats.reject('stale', 'the IMU stopped: too many waiting for it')
                 return
             self.pending.append(measurement)  # health counts it pending, its stamp once placed
             return
@@ -619,9 +781,9 @@ class Fusion:
 
         None, counted stale, when the stamp is older than the history.
         """
-        stats, t = self.stats[measurement[0]], measurement[1].t
+        stats, t = self.stats[measurement.name], measurement.sample.t
         if t < self.history[0].t:
-            stats.rejected_stale += 1
+            stats.reject('stale', f'older than the {self.config.history_s:g}-s history')
             return None
         stats.last_stamp = t
         index = self._index_at(t)
@@ -659,9 +821,8 @@ class Fusion:
                               step.t - self.history[i - 1].t, step.inflated, step.bridged)
                 step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, \
                     self._elapsed
-            for measurement in sorted(step.measurements, key=lambda m: m[1].t):
-                self._apply(*measurement, count=id(measurement) in due_ids,
-                            inflated=step.inflated)
+            for measurement in sorted(step.measurements, key=lambda m: m.sample.t):
+                self._apply(measurement, count=id(measurement) in due_ids, step=step)
 
     def _threshold(self, gate, dim):
         key = (gate.probability, dim)
@@ -669,58 +830,141 @@ class Fusion:
             self._thresholds[key] = chi_square.quantile(gate.probability, dim)
         return self._thresholds[key]
 
-    def _apply(self, name, sample, gate, extra, count, inflated=False):
+    def _apply(self, measurement, count, step=None):
+        """Gate and apply one measurement at the current state, that of history ``step``.
+
+        The measurement is predicted from the state carried from the step to its own stamp
+        (``_at_stamp``). When it is first tried (``count``), the sensor's
+        ``SensorConsistency`` decides what is done with it, and that is remembered: a history
+        re-run re-initializes again where it did, and gates the others anew.
+        """
+        name, sample, gate = measurement.name, measurement.sample, measurement.gate
         stats = self.stats[name]
-        m = self._model(name, self.nominal, sample, extra)
+        m = self._model(name, self._at_stamp(step, sample.t), sample)
         if m is None:
             if count:  # NaN velocity (no bottom lock) or a fix without a fix: nothing to use
                 stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
             return
-        if inflated and name in ('model', 'dl'):  # Algorithm 1: ξ in a turn
+        if step is not None and step.inflated and name in ('model', 'dl'):  # Algorithm 1
             m = m._replace(R=m.R * np.outer(self._white_scale, self._white_scale))
-        S = eskf.innovation_covariance(self.P, m.H, m.R)
+        P = self.P
+        S = eskf.innovation_covariance(P, m.H, m.R)
         nis = float(m.y @ np.linalg.solve(S, m.y))
         threshold = self._threshold(gate, len(m.y))
-        R = m.R
-        if nis > threshold:
-            if stats.consecutive_rejections + 1 < gate.reacquire_after:
-                if count:
-                    stats.rejected_gate += 1
-                    stats.consecutive_rejections += 1
-                    stats.last_nis = nis
-                return
-            # Re-acquire: accept with the noise inflated so that the innovation sits at the gate.
-            R = R + (nis / threshold - 1.0) * S
+        if count:
+            measurement.action = self.consistency[name].judge(sample.t, m.y, S, threshold)
+            stats.last_nis = nis
+        action, inflation = measurement.action
+        if action in ('apply', 'reject') and nis > threshold:  # a re-run gates again
             if count:
-                stats.notes['reacquired'] = stats.notes.get('reacquired', 0) + 1
-        update = eskf.correct(self.P, m.y, m.H, R)
+                stats.reject('gate', 'innovation outside the gate')
+            return
+        R = m.R
+        if action == 'reacquire':  # accepted with the noise inflated to the gate
+            R = R + max(nis / threshold - 1.0, 0.0) * S
+        elif action in ('reset', 'restart'):
+            P = self._reinitialized(P, name, m, action == 'restart', inflation)
+        update = eskf.correct(P, m.y, m.H, R)
         self.nominal = eskf.inject(self.nominal, update.dx)
         self.P = update.P
         if count:
-            stats.applied += 1
-            stats.consecutive_rejections = 0
-            stats.last_nis = nis
+            stats.accept()
+            if action != 'apply':
+                stats.notes[action] = stats.notes.get(action, 0) + 1
+
+    def _log(self, sensor, level, text):
+        """Keep an event of ``sensor`` at the filter's time (a re-initialization, an ERROR).
+
+        ``event_count`` counts every one, so that a node can log those it has not yet.
+        """
+        self.events.append((self.t, sensor, level, text))
+        self.event_count += 1
+
+    def _at_stamp(self, step, t):
+        """Return the nominal state carried from history ``step`` to ``t`` (its IMU sample held).
+
+        A measurement goes onto the IMU step at or before its stamp; at 100 Hz that is at
+        most 10 ms early, at an AHRS's 2 Hz up to half a second: a fix 0.7 m, a depth
+        several cm off at 1.5 m/s. The error state is the same over so short a time.
+        """
+        if step is None or step.imu is None or t - step.t <= EXTRAPOLATE_S:
+            return self.nominal
+        a = self._corrected(step.imu)
+        return self.nominal._replace(nav=strapdown.step(self.nominal.nav, a, a, a, t - step.t))
+
+    def _reinitialized(self, P, name, m, restart, inflation):
+        """``P`` with what ``name`` observes re-initialized: ready to take it as it is.
+
+        The innovations showed the covariance ``inflation`` times too small: that of the
+        navigation states (``NAVIGATION``: position, velocity, attitude, IMU biases) is
+        scaled by that, correlations kept, so that those which took the error (a heading that
+        explained a velocity) can give it back; the calibration states (DVL, compass, model
+        error, current) are learnt over long times and keep theirs. The observed states
+        (``OBSERVES``) then lose their cross-covariances and get a variance much larger than
+        the innovation's, so the update that follows puts them at the measurement with its
+        noise. A restart also returns the navigation states to at least their initial
+        covariance, uncorrelated, as after a fresh start.
+        """
+        scale = np.ones(L.size)
+        scale[NAVIGATION] = math.sqrt(inflation)
+        P = P * np.outer(scale, scale)
+        if restart:
+            initial = self.config.initial_covariance().diagonal()[NAVIGATION]
+            variances = np.maximum(P.diagonal()[NAVIGATION], initial)
+            P[NAVIGATION, :] = 0.0
+            P[:, NAVIGATION] = 0.0
+            P[NAVIGATION, NAVIGATION] = np.diag(variances)
+        observed = OBSERVES[name]
+        variance = P.diagonal()[observed] + 100.0 * float(m.R.diagonal().max()) + \
+            4.0 * float(m.y @ m.y)
+        P[observed, :] = 0.0
+        P[:, observed] = 0.0
+        P[observed, observed] = np.diag(variance)
+        return P
 
     # -- outputs ----------------------------------------------------------------------------
 
-    def solution(self, datum):
-        """``NavSolution`` in the map frame of ``datum`` (position relative to it)."""
+    def _omega_eb_b(self):
+        """Body rate w.r.t. the earth at the last IMU sample (rad/s, FRD, bias-corrected)."""
+        if self._last_imu is None:
+            return np.zeros(3)
         nav = self.nominal.nav
-        if self._map is None or self._map[0] != datum:
-            self._map = (datum, earth.NedFrame(datum))
-        p_n = self._map[1](nav.lat, nav.lon, nav.h)
-        omega = np.zeros(3)
-        if self._last_imu is not None:
-            omega = np.array(self._corrected(self._last_imu[1])[:3]) - nav.R_n_b.T @ \
-                aiding.omega_in_n(nav)
-        P = self.P
+        return np.array(self._corrected(self._last_imu[1])[:3]) - nav.R_n_b.T @ \
+            aiding.omega_in_n(nav)
+
+    def base_link(self):
+        """``(lat, lon, h, v_eb_n, P)`` of base_link's origin; ``P`` of ``[δp, φ]`` (6, 6).
+
+        The filter navigates the IMU; what it reports is base_link, ``r_b_base`` from it:
+        ``p + R r``, ``v + R (ω × r)``, and ``δp_base = δp - S(R r) φ`` for the covariance.
+        """
+        nav, P = self.nominal.nav, self.P
+        J = np.eye(6)
+        lat, lon, h, v_n = nav.lat, nav.lon, nav.h, nav.v_eb_n
+        if self.r_b_base.any():
+            lever_n = nav.R_n_b @ self.r_b_base
+            lat, lon, h = earth.ned_to_geodetic(lever_n, earth.Datum(lat, lon, h))
+            v_n = v_n + nav.R_n_b @ np.cross(self._omega_eb_b(), self.r_b_base)
+            J[:3, 3:] = -frames.skew(lever_n)
         pose = np.zeros((6, 6))
         pose[:3, :3], pose[3:, 3:] = P[L.p, L.p], P[L.att, L.att]
         pose[:3, 3:], pose[3:, :3] = P[L.p, L.att], P[L.att, L.p]
-        return NavSolution(t=self.t, p_n=p_n, v_eb_n=nav.v_eb_n, q_n_b=nav.q_n_b,
-                           omega_eb_b=omega, P_pose=pose, P_v_n=P[L.v, L.v].copy(),
-                           P_omega_b=np.eye(3) * self.noise.gyro_arw ** 2
-                           * self.config.imu.rate_hz)
+        if self.r_b_base.any():
+            pose = J @ pose @ J.T
+        return float(lat), float(lon), float(h), v_n, pose
+
+    def solution(self, datum):
+        """``NavSolution`` of base_link in the map frame of ``datum`` (position relative to it)."""
+        nav = self.nominal.nav
+        if self._map is None or self._map[0] != datum:
+            self._map = (datum, earth.NedFrame(datum))
+        lat, lon, h, v_n, pose = self.base_link()
+        p_n = self._map[1](lat, lon, h)
+        return NavSolution(t=self.t, p_n=p_n, v_eb_n=v_n, q_n_b=nav.q_n_b,
+                           omega_eb_b=self._omega_eb_b(), P_pose=pose,
+                           P_v_n=self.P[L.v, L.v].copy(),
+                           P_omega_b=np.diag(np.broadcast_to(self.noise.gyro_arw ** 2, 3)
+                                             * self.config.imu.rate_hz))
 
     def current(self):
         """Return the current estimate (NED m/s) and its covariance."""
@@ -731,40 +975,77 @@ class Fusion:
         return self.nominal.b_g.copy(), self.nominal.b_a.copy()
 
     def health(self, now):
-        """``HealthStatus`` per input and for the filter, at time ``now`` (s)."""
-        out = []
-        pending = Counter(measurement[0] for measurement in self.pending)
+        """``HealthStatus`` per input and for the filter, at time ``now`` (s).
+
+        A sensor is an ERROR when every one of its messages (at least ``ALL_REJECTED``) was
+        rejected, and WARN while it is rejected, while its windowed NIS is above its band,
+        after a re-initialization until it has been consistent again for a window, or when
+        its messages' covariances are malformed. The filter is at least as bad as its worst
+        primary aiding sensor (DVL, depth, fixes): it has lost what holds it.
+        """
+        out, worst = [], (OK, 'ok')
+        pending = Counter(measurement.name for measurement in self.pending)
         for name, s in self.stats.items():
             if s.received == 0:
                 continue
-            age = None if s.last_stamp is None else now - s.last_stamp
-            rejected = s.rejected_invalid + s.rejected_gate + s.rejected_stale + \
-                s.rejected_ahead
-            level = WARN if s.consecutive_rejections or (rejected and s.applied == 0) else OK
-            message = 'ok' if level == OK else f'{s.consecutive_rejections} rejected in a row'
+            level, problems = OK, []
+            if s.received >= ALL_REJECTED and s.rejected == s.received:
+                level = ERROR
+                problems.append(f'every message rejected: {s.reason}')
+            elif s.unusable_in_a_row >= ALL_REJECTED:
+                level = ERROR
+                problems.append(f'the latest messages all rejected: {s.reason}')
+            elif s.consecutive_rejections:
+                level = WARN
+                problems.append(f'rejected in a row: {s.reason}')
+            elif s.rejected and s.applied == 0:
+                level = WARN
+                problems.append(f'none applied: {s.reason}')
+            age = float('nan') if s.last_stamp is None else now - s.last_stamp
             values = {'received': s.received, 'applied': s.applied,
                       'rejected_invalid': s.rejected_invalid, 'rejected_gate': s.rejected_gate,
                       'rejected_stale': s.rejected_stale,
-                      'rejected_ahead': s.rejected_ahead, 'pending': pending.get(name, 0),
-                      'last_nis': s.last_nis, 'age_s': float('nan') if age is None else age,
-                      **s.notes}
+                      'rejected_ahead': s.rejected_ahead, 'rejected_in_a_row':
+                      s.consecutive_rejections + s.unusable_in_a_row,
+                      'pending': pending.get(name, 0),
+                      'last_nis': s.last_nis, 'age_s': age, **s.notes}
+            consistency = self.consistency.get(name)
+            if consistency is not None:
+                consistent, message = consistency.status()
+                if consistent != OK:
+                    level = max(level, consistent)
+                    problems.append(message)
+                values.update({'nis_per_dof': consistency.window.mean(),
+                               'reinitialized': consistency.resets,
+                               'restarts': consistency.restarts})
+            if s.covariance_invalid:
+                level = max(level, WARN)
+                problems.append(f'malformed covariance, taken with the configured noise: '
+                                f'{s.covariance_error}')
+                values['covariance_invalid'] = s.covariance_invalid
             if name == 'imu' and self._periods:
                 values['rate_hz'] = rate = 1.0 / float(np.median(self._periods))
                 nominal = self.config.imu.rate_hz
                 if abs(rate - nominal) > RATE_TOLERANCE * nominal:
-                    level = WARN
-                    message = f'{rate:.3g} Hz by its stamps, but imu.rate_hz is {nominal:g}'
+                    level = max(level, WARN)
+                    problems.append(f'{rate:.3g} Hz by its stamps, but imu.rate_hz is '
+                                    f'{nominal:g}')
+            message = '; '.join(problems) or 'ok'
+            if name in OBSERVES and level > worst[0]:
+                worst = (level, f'{name}: {message}')
             out.append(HealthStatus(f'fusion: {name}', level, message, values))
         gaps = {'imu_gaps_bridged': self.gap_bridges, 'restarts_after_gap': self.gap_restarts}
         if self.initialized:
             eig = float(np.linalg.eigvalsh(self.P).min())
             finite = bool(np.all(np.isfinite(self.P)))
-            level = OK if finite and eig > 0.0 else ERROR
+            level, message = worst if finite and eig > 0.0 else \
+                (ERROR, 'covariance not positive definite')
             sigma_h = math.sqrt(self.P[0, 0] + self.P[1, 1])
-            out.append(HealthStatus('fusion: filter', level, 'ok' if level == OK else
-                                    'covariance not positive definite',
+            out.append(HealthStatus('fusion: filter', level, message,
                                     {'min_eigenvalue': eig, 'horizontal_sigma_m': sigma_h,
-                                     **gaps,
+                                     **gaps, 'reinitializations': sum(
+                                         c.resets + c.restarts
+                                         for c in self.consistency.values()),
                                      'model_noise': 'inflated' if self.history and
                                      self.history[-1].inflated else 'nominal',
                                      'seeded_from_truth': self.seeded_from_truth}))

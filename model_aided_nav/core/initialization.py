@@ -148,7 +148,10 @@ class Initializer:
         else:
             yaw = gyrocompass(omega, roll, pitch)
             noise = fc.process_noise()
-            rate_error = math.sqrt(noise.gyro_bias_sigma ** 2 + noise.gyro_arw ** 2 / span)
+            # The horizontal gyros find north; the worse of the two sets the error.
+            variance = np.square(np.broadcast_to(noise.gyro_bias_sigma, 3)) + \
+                np.square(np.broadcast_to(noise.gyro_arw, 3)) / span
+            rate_error = math.sqrt(float(variance[:2].max()))
             sigma = rate_error / (earth.OMEGA_IE * max(math.cos(datum.lat), 1e-3))
             P[L.att.stop - 1, L.att.stop - 1] = min(sigma, math.pi) ** 2
         R_n_b = frames.euler_to_rotmat(roll, pitch, yaw)
@@ -164,7 +167,7 @@ class Initializer:
             p = (datum.lat, datum.lon, datum.h)
             P[L.p, L.p] = np.eye(3) * c.position_sigma_m ** 2
         else:
-            lever_n = R_n_b @ np.asarray(fc.fix.lever_arm_m)
+            lever_n = R_n_b @ self.fusion.r_b_fix
             p = earth.ned_to_geodetic(-lever_n, datum)
             # The fix is older than now (acoustic delay): carry it forward with the velocity.
             age = sample.t - self.fix.t

@@ -34,8 +34,10 @@ class OutputPredictor:
     ``reset(t, nav, b_g, b_a, p_map_n)`` with fused states; read ``nav``, ``p_map_n()``.
     """
 
-    def __init__(self, buffer_s=2.0, jump_s=0.5, max_gap_s=120.0, rate_hz=100.0):
+    def __init__(self, buffer_s=2.0, jump_s=0.5, max_gap_s=120.0, rate_hz=100.0,
+                 earth_rate=True):
         self.buffer_s, self.max_gap_s, self.rate_hz = buffer_s, max_gap_s, rate_hz
+        self.earth_rate = earth_rate  # False: rates w.r.t. n (an AHRS), as Fusion takes them
         self._jumps = ForwardJumps(jump_s)
         self.samples = deque()
         self.nav = None
@@ -102,6 +104,11 @@ class OutputPredictor:
         for ts, values in [s for s in self.samples if s[0] > t]:
             self._integrate(ts, values)
 
+    def _inertial(self, values):
+        if self.earth_rate or values is None:
+            return values
+        return strapdown.inertial_rate(self.nav, values)
+
     def _corrected(self, values):
         return None if values is None else tuple(v - b for v, b in zip(values, self.b,
                                                                      strict=True))
@@ -110,14 +117,14 @@ class OutputPredictor:
         previous, last = self._last
         if last is None:  # nothing before the fused stamp: hold this sample over the interval
             last = values
-        a, b = self._corrected(last), self._corrected(values)
-        previous = self._corrected(previous)
+        a, b = self._corrected(self._inertial(last)), self._corrected(self._inertial(values))
+        previous = self._corrected(self._inertial(previous))
         dt = t - self.t
         n = 1 if dt <= self._jumps.jump_s else math.ceil(dt * self.rate_hz)
         for i in range(1, n + 1):  # as Fusion bridges a gap
             end = b if i == n else a
-            self.nav = strapdown.step(self.nav, a, strapdown.midpoint(previous, a, end), end,
-                                      dt / n)
+            self.nav = strapdown.step(self.nav, *strapdown.interval(
+                previous, a, end, held=not self.earth_rate), dt / n)
             previous = a
         self.t = t
         self._last = (last, values)
@@ -137,4 +144,4 @@ class OutputPredictor:
         w_in = [a + b for a, b in zip(w_ie, w_en, strict=True)]
         R = strapdown.rotation(nav.qx, nav.qy, nav.qz, nav.qw)
         return tuple(w - (R[0][i] * w_in[0] + R[1][i] * w_in[1] + R[2][i] * w_in[2])
-                     for i, w in enumerate(self._corrected(self._last[1])[:3]))
+                     for i, w in enumerate(self._corrected(self._inertial(self._last[1]))[:3]))

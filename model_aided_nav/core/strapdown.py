@@ -85,6 +85,20 @@ def frame_rates(lat, h, vn, ve):
     return w_ie, w_en, R_N, R_E
 
 
+def inertial_rate(s, values):
+    """IMU ``values`` (ω, f) with ω_nb^b turned into ω_ib^b: ``+ R_b_n (ω_ie^n + ω_en^n)``.
+
+    For rates derived from an AHRS's attitude (the rate of its attitude w.r.t. the
+    navigation frame), which do not sense the earth's rotation as gyros do.
+    """
+    w_ie, w_en, _, _ = frame_rates(s.lat, s.h, s.vn, s.ve)
+    w = [a + b for a, b in zip(w_ie, w_en, strict=True)]
+    R = rotation(s.qx, s.qy, s.qz, s.qw)
+    return (values[0] + R[0][0] * w[0] + R[1][0] * w[1] + R[2][0] * w[2],
+            values[1] + R[0][1] * w[0] + R[1][1] * w[1] + R[2][1] * w[2],
+            values[2] + R[0][2] * w[0] + R[1][2] * w[1] + R[2][2] * w[2], *values[3:])
+
+
 # Scalar constants of the Earth model for the derivative below: same floats, same operation
 # order as ``earth.radii_of_curvature`` and ``earth.normal_gravity``, inlined because the
 # derivative runs four times per IMU sample (a test checks that they agree to the last bit).
@@ -138,6 +152,18 @@ def midpoint(previous, a, b):
     if previous is None:
         return [0.5 * (x + y) for x, y in zip(a, b, strict=True)]
     return [-0.125 * p + 0.75 * x + 0.375 * y for p, x, y in zip(previous, a, b, strict=True)]
+
+
+def interval(previous, a, b, held=False):
+    """Return the signal ``(start, middle, end)`` from sample ``a`` to sample ``b``.
+
+    The middle by ``midpoint``. ``held``: the rates are the interval's mean, stamped at its
+    end (rates derived from an AHRS's attitude): ``b``'s over the whole interval.
+    """
+    mid = midpoint(previous, a, b)
+    if not held:
+        return a, mid, b
+    return (*b[:3], *a[3:]), (*b[:3], *mid[3:]), b
 
 
 def step(s, a, mid, b, dt):

@@ -36,7 +36,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 import msg_adapters as ad
 from msg_adapters import cdr
 from model_aided_nav import topics, vehicle_io
-from model_aided_nav.core.config import ConfigError, from_mapping, param, to_mapping
+from model_aided_nav.core.config import ConfigError, from_mapping, optional_inner, param, \
+    to_mapping
 from model_aided_nav.core.stamps import BackSteps
 from model_aided_nav.core.types import OK, HealthStatus
 from model_aided_nav.monitor import InputMonitor
@@ -57,14 +58,8 @@ def _leaves(cls, prefix=''):
             yield name, hint, f.metadata
 
 
-def _inner(hint):
-    """``X`` of ``Optional[X]``; other hints as they are."""
-    args = typing.get_args(hint)
-    return next(a for a in args if a is not type(None)) if type(None) in args else hint
-
-
 def _descriptor(name, hint, metadata):
-    hint = _inner(hint)
+    hint = optional_inner(hint)
     unit, lo, hi = metadata.get('unit', ''), metadata.get('lo'), metadata.get('hi')
     text = ' '.join(p for p in (metadata.get('doc', ''), f'[{unit}]' if unit else '') if p)
     choices = typing.get_args(hint) if typing.get_origin(hint) is typing.Literal else ()
@@ -104,7 +99,7 @@ def _unset_type(hint):
     """Parameter type of an ``Optional`` field whose default is None (declared unset)."""
     kinds = {float: Parameter.Type.DOUBLE, int: Parameter.Type.INTEGER,
              str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
-    return kinds.get(_inner(hint), Parameter.Type.DOUBLE_ARRAY)
+    return kinds.get(optional_inner(hint), Parameter.Type.DOUBLE_ARRAY)
 
 
 def declare_config(node, cls, defaults=None):

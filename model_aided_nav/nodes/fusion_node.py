@@ -104,6 +104,7 @@ class FusionNode(Node):
         """Build the estimator, its input and output state and the reorder queue."""
         config, ros = self.config, self.config.ros
         self.fusion = Fusion(config.fusion)
+        self.events_logged = 0
         self.ingest = Ingest(self.fusion, config)
         self.outputs = outputs.NavOutputs(
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
@@ -151,6 +152,8 @@ class FusionNode(Node):
         """Hand one message to the estimator; publish what is due after an IMU step."""
         try:
             self.ingest.handle(sensor, msg)
+            if self.fusion.event_count != self.events_logged:
+                self.log_events()
             if sensor == 'imu':
                 for name, out in self.outputs.due(self.fusion.t):
                     self.publishers_[name].publish(out)
@@ -160,6 +163,15 @@ class FusionNode(Node):
             self.internal_errors += 1
             self.get_logger().error(f'{topic}: {type(err).__name__}: {err}',
                                     throttle_duration_sec=10.0)
+
+    def log_events(self):
+        """Log the filter's events (re-initializations, sensors lost and back) once each."""
+        new = min(self.fusion.event_count - self.events_logged, len(self.fusion.events))
+        logger = self.get_logger()
+        for t, sensor, level, text in list(self.fusion.events)[len(self.fusion.events) - new:]:
+            log = logger.error if level >= ERROR else logger.warning if level else logger.info
+            log(f'{sensor} at {t:.3f}: {text}')
+        self.events_logged = self.fusion.event_count
 
     def input_health(self):
         """Arrival statistics of the inputs, and the node's own error count."""

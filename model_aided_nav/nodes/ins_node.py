@@ -17,6 +17,7 @@ import msg_adapters as ad
 from model_aided_nav import topics
 from model_aided_nav.core import strapdown
 from model_aided_nav.core.config import param
+from model_aided_nav.core.fusion import ImuNoise
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.ingest import imu_reader
@@ -46,10 +47,18 @@ class InsRos(NodeRos):
 
 
 @dataclass(frozen=True, kw_only=True)
+class InsFusion:
+    """The part of the navigation YAML's ``fusion`` that ins_node reads: the IMU's."""
+
+    imu: ImuNoise = param(ImuNoise())
+
+
+@dataclass(frozen=True, kw_only=True)
 class InsNodeConfig:
-    """ins_node's parameters: the navigation YAML's ``interfaces`` plus ``ros``."""
+    """ins_node's parameters: the navigation YAML's ``interfaces`` and ``fusion.imu``, ``ros``."""
 
     interfaces: Interfaces = param(Interfaces())
+    fusion: InsFusion = param(InsFusion())
     ros: InsRos = param(InsRos())
 
 
@@ -67,7 +76,7 @@ class InsNode(Node):
         ros = config.ros
         self.kit = ad.rclpy_kit()
         self.convention = ad.get_convention(config.interfaces.output_convention)
-        self.read_imu = imu_reader(config.interfaces)
+        self.read_imu = imu_reader(config.interfaces, config.fusion.imu)
         self._start()
         self.rejected = 0
         self.monitor = InputMonitor('ins_node', {'imu/data_raw': ros.imu_timeout_s,
@@ -88,7 +97,8 @@ class InsNode(Node):
         self.encode_odometry = ad.OdometryEncoder(self.convention.name)
         ros = self.config.ros
         self.predictor = OutputPredictor(ros.buffer_s, jump_s=ros.imu_timeout_s,
-                                         max_gap_s=ros.max_gap_s, rate_hz=ros.imu_rate_hz)
+                                         max_gap_s=ros.max_gap_s, rate_hz=ros.imu_rate_hz,
+                                         earth_rate=self.config.fusion.imu.earth_rate)
         self.fused = {}  # stamp (ns) -> {topic: message} until odometry and fix are both in
         self.biases = {'nav/imu_bias/gyro': (0.0, 0.0, 0.0),
                        'nav/imu_bias/accel': (0.0, 0.0, 0.0)}

@@ -32,7 +32,9 @@ def add_parser(subparsers):
     parser.add_argument('--vehicle', default='remus100',
                         help='vehicle file: joints, the propeller model k_p, the kinetic model')
     parser.add_argument('--reference', default='auto', choices=REFERENCES)
-    parser.add_argument('--config', help='navigation YAML for a DVL-aided reference run')
+    parser.add_argument('--config', action='append', metavar='YAML',
+                        help='navigation YAML for a DVL-aided reference run; '
+                        'repeat to overlay files in order')
     parser.add_argument('--json', help='write the scores as JSON')
     parser.add_argument('--plots', help='folder for the Fig. 12-style figures')
     parser.add_argument('--dead-reckon', metavar='T0:T1',

@@ -8,6 +8,10 @@ from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
 
 
+LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+EVENTS_SHOWN = 20
+
+
 def parse_init_error(text):
     """``vel=0.1,att_deg=2.5,ba_mg=15,bg_deg_h=15`` to a dict of floats."""
     out = {}
@@ -25,7 +29,9 @@ def add_parser(subparsers):
                                    description=__doc__)
     parser.add_argument('bag', help='input bag (rosbag2 folder, .mcap or .db3)')
     parser.add_argument('--out', required=True, help='output bag folder (must not exist)')
-    parser.add_argument('--config', help='navigation YAML (default: built-in defaults)')
+    parser.add_argument('--config', action='append', metavar='YAML',
+                        help='navigation YAML (default: built-in defaults); '
+                        'repeat to overlay files in order')
     parser.add_argument('--aiding', default='dvl', choices=MODES,
                         help='velocity aiding: dvl (traditional aided INS), model (the vehicle '
                         'model of interfaces.vehicle), auto (DVL while it is valid, else the '
@@ -74,4 +80,12 @@ def run(args):
               f"{surge['rows.out_of_range']} outside the training range")
     if summary['missing_inputs']:
         print('  missing inputs: ' + ', '.join(summary['missing_inputs']))
+    events = summary['events']
+    for e in events[:EVENTS_SHOWN]:
+        print(f"  at {e['t_s']:7.1f} s {LEVELS[e['level']]:5} {e['sensor']}: {e['message']}")
+    if len(events) > EVENTS_SHOWN:
+        print(f'  ... {len(events) - EVENTS_SHOWN} more re-initializations (diagnostics)')
+    for status in summary['health']:
+        print(f"warning: at the end {status['name']} was {LEVELS[status['level']]}: "
+              f"{status['message']}")
     return 0

@@ -38,7 +38,9 @@ def add_parser(subparsers):
                         help='target surge: truth, nav (DVL-aided navigation minus a current '
                         'fitted from the headings), dvl (current negligible); auto: truth if '
                         'the bag has it')
-    parser.add_argument('--config', help='navigation YAML for the DVL-aided reference run')
+    parser.add_argument('--config', action='append', metavar='YAML',
+                        help='navigation YAML for the DVL-aided reference run; '
+                        'repeat to overlay files in order')
     parser.add_argument('--rate', type=float, default=1.0, help='sample rate, Hz')
     parser.add_argument('--window', type=int, help='samples per input (default: Table 1: 10, '
                         'MLP 1)')

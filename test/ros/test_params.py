@@ -21,11 +21,15 @@ def declared(context, overrides):
 
 
 def test_defaults_and_overrides_reach_the_config(ros_context):
-    node, config = declared(ros_context, {'fusion.dvl.lever_arm_m': [1.0, 2.0, 3.0],
+    node, config = declared(ros_context, {'fusion.dvl.mounting.translation_m': [1.0, 2.0, 3.0],
+                                          'fusion.dvl.mounting.quaternion_xyzw': [0.0, 0.0, 0.0,
+                                                                                  1.0],
                                           'interfaces.datum_deg_m': [59.0, 10.5, 0.0],
                                           'ros.fix_timeout_s': 30.0})
     try:
-        assert config.fusion.dvl.lever_arm_m == (1.0, 2.0, 3.0)
+        assert config.fusion.dvl.mounting.translation_m == (1.0, 2.0, 3.0)
+        assert config.fusion.dvl.mounting.quaternion_xyzw == (0.0, 0.0, 0.0, 1.0)
+        assert config.fusion.dvl.mounting.rpy_deg is None
         assert config.interfaces.datum_deg_m == (59.0, 10.5, 0.0)
         assert config.ros.fix_timeout_s == 30.0
         assert config.fusion.imu == FusionNodeConfig().fusion.imu

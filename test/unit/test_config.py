@@ -81,16 +81,40 @@ def test_files_name_themselves(tmp_path):
 def test_a_ros_parameter_file_is_a_navigation_config(tmp_path):
     from model_aided_nav.settings import load_nav_config
     plain = tmp_path / 'nav.yaml'
-    plain.write_text('fusion:\n  dvl:\n    lever_arm_m: [1.0, 0.0, 0.5]\n')
+    plain.write_text('fusion:\n  dvl:\n    mounting: {translation_m: [1.0, 0.0, 0.5]}\n')
     ros = tmp_path / 'params.yaml'
     ros.write_text('/**:\n  ros__parameters:\n    use_sim_time: true\n'
-                   '    fusion:\n      dvl:\n        lever_arm_m: [1.0, 0.0, 0.5]\n'
+                   '    fusion:\n      dvl:\n        mounting: {translation_m: [1.0, 0.0, 0.5]}\n'
                    'fusion_node:\n  ros__parameters:\n    ros: {odometry_rate_hz: 20.0}\n'
                    '    fusion: {history_s: 30.0}\n')
     a, b = load_nav_config(plain), load_nav_config(ros)
-    assert a.fusion.dvl.lever_arm_m == b.fusion.dvl.lever_arm_m == (1.0, 0.0, 0.5)
+    assert a.fusion.dvl.mounting == b.fusion.dvl.mounting
+    assert a.fusion.dvl.mounting.translation_m == (1.0, 0.0, 0.5)
     assert b.fusion.history_s == 30.0
     bad = tmp_path / 'bad.yaml'
     bad.write_text('/**:\n  ros__parameters:\n    fusion: {history_s: -1.0}\n')
     with pytest.raises(ConfigError, match=r'bad.yaml: fusion.history_s'):
         load_nav_config(bad)
+
+
+def test_config_files_overlay_in_order_and_resolve_files_beside_them(tmp_path):
+    from model_aided_nav.settings import load_nav_config
+    vehicle_dir = tmp_path / 'vehicle'
+    vehicle_dir.mkdir()
+    (vehicle_dir / 'auv.yaml').write_text('name: auv\n')
+    base = vehicle_dir / 'nav.yaml'
+    base.write_text('interfaces: {vehicle: auv.yaml}\nfusion:\n'
+                    '  imu: {gyro_arw_deg_rt_h: 0.4, rate_hz: 50.0}\n'
+                    '  dvl: {sigma_m_s: 0.02}\n')
+    mission = tmp_path / 'mission.yaml'
+    mission.write_text('fusion:\n  dvl: {covariance: message}\n  imu: {rate_hz: 200.0}\n')
+    config = load_nav_config([base, mission])
+    assert config.interfaces.vehicle == str((vehicle_dir / 'auv.yaml').resolve())
+    assert config.fusion.imu.gyro_arw_deg_rt_h == (0.4, 0.4, 0.4)  # one number: every axis
+    assert config.fusion.imu.rate_hz == 200.0  # the later file wins
+    assert config.fusion.dvl.sigma_m_s == 0.02 and config.fusion.dvl.covariance == 'message'
+    # A package name is not a file beside the YAML: it stays a name.
+    assert load_nav_config(mission).interfaces.vehicle == 'remus100'
+    mission.write_text('fusion:\n  dvl: {covariance: mine}\n')
+    with pytest.raises(ConfigError, match=r'nav.yaml \+ .*mission.yaml: fusion.dvl.covariance'):
+        load_nav_config([base, mission])

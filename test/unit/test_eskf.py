@@ -138,18 +138,20 @@ def measurement_jacobian_fd(make):
 @pytest.mark.parametrize('name, make', [
     ('dvl', lambda x: aiding.dvl(x, VelocitySample(t=0.0, v=np.array([1.5, -0.4, 0.2])),
                                  OMEGA - x.b_g, frames.euler_to_rotmat(0.01, 0.0, 0.02),
-                                 np.array([-0.3, 0.05, 0.1]), 0.01)),
+                                 np.array([-0.3, 0.05, 0.1]), aiding.Noise(0.01))),
     ('model', lambda x: aiding.water_velocity(
-        x, VelocitySample(t=0.0, v=np.array([1.4, 0.05, 0.0])), (0.02, 0.02, 0.05))),
+        x, VelocitySample(t=0.0, v=np.array([1.4, 0.05, 0.0])), aiding.Noise((0.02, 0.02, 0.05)))),
     ('depth', lambda x: aiding.depth(x, DepthSample(t=0.0, depth=35.2), np.array(
-        [0.2, 0.0, -0.1]), 0.02)),
+        [0.2, 0.0, -0.1]), aiding.Noise(0.02))),
+    ('lake depth', lambda x: aiding.depth(x, DepthSample(t=0.0, depth=35.2), np.array(
+        [0.2, 0.0, -0.1]), aiding.Noise(0.02), surface_h=120.0)),
     # A fix near the nominal: H is the Jacobian at zero innovation (curvature terms scale
     # with the innovation).
     ('fix', lambda x: aiding.position(x, FixSample(t=0.0, lat=math.radians(59.4) + 1e-9,
                                                    lon=math.radians(10.5) - 1e-9, h=-35.1),
-                                      np.array([0.3, 0.1, -0.2]), 1.0)),
+                                      np.array([0.3, 0.1, -0.2]), aiding.Noise(1.0))),
     ('heading', lambda x: aiding.heading(x, OrientationSample(
-        t=0.0, q_n_b=frames.euler_to_quat(0.0, 0.0, 2.21)), 0.01)),
+        t=0.0, q_n_b=frames.euler_to_quat(0.0, 0.0, 2.21)), aiding.Noise(0.01))),
 ])
 def test_measurement_jacobians_match_finite_differences(name, make):
     H, H_fd = measurement_jacobian_fd(make)
@@ -160,10 +162,30 @@ def test_measurement_jacobians_match_finite_differences(name, make):
 def test_unusable_samples_give_none():
     est = nominal()
     nan = VelocitySample(t=0.0, v=np.full(3, np.nan))
-    assert aiding.dvl(est, nan, OMEGA, np.eye(3), np.zeros(3), 0.01) is None
-    assert aiding.water_velocity(est, nan, 0.02) is None
+    assert aiding.dvl(est, nan, OMEGA, np.eye(3), np.zeros(3), aiding.Noise(0.01)) is None
+    assert aiding.water_velocity(est, nan, aiding.Noise(0.02)) is None
     assert aiding.position(est, FixSample(t=0.0, lat=1.0, lon=0.0, h=0.0, has_fix=False),
-                           np.zeros(3), 1.0) is None
+                           np.zeros(3), aiding.Noise(1.0)) is None
+
+
+@pytest.mark.parametrize('policy, variances', [
+    ('message', [0.0001, 4e-6, 0.0]),
+    ('config', [0.01, 0.01, 0.01]),
+    ('max', [0.0001, 2.5e-5, 2.5e-5]),
+])
+def test_noise_policies(policy, variances):
+    """message: the driver's; config: the configured σ; max: each axis at least the floor."""
+    cov = np.array([[1e-4, 1e-5, 0.0], [1e-5, 4e-6, 0.0], [0.0, 0.0, 0.0]])
+    noise = aiding.Noise(0.1, policy, floor=0.005)
+    R = noise.R(cov)
+    np.testing.assert_allclose(R.diagonal(), variances, rtol=1e-12)
+    if policy != 'config':  # the message's correlation is kept
+        assert R[0, 1] / np.sqrt(R[0, 0] * R[1, 1]) == pytest.approx(0.5)
+    np.testing.assert_allclose(R, R.T)
+    assert np.linalg.eigvalsh(R).min() >= 0.0
+    # Without a covariance every policy takes the configured σ.
+    np.testing.assert_allclose(noise.R(None), np.eye(3) * 0.01)
+    np.testing.assert_allclose(noise.R(None, 1), [[0.01]])
 
 
 def test_joseph_correction_matches_the_textbook_form_and_stays_pd():
@@ -190,3 +212,13 @@ def test_inject_then_error_between_round_trips():
                                           [1e-3] * 3, [0.01] * 6, [1e-3] * 4, [1e-3]]
     np.testing.assert_allclose(error_between(eskf.inject(est, dx), est), dx, rtol=1e-6,
                                atol=1e-12)
+
+
+def test_depth_is_below_the_water_surface():
+    """A lake 120 m above the ellipsoid: 8 m deep is at h = 112 m."""
+    est = nominal()
+    nav = est.nav._replace(h=112.0)
+    est = est._replace(nav=nav)
+    m = aiding.depth(est, DepthSample(t=0.0, depth=8.0), np.zeros(3), aiding.Noise(0.02),
+                     surface_h=120.0)
+    assert abs(m.y[0]) < 1e-9

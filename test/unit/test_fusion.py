@@ -281,3 +281,65 @@ def test_an_imu_faster_than_its_configured_rate_is_a_warning():
         assert abs(status.values['rate_hz'] - rate) < 1e-6 and status.level == level
     assert status.message == '200 Hz by its stamps, but imu.rate_hz is 100'
     assert len(fusion.history) == 2000 and fusion.history[-1].t - fusion.history[0].t < 10.0
+
+
+def test_imu_samples_before_the_initial_time_are_held_not_integrated():
+    """A log whose IMU starts before its truth: the start stays the seeded state at its time.
+
+    Integrating the earlier samples on top of it, and setting the clock back to theirs, left
+    real runs a metre and a few tenths of a second off, and two of them diverged.
+    """
+    fusion = started(t0=10.0)
+    seeded = fusion.nominal
+    for k in range(-50, 1):  # 0.5 s of samples before the start, the last one at it
+        fusion.imu(level_imu(10.0 + 0.01 * k))
+        assert fusion.t == 10.0 and fusion.nominal is seeded
+    assert fusion.stats['imu'].notes['before_start'] == 50
+    assert fusion.stats['imu'].applied == 1  # the one at the initial time
+    fusion.imu(level_imu(10.01))
+    assert fusion.t == 10.01
+    np.testing.assert_allclose(fusion.nominal.nav.vn, 1.5, atol=1e-6)
+
+
+def test_the_initial_bias_sigma_is_its_own_or_the_drift_s():
+    default = FusionConfig().initial_covariance()
+    L = eskf.LAYOUT
+    assert default[L.bg, L.bg][0, 0] == (0.005 * DEG / 3600.0) ** 2
+    imu = replace(FusionConfig().imu, gyro_bias_initial_deg_h=(15.0, 15.0, 15.0),
+                  accel_bias_initial_ug=(15000.0, 15000.0, 15000.0))
+    P = replace(FusionConfig(), imu=imu).initial_covariance()
+    np.testing.assert_allclose(np.sqrt(np.diag(P[L.bg, L.bg])), 15.0 * DEG / 3600.0)
+    np.testing.assert_allclose(np.sqrt(np.diag(P[L.ba, L.ba])), 15.0 * 9.80665e-3)
+    # The drift (the Gauss-Markov σ of the process noise) stays the configured one.
+    assert replace(FusionConfig(), imu=imu).process_noise().gyro_bias_sigma[0] == \
+        FusionConfig().process_noise().gyro_bias_sigma[0]
+
+
+def test_derived_rates_get_the_earth_rate_back():
+    """An AHRS's rate w.r.t. n, earth_rate false: at rest the attitude stays put."""
+    imu = replace(FusionConfig().imu, earth_rate=False, rate_hz=2.0, gap_s=1.5)
+    fusion = Fusion(replace(FusionConfig(), imu=imu))
+    fusion.initialize(0.0, strapdown.NavState.from_arrays(
+        LAT, 0.2, -30.0, [0.0, 0.0, 0.0], frames.euler_to_quat(0.0, 0.0, 0.7)))
+    gravity = fusion.nominal.nav.R_n_b.T @ np.array([0.0, 0.0, -9.8185])
+    for k in range(0, 7200):  # an hour at 2 Hz, the attitude's rate zero
+        fusion.imu(ImuSample(t=0.5 * k, omega_ib_b=np.zeros(3), f_ib_b=gravity))
+    roll, pitch, yaw = frames.quat_to_euler(fusion.nominal.nav.q_n_b)
+    assert abs(yaw - 0.7) < 1e-6 and abs(roll) < 1e-6 and abs(pitch) < 1e-6
+
+
+def test_a_measurement_between_slow_imu_samples_is_predicted_at_its_stamp():
+    """At 2 Hz a depth 0.4 s after its IMU step would be 4 cm off at 0.1 m/s of descent."""
+    imu = replace(FusionConfig().imu, rate_hz=2.0, gap_s=1.5)
+    config = replace(FusionConfig(), imu=imu)
+    P = config.initial_covariance()
+    P[eskf.LAYOUT.p, eskf.LAYOUT.p] = np.eye(3) * 1e-4  # known to 1 cm
+    fusion = Fusion(config)
+    fusion.initialize(0.0, strapdown.NavState.from_arrays(
+        LAT, 0.2, -30.0, [1.5, 0.0, 0.1], frames.euler_to_quat(0.0, 0.0, 0.0)), P)
+    for k in range(0, 5):
+        fusion.imu(level_imu(0.5 * k))
+    depth = 30.0 + 0.1 * 1.9 - fusion.r_b_depth[2]  # the port's depth at 1.9 s
+    fusion.depth(DepthSample(t=1.9, depth=depth, var=1e-6))
+    assert fusion.stats['depth'].applied == 1
+    assert abs(fusion.stats['depth'].last_nis) < 0.1
