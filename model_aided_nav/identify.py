@@ -13,9 +13,10 @@ import os
 import numpy as np
 import yaml
 
+from model_aided_nav import trials
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.config import to_mapping
-from model_aided_nav.trials import read_series
+from model_aided_nav.core.identification import IdentificationError
 
 
 def _ranges(series):
@@ -31,12 +32,33 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     """Fit ``prior`` to ``bags``; validate on ``validate_bags`` (else in-sample).
 
     ``reference`` chooses the fit bags' water-velocity reference (``trials.REFERENCES``);
-    held-out bags use the best they have (``auto``).
+    held-out bags use the best they have (``auto``). The bags are one trial: with ``nav``
+    one current is fitted from all of them (``trials.read_trial``), so short runs on one or
+    two headings each can still be used. A bag that cannot give data (no usable actuators,
+    no DVL nor truth) is left out with the reason, in the report and the vehicle file, as
+    long as one fit bag remains. Every bag goes onto one grid, the longest of their actuator
+    intervals: real logs' stamps jitter by milliseconds.
     """
-    def read(paths, what, reference):
+    # Fit and held-out bags are one trial: with ``nav``, one current for all of them.
+    trial, left = trials.read_trial([*bags, *validate_bags], prior,
+                                    [reference] * len(bags) + ['auto'] * len(validate_bags),
+                                    config)
+    fitting = {str(p) for p in bags}
+    fit = [item for item in trial if str(item[0]) in fitting]
+    held = [item for item in trial if str(item[0]) not in fitting]
+    left_out = [{'bag': str(p), 'use': 'fit' if str(p) in fitting else 'validation',
+                 'left_out': why} for p, why in left]
+    if progress is not None:
+        progress(0.3)
+    if not fit:
+        raise IdentificationError('no fit bag gives data: ' + '; '.join(
+            d['left_out'] for d in left_out if d['use'] == 'fit'))
+    dt = max(trials.actuator_interval(streams) for _, streams, _ in fit + held)
+
+    def series_of(items, what):
         out, used = [], []
-        for i, path in enumerate(paths):
-            series, ref, streams = read_series(path, prior, reference, config)
+        for path, streams, ref in items:
+            series = trials.to_series(streams, path, dt)
             out.append(series)
             used.append({'bag': str(path), 'reference': ref, 'use': what,
                          'samples': int(series.valid.sum()), 'duration_s': float(
@@ -44,14 +66,12 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
                          'rejected_actuator_messages': streams.rejected_actuators})
             if ref == 'nav':  # the constant current fitted from the headings flown
                 used[-1]['current_ne_m_s'] = [float(c) for c in streams.current_n[0, :2]]
-            if progress is not None:
-                progress(0.3 * (i + 1) / len(paths))
         return out, used
 
-    train, data = read(bags, 'fit', reference)
+    train, data = series_of(fit, 'fit')
     # Held-out bags are judged against the best reference they have (truth if simulated).
-    held_out, data_val = read(validate_bags, 'validation', 'auto') if validate_bags else \
-        (train, [])
+    held_out, data_val = series_of(held, 'validation') if held else (train, [])
+    data_val += left_out
     params, report = ident.identify(prior, train, segment_s, progress=None if progress is None
                                     else lambda f: progress(0.3 + 0.6 * f))
     k_p, k_p_se = ident.propeller_gain(train)
@@ -60,7 +80,7 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
         params.model, propeller_gain=k_p, propeller_range_rad_s=propeller_range,
         rudder_range_rad=rudder_range))
     validation = ident.validate(params, held_out, segment_s)
-    validation['in_sample'] = not validate_bags
+    validation['in_sample'] = not held
     sigma = (validation['surge_rms_m_s'], validation['sway_rms_m_s'],
              validation['heave_rms_m_s'])
     params = replace(params, model=replace(params.model, sigma_m_s=sigma))
@@ -72,6 +92,7 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     summary = {'date_utc': report['date_utc'], 'prior': prior.name,
                'bags': [d['bag'] for d in data], 'reference': sorted({d['reference']
                                                                       for d in data}),
+               'left_out': {d['bag']: d['left_out'] for d in left_out},
                'standard_errors': {k: v['std_error'] for k, v in report['parameters'].items()},
                'propeller_gain_std_error': k_p_se,
                'validation': {k: validation[k] for k in ('surge_mae_m_s', 'sway_mae_m_s',

@@ -1,7 +1,8 @@
 """The surge network's dataset: trial bags → feature rows, targets and windows (DESIGN §7).
 
 ``read_mission(bag, vehicle, spec, rate_hz, reference)`` reads a bag through ``trials`` (the
-same reading identification does) and puts it on the network's grid with the very
+same reading identification does; ``read_missions`` the bags of one trial together) and puts
+it on the network's grid with the very
 ``FeatureSampler`` the vehicle runs, so training sees the rows the node will compute. The
 target is the water-relative surge: simulator truth, or the DVL-aided navigation minus a
 current fitted from the headings (``nav``), or without it (``dvl``: the user says the current
@@ -49,11 +50,24 @@ class Mission:
 def read_mission(bag_path, vehicle, spec, rate_hz, reference='auto', config=None,
                  sampler=DEFAULT_SAMPLER, progress=None):
     """Read one bag as a ``Mission``; ``SurgeDataError`` names a missing input or reference."""
+    return read_missions([bag_path], vehicle, spec, rate_hz, reference, config, sampler,
+                         progress)[0]
+
+
+def read_missions(paths, vehicle, spec, rate_hz, reference='auto', config=None,
+                  sampler=DEFAULT_SAMPLER, progress=None):
+    """Return a ``Mission`` per bag of one trial (``trials.read_trial``: one current)."""
     try:
-        streams, used = trials.read_streams(bag_path, vehicle, reference, config, progress)
-        series = trials.to_series(streams, bag_path)
+        trial, left_out = trials.read_trial(paths, vehicle, reference, config, progress)
+        if left_out:
+            raise SurgeDataError('; '.join(why for _, why in left_out))
+        return [_mission(path, streams, used, trials.to_series(streams, path), vehicle, spec,
+                         rate_hz, sampler) for path, streams, used in trial]
     except IdentificationError as err:
         raise SurgeDataError(str(err)) from None
+
+
+def _mission(bag_path, streams, used, series, vehicle, spec, rate_hz, sampler):
     t, X, reasons = sample_rows(spec, rate_hz, streams, sampler)
     joints = {name: j.joint for name, j in vehicle.joints.items()}
     if not len(t) or np.mean(np.all(np.isfinite(X), axis=1)) < MIN_VALID_FRACTION:

@@ -91,7 +91,8 @@ def evaluate_bag(bag, vehicle, nets, reference='auto', config=None, kinetic=True
         if net.features != tuple(spec.names):
             raise SurgeNetError(f'{label} was trained on features {list(net.features)}; '
                                 f'vehicle {vehicle.name} gives {list(spec.names)}')
-    base = surge_data.read_mission(bag, vehicle, spec, rate, reference, config)
+    sampler = surge_data.DEFAULT_SAMPLER if config is None else config.surge_estimator.sampler
+    base = surge_data.read_mission(bag, vehicle, spec, rate, reference, config, sampler)
     predictions = {}
     if vehicle.model.propeller_gain is not None:
         predictions['propeller model'] = vehicle.model.propeller_gain * base.X[:, 0]

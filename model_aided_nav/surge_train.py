@@ -243,9 +243,15 @@ def propeller_gain_of(vehicle, missions):
 
 
 def read_missions(bags, vehicle, rate_hz, reference, config=None):
-    """``Mission`` per bag with the unit-gain ``û`` feature (scaled by ``with_gain``)."""
+    """``Mission`` per bag with the unit-gain ``û`` feature (scaled by ``with_gain``).
+
+    The rows are sampled as the node samples them: ``surge_estimator.sampler`` of ``config``
+    (a log at 2 Hz needs a longer ``max_age_s`` than the default's half second).
+    """
     spec = FeatureSpec.of_vehicle(vehicle, 1.0)  # k_p applied by with_gain
-    return [surge_data.read_mission(b, vehicle, spec, rate_hz, reference, config) for b in bags]
+    sampler = surge_data.DEFAULT_SAMPLER if config is None else config.surge_estimator.sampler
+    return surge_data.read_missions(bags, vehicle, spec, rate_hz, reference, config,
+                                    sampler) if bags else []
 
 
 def with_gain(missions, k_p):
@@ -267,8 +273,9 @@ def train_from_bags(bags, vehicle, arch, val_bags=(), reference='auto', rate_hz=
     if window is not None:
         layers['window'] = window
     window = layers['window']
-    missions = read_missions(bags, vehicle, rate_hz, reference, config)
-    held = read_missions(val_bags, vehicle, rate_hz, reference, config)
+    # One trial: with the nav reference, one current for the training and held-out bags.
+    missions = read_missions([*bags, *val_bags], vehicle, rate_hz, reference, config)
+    missions, held = missions[:len(bags)], missions[len(bags):]
     k_p, k_p_source = propeller_gain_of(vehicle, missions)
     missions, held = with_gain(missions, k_p), with_gain(held, k_p)
     per_mission = [(*surge_data.windows(m, window), len(m.t)) for m in missions]

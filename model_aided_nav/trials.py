@@ -7,7 +7,8 @@ yaw rate, the current in body axes, and the reference water-relative velocity:
 - ``truth`` (simulated bags): ``sim/water_velocity``, ``sim/ground_truth``, ``sim/current``;
 - ``nav`` (any bag with a DVL): the offline pipeline runs DVL-aided first, and the reference is
   the fused velocity minus a constant current fitted from the headings flown
-  (``current_from_headings``), in body axes — what a user has on a real vehicle;
+  (``current_from_headings``; one for all the bags of a trial read together), in body
+  axes — what a user has on a real vehicle;
 - ``dvl``: the same without the current (the user says it is negligible, or the headings flown
   cannot separate it).
 
@@ -33,7 +34,8 @@ from model_aided_nav.evaluation import read_twists
 from model_aided_nav.vehicle_io import joint_map
 
 REFERENCES = ('auto', 'truth', 'nav', 'dvl')
-MAX_GAP_S = {'state': 0.5, 'current': 5.0, 'water': 0.5}  # interpolate across at most this
+MAX_GAP_S = {'state': 0.5, 'current': 5.0, 'water': 0.5}  # interpolate across at most this,
+GAP_INTERVALS = 2.5  # or this many of the stream's own median interval (a 2-Hz AHRS: 1.25 s)
 
 
 @dataclass
@@ -96,8 +98,8 @@ def _states(bag, topic):
     return np.array(t), euler, np.array(omega), np.array(v)
 
 
-def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None):
-    """``(Streams, reference used)`` of one bag."""
+def _read(bag_path, vehicle, reference, config, progress):
+    """Everything of one bag but the current the ``nav`` reference fits: (parts, reference)."""
     if reference not in REFERENCES:
         raise ValueError(f'reference must be one of {REFERENCES}, got {reference!r}')
     with BagReader(bag_path) as bag:
@@ -112,59 +114,105 @@ def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None
             raise IdentificationError(f'{bag_path}: identification needs a DVL (dvl/twist) '
                                       'or simulator truth; the bag has neither')
         t_a, rudder, shafts, rejected, error, values = _actuators(bag, vehicle)
+        current = (np.zeros(0), np.zeros((0, 3)))
+        water = (None, None)
         if reference == 'truth':
             state = _states(bag, 'sim/ground_truth')
             current = read_twists(bag, 'sim/current')
             water = read_twists(bag, 'sim/water_velocity')
     if reference in ('nav', 'dvl'):
         state = _navigate(bag_path, config, progress)
-        current = current_from_headings(state, t_a, shafts) if reference == 'nav' else \
-            (np.zeros(0), np.zeros((0, 3)))
-        water = (None, None)
-    return Streams(t_a, rudder, shafts, *state, *current, *water, rejected, error,
-                   values), reference
+    return {'actuators': (t_a, rudder, shafts), 'state': state, 'current': current,
+            'water': water, 'rejected': (rejected, error), 'values': values}, reference
+
+
+def _streams(parts, current_ne=None):
+    """``Streams`` of ``_read``'s parts; ``current_ne`` (N, E m/s) held over the bag's states."""
+    current = parts['current']
+    if current_ne is not None:
+        t = parts['state'][0]
+        current = (t, np.tile([current_ne[0], current_ne[1], 0.0], (len(t), 1)))
+    return Streams(*parts['actuators'], *parts['state'], *current, *parts['water'],
+                   *parts['rejected'], parts['values'])
+
+
+def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None):
+    """``(Streams, reference used)`` of one bag (its own current, with ``nav``)."""
+    trial, left_out = read_trial([bag_path], vehicle, reference, config, progress)
+    if left_out:
+        raise IdentificationError(left_out[0][1])
+    return trial[0][1:]
+
+
+def read_trial(paths, vehicle, reference='auto', config=None, progress=None):
+    """``([(path, Streams, reference used)], [(path, why left out)])`` of one trial's bags.
+
+    ``reference`` is one for every bag or a list of them. A bag that cannot give data (no
+    usable actuators, no DVL nor truth) is left out with the reason. The bags of the ``nav``
+    reference share one current, fitted from all of them at once (``current_from_headings``):
+    runs of a minute or two, each flown on one or two headings, cannot tell a current from a
+    speed error alone, but a trial's runs together can; ``IdentificationError`` when they
+    cannot either.
+    """
+    references = [reference] * len(paths) if isinstance(reference, str) else list(reference)
+    read, left_out = [], []
+    for path, ref in zip(paths, references, strict=True):
+        try:
+            read.append((path, *_read(path, vehicle, ref, config, progress)))
+        except IdentificationError as err:
+            left_out.append((path, str(err)))
+    nav = [(parts['state'], *parts['actuators'][::2]) for _, parts, used in read
+           if used == 'nav']
+    current_ne = current_from_headings(nav) if nav else None
+    return [(path, _streams(parts, current_ne if used == 'nav' else None), used)
+            for path, parts, used in read], left_out
 
 
 MIN_HEADING_SPREAD = 0.5  # 1 - mean resultant length of the headings: 0 one way, 1 reciprocal
 
 
-def current_from_headings(state, actuator_t, shafts):
-    """Fit a constant current ``(t, c_n)`` to DVL-aided ground velocities at several headings.
+def current_from_headings(runs):
+    """Fit one constant current (N, E m/s) to DVL-aided ground velocities at several headings.
 
-    A DVL-aided filter cannot see the current (nothing measures the water), so its estimate is
-    the prior. Flying through a current at different headings can: the ground velocity is
+    ``runs`` are ``(state, actuator_t, shafts)`` of one trial's bags. A DVL-aided filter
+    cannot see the current (nothing measures the water), so its estimate is the prior.
+    Flying through a current at different headings can: the ground velocity is
     ``v_n = R(ψ) [f(û) cos θ, 0] + c_n`` with ``û = sqrt(Σ n|n|)`` (eq. 15's shape) and an
     unknown speed map ``f(û) = a û + b û²``; least squares in (a, b, c_N, c_E) separates a
     current fixed in n from a speed error fixed in b when the headings are spread (reciprocal
-    tracks, a lawn-mower). Raises ``IdentificationError`` when they are not.
+    tracks, a lawn-mower; over all the runs). Raises ``IdentificationError`` when they are not.
     """
-    t, euler, _, v_n = state
-    # Level flight only, as for the fit (ident.in_flight): steep or slow flight breaks f(û).
-    v_b = np.array([frames.euler_to_rotmat(*e).T @ v for e, v in zip(euler, v_n, strict=True)])
-    aoa = np.degrees(np.arctan2(np.abs(v_b[:, 2]), np.abs(v_b[:, 0])))
-    level = (aoa <= ident.MAX_ANGLE_OF_ATTACK_DEG) & (v_b[:, 0] >= ident.MIN_SURGE_M_S)
-    if np.sum(level) < 100:
-        raise IdentificationError(f'only {np.sum(level)} fused states in level flight: too '
-                                  'few to fit the current')
-    t_all, t, euler, v_n = t, t[level], euler[level], v_n[level]
-    i = np.clip(np.searchsorted(actuator_t, t), 0, len(actuator_t) - 1)
-    u = np.sqrt(np.abs(np.sum(shafts[i] * np.abs(shafts[i]), axis=1)))
-    cos_pitch, yaw = np.cos(euler[:, 1]), euler[:, 2]
+    yaw, cos_pitch, u, v_level = [], [], [], []
+    for (t, euler, _, v_n), actuator_t, shafts in runs:
+        # Level flight only, as for the fit (ident.in_flight): steep or slow flight breaks f(û).
+        v_b = np.array([frames.euler_to_rotmat(*e).T @ v
+                        for e, v in zip(euler, v_n, strict=True)])
+        aoa = np.degrees(np.arctan2(np.abs(v_b[:, 2]), np.abs(v_b[:, 0])))
+        level = (aoa <= ident.MAX_ANGLE_OF_ATTACK_DEG) & (v_b[:, 0] >= ident.MIN_SURGE_M_S)
+        i = np.clip(np.searchsorted(actuator_t, t[level]), 0, len(actuator_t) - 1)
+        u.append(np.sqrt(np.abs(np.sum(shafts[i] * np.abs(shafts[i]), axis=1))))
+        cos_pitch.append(np.cos(euler[level, 1]))
+        yaw.append(euler[level, 2])
+        v_level.append(v_n[level])
+    yaw, cos_pitch, u = np.concatenate(yaw), np.concatenate(cos_pitch), np.concatenate(u)
+    v_n = np.concatenate(v_level)
+    if len(yaw) < 100:
+        raise IdentificationError(f'only {len(yaw)} fused states in level flight: too few to '
+                                  'fit the current')
     spread = 1.0 - math.hypot(np.mean(np.cos(yaw)), np.mean(np.sin(yaw)))
     if spread < MIN_HEADING_SPREAD:
         raise IdentificationError(
             f'the headings flown are too alike (spread {spread:.2f} < {MIN_HEADING_SPREAD}): '
             'the current cannot be told from a speed error; fly reciprocal legs, or use '
             '--reference truth on simulated data')
-    n = len(t)
+    n = len(yaw)
     A = np.zeros((2 * n, 4))
     for k, axis in enumerate((np.cos(yaw), np.sin(yaw))):
         rows = slice(k * n, (k + 1) * n)
         A[rows, 0], A[rows, 1] = axis * cos_pitch * u, axis * cos_pitch * u * u
         A[rows, 2 + k] = 1.0
     b = np.concatenate([v_n[:, 0], v_n[:, 1]])
-    c_north, c_east = np.linalg.lstsq(A, b, rcond=None)[0][2:]
-    return t_all, np.tile([c_north, c_east, 0.0], (len(t_all), 1))
+    return np.linalg.lstsq(A, b, rcond=None)[0][2:]
 
 
 def _navigate(bag_path, config, progress):
@@ -175,13 +223,22 @@ def _navigate(bag_path, config, progress):
     config = load_nav_config(None) if config is None else config
     with tempfile.TemporaryDirectory(prefix='identify-') as tmp:
         out = os.path.join(tmp, 'nav')
-        run_offline(bag_path, out, config, aiding='dvl', progress=progress)
+        try:
+            run_offline(bag_path, out, config, aiding='dvl', progress=progress)
+        except ValueError as err:  # it never initialized: no reference from this bag
+            raise IdentificationError(f'the DVL-aided reference: {err}') from None
         with BagReader(out) as bag:
             return _states(bag, 'nav/odometry')
 
 
 def _interp(t, t_src, values, max_gap):
-    """Linear interpolation of ``values`` (N, k) at ``t``; NaN where the bracket is too wide."""
+    """Linear interpolation of ``values`` (N, k) at ``t``; NaN where the bracket is too wide.
+
+    Too wide: more than ``max_gap`` s or ``GAP_INTERVALS`` of the stream's median interval,
+    whichever is longer, so that a stream logged at 2 Hz is not half invalid.
+    """
+    if len(t_src) > 1:
+        max_gap = max(max_gap, GAP_INTERVALS * float(np.median(np.diff(t_src))))
     out = np.column_stack([np.interp(t, t_src, values[:, i]) for i in range(values.shape[1])])
     i = np.clip(np.searchsorted(t_src, t), 1, len(t_src) - 1)
     wide = (t_src[i] - t_src[i - 1] > max_gap) | (t < t_src[0]) | (t > t_src[-1])
@@ -189,12 +246,22 @@ def _interp(t, t_src, values, max_gap):
     return out
 
 
-def to_series(streams, source):
-    """Resample ``Streams`` onto a uniform grid at the actuator rate (a ``Series``)."""
+def actuator_interval(streams):
+    """Return the actuators' median interval (s): their rate, whatever their stamps' jitter."""
+    return float(np.median(np.diff(streams.actuator_t))) if len(streams.actuator_t) > 1 \
+        else float('nan')
+
+
+def to_series(streams, source, dt=None):
+    """Resample ``Streams`` onto a uniform grid of ``dt`` s (default: the actuators' rate).
+
+    Several bags fitted together share one ``dt`` (``identify`` gives the longest of theirs):
+    logs of one vehicle differ by milliseconds in their median intervals.
+    """
     s = streams
     if len(s.actuator_t) < 3:
         raise IdentificationError(f'{source}: fewer than 3 actuator samples')
-    dt = float(np.median(np.diff(s.actuator_t)))
+    dt = actuator_interval(s) if dt is None else float(dt)
     if not dt > 0.0:
         raise IdentificationError(f'{source}: actuator stamps do not advance')
     t = s.actuator_t[0] + dt * np.arange(int(math.floor((s.actuator_t[-1] - s.actuator_t[0])
@@ -226,7 +293,7 @@ def to_series(streams, source):
                   rudder=rudder, shafts=shafts)
 
 
-def read_series(bag_path, vehicle, reference='auto', config=None, progress=None):
+def read_series(bag_path, vehicle, reference='auto', config=None, progress=None, dt=None):
     """``(Series, reference used, Streams)`` of one bag (see the module doc)."""
     streams, used = read_streams(bag_path, vehicle, reference, config, progress)
-    return to_series(streams, bag_path), used, streams
+    return to_series(streams, bag_path, dt), used, streams

@@ -37,8 +37,14 @@ class RigidBody:
     buoyancy_n: float = param(unit='N', lo=0.0)
     cg_m: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m')
     inertia_kg_m2: tuple[float, float, float] = param(unit='kg m2', lo=1e-6)
-    diameter_m: float = param(unit='m', lo=1e-3, doc='hull diameter (surface buoyancy)')
+    diameter_m: Optional[float] = param(None, unit='m', lo=1e-3,
+                                        doc='hull diameter (the simulator: surface buoyancy)')
 
+
+MODEL_COEFFICIENTS = (
+    'X_udot', 'Y_vdot', 'Y_rdot', 'N_vdot', 'N_rdot', 'X_uu', 'X_u', 'X_vr', 'X_rr', 'Y_vv',
+    'Y_rr', 'Y_ur', 'Y_uv', 'Y_uudr', 'N_vv', 'N_rr', 'N_ur', 'N_uv', 'N_uudr')
+"""The coefficients of eq. (6) in surge, sway and yaw: all a navigation vehicle file needs."""
 
 HYDRO_COEFFICIENTS = (
     'X_udot', 'Y_vdot', 'Y_rdot', 'Z_wdot', 'Z_qdot', 'K_pdot', 'M_wdot', 'M_qdot', 'N_vdot',
@@ -46,6 +52,7 @@ HYDRO_COEFFICIENTS = (
     'K_pp', 'K_p', 'X_wq', 'X_qq', 'X_vr', 'X_rr', 'Y_wp', 'Y_pq', 'Z_vp', 'Z_rp', 'M_vp', 'M_rp',
     'N_wp', 'N_pq', 'Y_ur', 'Z_uq', 'Y_uv', 'Z_uw', 'M_uw', 'N_uv', 'M_uq', 'N_ur', 'Y_uudr',
     'N_uudr', 'Z_uuds', 'M_uuds')
+"""Every coefficient of the 6-DOF model (Prestero 2001), which the simulator's truth needs."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -121,20 +128,25 @@ class ModelSpec:
 
 @dataclass(frozen=True, kw_only=True)
 class VehicleParams:
-    """A vehicle YAML (``config/vehicles/*.yaml``): the 6-DOF simulator uses all of it."""
+    """A vehicle YAML (``config/vehicles/*.yaml``).
+
+    Navigation needs the mass properties, the ``MODEL_COEFFICIENTS`` of eq. (6), the
+    propeller, the joints and the ``model`` section; the 6-DOF simulator also needs the
+    other ``HYDRO_COEFFICIENTS``, ``actuators`` and the hull diameter (``complete()``).
+    """
 
     name: str = param()
     rigid_body: RigidBody = param()
     hydrodynamics: Dict[str, float] = param()
     propeller: Propeller = param()
-    actuators: Actuators = param()
+    actuators: Optional[Actuators] = param(None, doc='fin and motor dynamics (the simulator)')
     joints: Dict[str, JointEntry] = param()
     model: ModelSpec = param(ModelSpec())
     identification: Dict[str, Any] = field(
         default_factory=dict, metadata={'doc': 'what identify fitted, its errors and data'})
 
     def __post_init__(self):
-        missing = [c for c in HYDRO_COEFFICIENTS if c not in self.hydrodynamics]
+        missing = [c for c in MODEL_COEFFICIENTS if c not in self.hydrodynamics]
         unknown = [c for c in self.hydrodynamics if c not in HYDRO_COEFFICIENTS]
         if missing or unknown:
             raise ValueError(f'hydrodynamics: missing {missing}, unknown {unknown}')
@@ -142,6 +154,16 @@ class VehicleParams:
                     if a not in self.joints]
         if unmapped:
             raise ValueError(f'model: actuators {unmapped} are not in joints')
+
+
+    def complete(self):
+        """Return what a 6-DOF simulation of this vehicle lacks (empty when it has it all)."""
+        missing = [f'hydrodynamics.{c}' for c in HYDRO_COEFFICIENTS if c not in self.hydrodynamics]
+        if self.actuators is None:
+            missing.append('actuators')
+        if self.rigid_body.diameter_m is None:
+            missing.append('rigid_body.diameter_m')
+        return missing
 
 
 def load_vehicle(path, overrides=None):

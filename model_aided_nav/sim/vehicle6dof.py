@@ -44,6 +44,9 @@ class Remus6Dof:
     """The truth model: ``derivative`` for RK4, ``accelerations`` and ``imu_truth`` for sensors."""
 
     def __init__(self, params):
+        missing = params.complete()
+        if missing:
+            raise ValueError(f'vehicle {params.name}: a 6-DOF simulation needs {missing}')
         self.params = params
         rb = params.rigid_body
         h = params.hydrodynamics

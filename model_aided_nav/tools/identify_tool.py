@@ -30,7 +30,9 @@ def add_parser(subparsers):
                         'if the bag has it; nav: the DVL-aided navigation minus a current '
                         'fitted from the headings; dvl: the same, current taken as zero); '
                         '--validate bags always use their best')
-    parser.add_argument('--config', help='navigation YAML for the DVL-aided reference run')
+    parser.add_argument('--config', action='append', metavar='YAML',
+                        help='navigation YAML for the DVL-aided reference run; '
+                        'repeat to overlay files in order')
     parser.add_argument('--segment-s', type=float, default=20.0,
                         help='length of the output-error segments, s')
     parser.add_argument('--report', help='write the full fit report as JSON')
@@ -65,8 +67,12 @@ def run(args):
 
 def print_summary(out, report):
     """Print the fit in a few lines."""
-    print(f'{out}: fitted to {", ".join(d["bag"] for d in report["data"] if d["use"] == "fit")}'
-          f' (reference {", ".join(sorted({d["reference"] for d in report["data"]}))})')
+    data = [d for d in report['data'] if 'left_out' not in d]
+    print(f'{out}: fitted to {", ".join(d["bag"] for d in data if d["use"] == "fit")}'
+          f' (reference {", ".join(sorted({d["reference"] for d in data}))})')
+    for d in report['data']:
+        if 'left_out' in d:
+            print(f'  left out ({d["use"]}): {d["bag"]}: {d["left_out"]}')
     ex = report['excluded']
     print(f'  samples {ex["samples"]}, left out of the fit: {ex["angle_of_attack"]} above the '
           f'angle-of-attack limit, {ex["slow"]} too slow; '

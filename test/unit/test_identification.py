@@ -110,8 +110,14 @@ def test_the_current_is_fitted_from_the_headings_flown():
     v_n = np.column_stack([u * np.cos(yaw), u * np.sin(yaw), np.zeros_like(t)]) + current
     euler = np.column_stack([np.zeros_like(t), np.zeros_like(t), yaw])
     state = (t, euler, np.zeros((len(t), 3)), v_n)
-    _, c = current_from_headings(state, t, shaft[:, None])
-    np.testing.assert_allclose(c[0], current, atol=1e-3)
+    c = current_from_headings([(state, t, shaft[:, None])])
+    np.testing.assert_allclose(c, current[:2], atol=1e-3)
     one_way = (t, np.column_stack([euler[:, :2], np.full_like(t, 0.6)]), state[2], v_n)
     with pytest.raises(ident.IdentificationError, match='headings'):
-        current_from_headings(one_way, t, shaft[:, None])
+        current_from_headings([(one_way, t, shaft[:, None])])
+    # Short runs each on one heading: together they tell the current from the speed map.
+    legs = [tuple(part[(t // 200) == k] for part in state) for k in range(6)]
+    runs = [(leg, leg[0], shaft[(t // 200) == k, None]) for k, leg in enumerate(legs)]
+    with pytest.raises(ident.IdentificationError, match='headings'):
+        current_from_headings(runs[:1])
+    np.testing.assert_allclose(current_from_headings(runs), current[:2], atol=1e-3)

@@ -186,3 +186,25 @@ def test_one_case_with_the_yaw_rate_measured_matches_the_array_path():
         array = kinetic.integrate(nu, inputs, dt, TRANSLATION, (0.0, 0.0, nu[2]),
                                   (0.0, 0.0, r1))
         np.testing.assert_allclose(fast, array, rtol=0.0, atol=1e-12)
+
+
+def test_a_navigation_vehicle_file_needs_only_the_3_dof_terms(tmp_path):
+    """Surge, sway and yaw of eq. 6, the propeller, the joints: the 6-DOF rest is optional."""
+    import yaml
+    from model_aided_nav.core.config import to_mapping
+    from model_aided_nav.core.vehicle import MODEL_COEFFICIENTS
+    full = to_mapping(load_vehicle(REMUS))
+    full['hydrodynamics'] = {k: full['hydrodynamics'][k] for k in MODEL_COEFFICIENTS}
+    del full['actuators'], full['rigid_body']['diameter_m']
+    path = tmp_path / 'auv.yaml'
+    path.write_text(yaml.safe_dump(full))
+    vehicle = load_vehicle(path)
+    assert KineticModel(vehicle).steady_surge(157.0) == \
+        pytest.approx(KineticModel(load_vehicle(REMUS)).steady_surge(157.0))
+    with pytest.raises(ValueError, match=r'6-DOF simulation needs .*hydrodynamics\.Z_wdot.*'
+                                         r'actuators.*diameter_m'):
+        Remus6Dof(vehicle)
+    del full['hydrodynamics']['N_uudr']
+    path.write_text(yaml.safe_dump(full))
+    with pytest.raises(ConfigError, match=r"missing \['N_uudr'\]"):
+        load_vehicle(path)
