@@ -11,7 +11,7 @@ GPS only at the surface. Each sensor draws from its own random stream.
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple, Optional
+from typing import Literal, NamedTuple, Optional
 
 import numpy as np
 
@@ -100,9 +100,14 @@ class ImuConfig:
     """IMU: a grade preset with per-key overrides of its ``ImuErrors``."""
 
     grade: str = param('navigation', doc=f'one of {sorted(IMU_PRESETS)}')
-    rate_hz: float = param(100.0, unit='Hz', lo=10.0, hi=1000.0)
+    rate_hz: float = param(100.0, unit='Hz', lo=1.0, hi=1000.0)
     errors: Optional[dict[str, float]] = param(None, doc='preset overrides, by ImuErrors key')
     latency_s: float = param(0.002, unit='s', lo=0.0, hi=1.0)
+    rates: Literal['gyro', 'derived'] = param(
+        'gyro', doc='derived: an AHRS that logs the rate of its attitude over each interval '
+        '(w.r.t. the navigation frame, so without the earth rate), as low-cost vehicles do')
+    stamp_jitter_s: float = param(0.0, unit='s', lo=0.0, hi=0.1,
+                                  doc='header stamps off the sampling time, uniform +-')
 
     def __post_init__(self):
         if self.grade not in IMU_PRESETS:
@@ -132,6 +137,9 @@ class DvlConfig:
     outlier_rate: float = param(0.001, unit='-', lo=0.0, hi=1.0, doc='per sample')
     outlier_m_s: tuple[float, float] = param((0.5, 5.0), unit='m/s', lo=0.0)
     latency_s: float = param(0.05, unit='s', lo=0.0, hi=5.0)
+    not_provided_blocks: bool = param(
+        False, doc='mark unused covariance blocks -1 (REP-145), as common DVL drivers do: '
+        'the angular block always, the linear one without bottom lock')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -203,15 +211,19 @@ class ActuatorConfig:
     propeller_noise_rad_s: float = param(0.2, unit='rad/s', lo=0.0)
     fin_noise_deg: float = param(0.1, unit='deg', lo=0.0)
     latency_s: float = param(0.0, unit='s', lo=0.0)
+    stamp_jitter_s: float = param(0.0, unit='s', lo=0.0, hi=0.1,
+                                  doc='header stamps off the sampling time, uniform +-')
 
 
 @dataclass(frozen=True, kw_only=True)
 class TruthConfig:
-    """Rates of the truth topics."""
+    """Rates of the truth topics, and when they start."""
 
     rate_hz: float = param(10.0, unit='Hz', lo=0.1, hi=100.0,
                            doc='sim/ground_truth, sim/ground_truth_fix, sim/water_velocity')
     current_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0)
+    start_s: float = param(0.0, unit='s', lo=0.0, doc='the truth starts this long after the '
+                           'sensors (a log whose reference begins after its IMU)')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -272,22 +284,30 @@ class Imu:
         self.sigma_a = e.accel_vrw_m_s_rt_h / 60.0 * root_hz
         self.cov_g = np.eye(3) * self.sigma_g ** 2 if self.sigma_g > 0 else None
         self.cov_a = np.eye(3) * self.sigma_a ** 2 if self.sigma_a > 0 else None
+        self.R_n_b = None  # the attitude at the last sample (derived rates)
 
     def sample(self, truth):
         """Sample the IMU, if a sample is due."""
         if not self.clock.due(truth.t):
             return []
-        e, rng = self.errors, self.rng
+        e, rng, c = self.errors, self.rng, self.config
         self.drift_g = _gauss_markov(self.drift_g, e.gyro_drift_deg_h * DEG_H,
                                      e.gyro_drift_tau_s, self.dt, rng)
         self.drift_a = _gauss_markov(self.drift_a, e.accel_drift_ug * UG, e.accel_drift_tau_s,
                                      self.dt, rng)
         noise = rng.standard_normal(6)
-        omega = (self.M_g @ truth.omega_ib_b + self.bias_g + self.drift_g
-                 + self.sigma_g * noise[:3])
+        if c.rates == 'derived':  # the attitude's rate over the interval, w.r.t. n
+            rate = truth.omega_nb_b if self.R_n_b is None else \
+                frames.quat_to_rotvec(frames.rotmat_to_quat(self.R_n_b.T @ truth.R_n_b)) / self.dt
+            self.R_n_b = truth.R_n_b
+        else:
+            rate = truth.omega_ib_b
+        omega = self.M_g @ rate + self.bias_g + self.drift_g + self.sigma_g * noise[:3]
         f = self.M_a @ truth.f_ib_b + self.bias_a + self.drift_a + self.sigma_a * noise[3:]
-        return [Emission(self.topic, truth.t + self.config.latency_s,
-                         ImuSample(t=truth.t, omega_ib_b=omega, f_ib_b=f, cov_omega=self.cov_g,
+        stamp = truth.t + rng.uniform(-c.stamp_jitter_s, c.stamp_jitter_s) \
+            if c.stamp_jitter_s else truth.t
+        return [Emission(self.topic, truth.t + c.latency_s,
+                         ImuSample(t=stamp, omega_ib_b=omega, f_ib_b=f, cov_omega=self.cov_g,
                                    cov_f=self.cov_a))]
 
 
@@ -473,8 +493,10 @@ class Actuators:
         values = {'propeller': truth.propeller + c.propeller_noise_rad_s * n[0],
                   'rudder': truth.rudder + fin * n[1],
                   'stern_plane': truth.stern + fin * n[2]}
+        stamp = truth.t + self.rng.uniform(-c.stamp_jitter_s, c.stamp_jitter_s) \
+            if c.stamp_jitter_s else truth.t
         return [Emission(self.topic, truth.t + c.latency_s,
-                         ActuatorSample(t=truth.t, values=values))]
+                         ActuatorSample(t=stamp, values=values))]
 
 
 def build_sensors(config, rng, datum):

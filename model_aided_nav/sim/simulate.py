@@ -152,7 +152,8 @@ class MessageWriter:
         kit = self.kit
         self.converters = {
             'imu/data_raw': lambda smp, fr: ad.imu_to_msg(kit, smp, fr, 'flu'),
-            'dvl/twist': lambda smp, fr: ad.velocity_to_twist(kit, smp, fr, 'flu'),
+            'dvl/twist': lambda smp, fr: ad.velocity_to_twist(
+                kit, smp, fr, 'flu', not_provided=dvl.not_provided_blocks),
             'dvl/altitude': lambda smp, fr: ad.range_to_msg(kit, smp, fr, dvl.min_range_m,
                                                             dvl.max_range_m, 0.05),
             'pressure': lambda smp, fr: ad.depth_to_pressure(
@@ -217,10 +218,11 @@ def simulate(scenario, out_path, seed=None, progress=None, storage='mcap', compr
                 for emission in sensor.sample(truth):
                     writer.push(emission.topic, emission.t_recv, emission.sample,
                                 sensor.frame_id)
-            if truth_clock.due(truth.t):
+            started = truth.t >= truth_cfg.start_s - 1e-9
+            if truth_clock.due(truth.t) and started:
                 for topic, sample, frame_id in truth_emissions(truth, datum):
                     writer.push(topic, truth.t, sample, frame_id)
-            if current_clock.due(truth.t):
+            if current_clock.due(truth.t) and started:
                 writer.push('sim/current', truth.t, VelocitySample(t=truth.t, v=truth.v_c_n),
                             'map')
             writer.flush(truth.t)

@@ -10,7 +10,7 @@ import pytest
 
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader
-from model_aided_nav.core import earth, strapdown
+from model_aided_nav.core import earth, frames, strapdown
 
 ONLY_IMU = {'dvl': {'enabled': False}, 'pressure': {'enabled': False},
             'usbl': {'enabled': False}, 'gps': {'enabled': False},
@@ -280,3 +280,36 @@ def test_full_hugin_dropout_mission(simulated):
     gap = np.diff(stamps).max()
     assert gap == pytest.approx(1800.0, abs=10.0)
     assert stamps[np.argmax(np.diff(stamps))] == pytest.approx(3720.0, abs=10.0)
+
+
+def test_a_low_cost_vehicle_logs_as_such_vehicles_do(simulated):
+    """lowcost_trials: what a low-cost vehicle's trial log holds.
+
+    An AHRS at 2 Hz with rates derived from its attitude, stamps off by milliseconds, a DVL
+    driver marking unused covariance blocks -1, fresh water, a truth that starts after the
+    sensors.
+    """
+    path, scenario, _ = simulated('lowcost_trials', 30.0)
+    data = read(path, ['imu/data_raw', 'dvl/twist', 'pressure', 'sim/ground_truth'])
+    imu = [ad.imu_from_msg(m) for _, m in data['imu/data_raw']]
+    stamps = np.array([s.t for s in imu])
+    assert np.median(np.diff(stamps)) == pytest.approx(0.5, abs=1e-3)
+    off_grid = np.abs(stamps - np.round(stamps * 2.0) / 2.0)
+    assert 0.0 < off_grid.max() <= 0.003 + 1e-6
+    truth = {round(ad.stamp_to_sec(m.header.stamp), 1): ad.nav_solution_from_odometry(m)
+             for _, m in data['sim/ground_truth']}
+    assert min(truth) - stamps[0] == pytest.approx(scenario.sensors.truth.start_s, abs=0.01)
+    # Derived rates: the attitude's rate over the interval, w.r.t. n (no earth rate in them).
+    checked = 0
+    for k in range(1, len(imu)):
+        a, b = truth.get(round(stamps[k - 1], 1)), truth.get(round(stamps[k], 1))
+        if a is not None and b is not None:
+            rate = frames.quat_to_rotvec(frames.quat_multiply(frames.quat_conjugate(a.q_n_b),
+                                                              b.q_n_b)) / 0.5
+            np.testing.assert_allclose(imu[k].omega_ib_b, rate, atol=2e-3)  # MEMS errors
+            checked += 1
+    assert checked > 50
+    covariances = [np.diag(m.twist.covariance.reshape(6, 6)) for _, m in data['dvl/twist']]
+    assert all(np.array_equal(c[3:], [-1.0] * 3) for c in covariances)
+    depth = ad.depth_from_pressure(data['pressure'][-1][1], density_kg_m3=1000.0)
+    assert abs(depth.depth - truth[max(truth)].p_n[2]) < 0.2  # the truth's NED down
