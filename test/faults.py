@@ -81,3 +81,17 @@ def faulty_bag(path):
         for t_recv, topic, msg in records:
             out.write(topic, t_recv, msg)
     return injected
+
+
+def rewrite(path, edit, source=FIXTURE):
+    """Write ``source`` with ``edit(topic, t, msg)`` applied to each message.
+
+    ``t`` is seconds from the bag start; ``edit`` returns the message to write (a copy if
+    changed) or None to drop it.
+    """
+    with BagReader(source) as bag, BagWriter(path, custom_data=bag.custom_data) as out:
+        for r in bag.records(list(bag.topics)):
+            msg = edit(r.topic, (r.t_recv_ns - bag.start_ns) / NS, r.msg)
+            if msg is not None:
+                out.write(r.topic, r.t_recv_ns, msg)
+    return path

@@ -4,6 +4,7 @@ import fcntl
 import hashlib
 import json
 import os
+from pathlib import Path
 import shutil
 import time
 
@@ -44,3 +45,22 @@ def simulated(tmp_path_factory):
             GENERATED[key] = (path, scenario, float(done.read_text()))
         return GENERATED[key]
     return make
+
+
+FOREIGN = [Path(os.environ['MODEL_AIDED_NAV_FOREIGN'])] if 'MODEL_AIDED_NAV_FOREIGN' in \
+    os.environ else [Path(__file__).resolve().parents[3] / 'shared' / 'foreign',
+                     Path('/work/shared/foreign')]
+"""Where the bags from outside the project are: beside the checkout (``../shared/foreign``),
+or the workspace's when the checkout is a clone elsewhere; ``MODEL_AIDED_NAV_FOREIGN``
+overrides. They are read in place, never copied into the repository."""
+
+
+@pytest.fixture(scope='session')
+def foreign():
+    """``foreign('lauv/lauv_train_5min.mcap') -> Path``; skips when the data is not here."""
+    def find(relative):
+        for root in FOREIGN:
+            if (root / relative).exists():
+                return root / relative
+        pytest.skip(f'foreign data {relative} not found in {[str(r) for r in FOREIGN]}')
+    return find

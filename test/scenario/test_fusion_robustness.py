@@ -5,12 +5,17 @@ single run shows each one counted and the state still finite, positive definite 
 the truth at the end.
 """
 
+import copy
+import math
+
 import numpy as np
 import pytest
 
-from faults import FIXTURE, faulty_bag, shifted_stamp
+from faults import FIXTURE, faulty_bag, rewrite, shifted_stamp
 import msg_adapters as ad
 from model_aided_nav.bagio import BagReader, BagWriter
+from model_aided_nav.core import frames
+from model_aided_nav.core.config import override
 from model_aided_nav.evaluation import track
 from model_aided_nav.pipeline import run_offline
 from model_aided_nav.settings import NavConfig
@@ -171,3 +176,147 @@ def test_missing_optional_topics_degrade_and_are_reported(tmp_path):
         odometry = [ad.nav_solution_from_odometry(r.msg) for r in bag.records(['nav/odometry'])]
     assert len(odometry) > 1700
     assert all(np.all(np.isfinite(o.p_n)) and np.all(np.isfinite(o.P_pose)) for o in odometry)
+
+
+# -- messages as real drivers write them, and a filter that notices it is wrong ---------------
+
+
+@pytest.fixture(scope='module')
+def seeded_baseline(tmp_path_factory):
+    """Run the fixture from truth: the normal error every fault is held against."""
+    out = tmp_path_factory.mktemp('baseline') / 'out'
+    summary = run_offline(FIXTURE, out, NavConfig(), init_from_truth=True)
+    return summary, track(out)
+
+
+def dvl_covariance(edit):
+    """Return a ``faults.rewrite`` edit passing each DVL covariance (6x6) through ``edit``."""
+    def rewrite_dvl(topic, t, msg):
+        if topic != '/dvl/twist':
+            return msg
+        msg = copy.deepcopy(msg)
+        msg.twist.covariance = edit(np.array(msg.twist.covariance).reshape(6, 6)).ravel()
+        return msg
+    return rewrite_dvl
+
+
+def horizontal_nees(errors, keep):
+    """Mean horizontal NEES per degree of freedom (1 for a consistent filter)."""
+    e, s = errors.error_ned[keep, :2], errors.sigma_ned[keep, :2]
+    return float(np.mean(np.sum((e / s) ** 2, axis=1)) / 2.0)
+
+
+def test_a_dvl_driver_marking_its_angular_block_not_provided_is_taken(tmp_path, seeded_baseline):
+    """REP-145 per block: -1 on the unused angular block. Every DVL message was rejected."""
+    def minus_one(cov):
+        cov[3:, 3:] = -np.eye(3)
+        return cov
+    rewrite(tmp_path / 'in', dvl_covariance(minus_one))
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), init_from_truth=True)
+    assert summary['stats']['dvl'] == seeded_baseline[0]['stats']['dvl']
+    np.testing.assert_array_equal(track(tmp_path / 'out').error_ned,
+                                  seeded_baseline[1].error_ned)
+
+
+def test_a_malformed_covariance_costs_the_covariance_not_the_measurement(tmp_path,
+                                                                         seeded_baseline):
+    def asymmetric(cov):
+        cov[0, 1] = 1e-3
+        return cov
+    rewrite(tmp_path / 'in', dvl_covariance(asymmetric))
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), init_from_truth=True)
+    dvl, base = summary['stats']['dvl'], seeded_baseline[0]['stats']['dvl']
+    assert dvl['applied'] == base['applied'] and dvl['covariance_invalid'] == base['applied']
+    status = last_diagnostics(tmp_path / 'out')['fusion: dvl']
+    assert status['level'] == 1 and int(status['covariance_invalid']) >= base['applied'] - 1
+    assert any('malformed covariance' in h['message'] for h in summary['health'])
+    assert track(tmp_path / 'out').horizontal.max() < 2.0 * seeded_baseline[1].horizontal.max()
+
+
+def test_a_sensor_whose_every_message_is_rejected_is_an_error(tmp_path):
+    def no_pressure(topic, t, msg):
+        if topic == '/pressure':
+            msg = copy.deepcopy(msg)
+            msg.fluid_pressure = float('nan')
+        return msg
+    rewrite(tmp_path / 'in', no_pressure)
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig())
+    depth = last_diagnostics(tmp_path / 'out')['fusion: depth']
+    assert depth['level'] == 2 and depth['applied'] == '0'
+    message = next(h['message'] for h in summary['health'] if h['name'] == 'fusion: depth')
+    assert message == 'every message rejected: fluid_pressure: non-finite value nan'
+    assert next(h for h in summary['health'] if h['name'] == 'fusion: filter')['level'] == 2
+
+
+def test_a_dvl_lost_for_a_minute_is_an_error_and_comes_back(tmp_path, seeded_baseline):
+    """Every DVL message invalid from 40 to 100 s: ERROR while it lasts, said when it ends."""
+    def wild(topic, t, msg):
+        if topic == '/dvl/twist' and 40.0 <= t < 100.0:
+            msg = copy.deepcopy(msg)
+            msg.twist.twist.linear.x += 10.0  # faster than the vehicle can go: invalid
+        return msg
+    rewrite(tmp_path / 'in', wild)
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), init_from_truth=True)
+    events = [(e['level'], round(e['t_s'])) for e in summary['events'] if e['sensor'] == 'dvl']
+    assert events[0][0] == 2 and 40 <= events[0][1] <= 50, events
+    assert events[1][0] == 0 and 100 <= events[1][1] <= 105, events
+    assert recovered(track(tmp_path / 'out'), seeded_baseline[1], 100.0)
+
+
+def recovered(errors, normal, consistent_s, within_s=60.0):
+    """Tell whether the run came back within ``within_s`` of the sensor being consistent.
+
+    Back: within 2× the normal error (the same run without the fault), and the covariance
+    not overconfident (mean horizontal NEES per dof ≤ 2).
+    """
+    t = errors.t - errors.t[0]
+    after = t >= consistent_s + within_s
+    bound = 2.0 * max(normal.horizontal[after].max(), 0.1)
+    assert errors.horizontal[after].max() <= bound, (errors.horizontal[after].max(), bound)
+    assert horizontal_nees(errors, after) <= 2.0, horizontal_nees(errors, after)
+    return True
+
+
+def test_a_filter_thrown_off_by_a_2_m_lever_arm_notices_and_comes_back(tmp_path,
+                                                                      seeded_baseline):
+    """From 40 to 100 s the fixes are of a point 2 m ahead: then the filter must come back.
+
+    A transponder lever arm set wrong topside, then put right: the filter follows the fixes
+    while they are all it has for its position, says so, and then returns.
+    """
+    with BagReader(FIXTURE) as bag:
+        truth = [ad.nav_solution_from_odometry(r.msg)
+                 for r in bag.records(['sim/ground_truth'])]
+    stamps = np.array([s.t for s in truth])
+
+    def lever(topic, t, msg):
+        if topic == '/fix' and 40.0 <= t < 100.0:
+            msg = copy.deepcopy(msg)
+            attitude = truth[min(np.searchsorted(stamps, ad.stamp_to_sec(msg.header.stamp)),
+                                 len(truth) - 1)].q_n_b
+            north, east, _ = frames.quat_to_rotmat(attitude) @ np.array([2.0, 0.0, 0.0])
+            msg.latitude += math.degrees(north / 6.36e6)
+            msg.longitude += math.degrees(east / 6.39e6 / math.cos(math.radians(msg.latitude)))
+        return msg
+    rewrite(tmp_path / 'in', lever)
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), init_from_truth=True)
+    warnings = [e for e in summary['events'] if e['sensor'] == 'fix' and e['level'] >= 1]
+    assert warnings and 40.0 < warnings[0]['t_s'] < 160.0, summary['events']
+    assert recovered(track(tmp_path / 'out'), seeded_baseline[1], 100.0)
+
+
+def test_imu_samples_before_the_first_truth_sample_are_not_integrated(tmp_path):
+    """The log's truth starts 0.5 s after its IMU; the start seeded from it, tightly.
+
+    The samples before it were integrated on top of the seeded state and its clock set
+    back: 0.86 m off with the error inside its 1σ 15 % of the time.
+    """
+    rewrite(tmp_path / 'in', lambda topic, t, msg: None if topic.startswith('/sim/') and
+            t < 0.5 else msg)
+    config = override(NavConfig(), {'fusion': {'initial': {
+        'position_m': 0.01, 'velocity_m_s': 0.001, 'tilt_deg': 0.01, 'heading_deg': 0.01}}})
+    summary = run_offline(tmp_path / 'in', tmp_path / 'out', config, init_from_truth=True)
+    assert summary['stats']['imu']['notes']['before_start'] == 50
+    errors = track(tmp_path / 'out')
+    assert errors.horizontal.max() < 0.5
+    assert np.mean(errors.horizontal <= np.hypot(*errors.sigma_ned[:, :2].T)) > 0.6

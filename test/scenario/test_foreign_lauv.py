@@ -1,0 +1,74 @@
+"""Another vehicle from an independent simulator, configured from its spec sheet alone.
+
+``../shared/foreign/lauv``: 5 min of a LAUV-class AUV (50 Hz navigation-grade IMU yawed
+0.5°, a DVL yawed 45° whose driver marks its unused angular covariance block -1, USBL fixes
+arriving late, compass, pressure). ``config/examples/lauv.yaml`` is what its owner would
+write from ``lauv_sensors.yaml``; nothing here was tuned to the bag. Each policy of the
+messages' covariances: the DVL taken on every message with bottom lock, within 1 m of the
+truth over the whole run.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from faults import rewrite, shifted_stamp
+from model_aided_nav.bagio import BagReader
+from model_aided_nav.evaluation import track
+from model_aided_nav.core.config import override
+from model_aided_nav.pipeline import run_offline
+from model_aided_nav.settings import load_nav_config
+
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'examples' / 'lauv.yaml'
+BAG = 'lauv/lauv_train_5min.mcap'
+
+
+@pytest.mark.parametrize('policy', ['max', 'message'])
+def test_dvl_aided_navigation_takes_every_locked_dvl_sample(foreign, tmp_path, policy):
+    bag = foreign(BAG)
+    config = load_nav_config(CONFIG)
+    config = override(config, {'fusion': {name: {'covariance': policy}
+                                          for name in ('dvl', 'depth', 'fix', 'heading')}})
+    with BagReader(bag) as reader:
+        locked = sum(1 for r in reader.records(['dvl/twist'])
+                     if r.msg.twist.twist.linear.x == r.msg.twist.twist.linear.x)
+    summary = run_offline(bag, tmp_path / 'out', config, init_from_truth=True)
+    dvl = summary['stats']['dvl']
+    assert dvl['rejected_invalid'] == 0 and dvl['covariance_invalid'] == 0
+    assert dvl['applied'] >= 0.99 * locked, (dvl, locked)
+    errors = track(tmp_path / 'out', bag)
+    assert errors.horizontal.max() <= 1.0, errors.horizontal.max()
+    assert not [h for h in summary['health'] if h['level'] >= 2], summary['health']
+
+
+def test_it_starts_from_its_own_fixes_and_compass(foreign, tmp_path):
+    """No truth: the first fix, leveling and the compass (0.5° off the IMU's axes)."""
+    bag = foreign(BAG)
+    run_offline(bag, tmp_path / 'out', load_nav_config(CONFIG))
+    errors = track(tmp_path / 'out', bag)
+    assert errors.horizontal[errors.t - errors.t[0] > 30.0].max() <= 1.0
+
+
+def test_a_start_half_a_second_off_is_noticed_and_recovered(foreign, tmp_path):
+    """Seeded from the truth of 0.5 s later, and as sure of it as a truth start would be.
+
+    The 0.6 m the vehicle moved in that half second is twenty times the start's 1σ: every
+    fix says so a little (inside its gate), the window of them says so clearly; the filter
+    re-initializes its position from them and, from a minute on, is as good as a right start.
+    """
+    bag = foreign(BAG)
+    config = load_nav_config(CONFIG)
+    run_offline(bag, tmp_path / 'normal', config, init_from_truth=True)
+    rewrite(tmp_path / 'late', lambda topic, t, msg: shifted_stamp(msg, -0.5)
+            if topic.startswith('/sim/') else msg, source=bag)
+    tight = override(config, {'fusion': {'initial': {
+        'position_m': 0.01, 'velocity_m_s': 0.001, 'tilt_deg': 0.01, 'heading_deg': 0.01}}})
+    summary = run_offline(tmp_path / 'late', tmp_path / 'out', tight, init_from_truth=True)
+    warnings = [e for e in summary['events'] if e['level'] >= 1]
+    assert warnings and warnings[0]['t_s'] < 60.0, summary['events']
+    errors, normal = track(tmp_path / 'out', bag), track(tmp_path / 'normal', bag)
+    after = errors.t - errors.t[0] >= 60.0
+    assert errors.horizontal[after].max() <= 2.0 * normal.horizontal[after].max()
+    e, s = errors.error_ned[after, :2], errors.sigma_ned[after, :2]
+    assert np.mean(np.sum((e / s) ** 2, axis=1)) / 2.0 <= 2.0
