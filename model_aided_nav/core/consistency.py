@@ -119,7 +119,7 @@ def agree(samples, threshold):
 class SensorConsistency:
     """What one aiding sensor's innovations say, and what to do about them.
 
-    ``judge(t, y, S, threshold)`` is called once per sample the filter tried and returns
+    ``judge(t, y, S, nis, threshold)`` is called once per sample the filter tried and returns
     ``(action, inflation)``: ``'apply'``, ``'reject'`` (outside the gate ``threshold``),
     ``'reset'`` (the filter has lost the sensor: scale the covariance by ``inflation``,
     re-initialize what the sensor observes, then apply) or ``'restart'`` (a reset that did
@@ -151,19 +151,13 @@ class SensorConsistency:
         self.restarts = 0
         self.level, self.message = OK, 'ok'
 
-    @property
-    def rejected_in_a_row(self):
-        """Samples rejected since the last one applied."""
-        return len(self.rejected)
-
-    def judge(self, t, y, S, threshold):
+    def judge(self, t, y, S, nis, threshold):
         """Return ``(action, inflation)`` for one sample (see the class docstring).
 
-        The window holds the samples inside the gate: one wild point must not count as a
-        window of them, and a run of rejections is counted as such.
+        ``nis`` is ``yᵀ S⁻¹ y``. The window holds the samples inside the gate: one wild point
+        must not count as a window of them, and a run of rejections is counted as such.
         """
         dof = len(y)
-        nis = float(y @ np.linalg.solve(S, y))
         gated = nis > threshold
         if not gated:
             self.window.push(nis, y, S)

@@ -15,10 +15,13 @@ counted. IMU samples that repeat or go back in time are rejected; a gap longer t
 sample confirms it: a lone sample stamped that far ahead is a wild stamp, dropped
 (``core.stamps``). Beyond ``imu.max_bridge_s`` the INS has nothing left to carry (and
 bridging a clock step of a day would take minutes): the state is dropped and the filter starts
-again through the initializer, as at start-up. χ² gating per sensor: after
-``reacquire_after`` consecutive rejections the next sample is accepted with its noise
-inflated to the gate, so a filter that drifted re-acquires instead of ignoring a sensor
-forever. A measurement stamped ahead of the IMU waits for it; one still more than
+again through the initializer, as at start-up. χ² gating per sensor, and a filter that
+notices when it is wrong (``core.consistency``): rejections in a row that agree, or a window
+of accepted innovations too large or biased, re-initialize what the DVL, depth or fixes
+observe, with the navigation covariance scaled by what the innovations showed; a sensor
+that is lost, or whose every message is rejected, is a WARN or ERROR with the reason and an
+event with its time. A measurement is predicted at its own stamp from the IMU step at or
+before it. A measurement stamped ahead of the IMU waits for it; one still more than
 ``max_ahead_s`` ahead once the IMU has taken another sample comes from a clock that is ahead
 of the vehicle's (a DVL or topside clock set wrong), not from an IMU that stalled: it is
 rejected and counted (``rejected_ahead``) rather than held, or applied an hour later.
@@ -285,7 +288,7 @@ ALL_REJECTED = 5  # a sensor with this many messages, every one rejected, is an 
 OBSERVES = {'dvl': L.v, 'depth': slice(L.p.start + 2, L.p.stop), 'fix': L.p}
 """What a primary aiding sensor re-initializes when the filter has lost it."""
 NAVIGATION = slice(L.p.start, L.ba.stop)
-"""The states a restart returns to their initial covariance."""
+"""The states a re-initialization scales, and a restart returns to their initial covariance."""
 
 
 @dataclass
@@ -852,9 +855,9 @@ class Fusion:
         nis = float(m.y @ np.linalg.solve(S, m.y))
         threshold = self._threshold(gate, len(m.y))
         if count:
-            measurement.action = self.consistency[name].judge(sample.t, m.y, S, threshold)
+            measurement.action = self.consistency[name].judge(sample.t, m.y, S, nis, threshold)
             stats.last_nis = nis
-        action, inflation = measurement.action
+        action, inflation = measurement.action or ('apply', 1.0)  # never judged: a bench
         if action in ('apply', 'reject') and nis > threshold:  # a re-run gates again
             if count:
                 stats.reject('gate', 'innovation outside the gate')

@@ -22,8 +22,8 @@ def sample(bias=(0.0, 0.0, 0.0)):
 def judged(consistency, innovations, t0=0.0):
     events = []
     consistency.log = lambda level, text: events.append((level, text))
-    actions = [consistency.judge(t0 + 3.0 * k, y, S, THRESHOLD) for k, y in
-               enumerate(innovations)]
+    actions = [consistency.judge(t0 + 3.0 * k, y, S, float(y @ np.linalg.solve(S, y)),
+                                 THRESHOLD) for k, y in enumerate(innovations)]
     return actions, events
 
 
