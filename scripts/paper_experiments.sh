@@ -8,7 +8,7 @@
 # there are reused: the simulator is deterministic). About 45 min on 2 cores.
 set -euo pipefail
 out=${1:-/tmp/paper_experiments}
-mkdir -p "$out"
+mkdir -p "$out/bags"
 cd "$out"
 jobs=$(nproc)
 
