@@ -1,10 +1,22 @@
 """The navigation configuration a vehicle describes once: interfaces and the fusion core.
 
 The same YAML feeds the nodes (``--ros-args --params-file``, wrapped in ``/**:
-ros__parameters:``) and every bag tool (``--config``, either form). Sections:
-``interfaces`` (message conventions, mounting, water properties, map datum, vehicle file),
-``init``, ``fusion`` (``core.fusion.FusionConfig``), ``vehicle_model`` (how the vehicle model
-runs as a velocity sensor), ``surge_estimator`` (the surge network as one) and ``switch``.
+ros__parameters:``) and every bag tool (``--config``, either form; several overlay in
+order). Sections: ``interfaces`` (message conventions, water properties, map datum, vehicle
+file, where a log's truth is), ``init``, ``fusion`` (``core.fusion.FusionConfig``),
+``vehicle_model`` (how the vehicle model runs as a velocity sensor), ``surge_estimator`` (the
+surge network as one) and ``switch``.
+
+Sensor mountings are ``fusion.<sensor>.mounting`` (``core.mounting.Mounting``): each sensor's
+frame in ``base_link`` as TF states it, FLU (x forward, y port, z up), translation in metres,
+rotation as a quaternion (xyzw) or roll/pitch/yaw (deg), ``v_base = R v_sensor``, the same
+direction for every sensor::
+
+    fusion:
+      imu: {mounting: {translation_m: [0.0, 0.0, 0.0], quaternion_xyzw: [0, 0, 0.0044, 1.0]}}
+      dvl: {mounting: {translation_m: [-0.3, 0.0, -0.1], rpy_deg: [0.0, 0.0, 45.0]}}
+
+``config/examples/`` holds whole vehicles written this way.
 """
 
 from dataclasses import dataclass
