@@ -131,17 +131,22 @@ class SensorConsistency:
     (up to ``MAX_INFLATION``). Rejections that scatter are a faulty sensor and stay
     rejected, for up to three times as many; beyond that the sensor is taken back anyway
     (the covariance not scaled), since a working sensor must never be ignored for good. A
-    full window of accepted samples whose NIS is above its band, or whose innovations are
-    biased (``NisWindow``), is a filter that is too sure of itself: reset too, scaled by
-    what the window shows. A sensor that is not ``primary`` (the compass, the model
+    full window of accepted samples whose NIS is above its band, or (``bias_test``) whose
+    innovations are biased (``NisWindow``), is a filter that is too sure of itself: reset
+    too, scaled by what the window shows. The bias test is for position fixes: a steady
+    offset there is the filter's position being off, which nothing else corrects, while
+    velocity and depth sensors carry small steady errors of their own (a DVL's bias, a
+    pressure offset) that a window shows on a healthy vehicle, where a reset would only
+    throw away what the filter had learnt. A sensor that is not ``primary`` (the compass, the model
     velocities: they observe states that only the filter's other sensors separate) is
     re-acquired instead (``'reacquire'``: applied with its noise inflated to the gate), after
     the rejections only. ``status()`` is the sensor's consistency for diagnostics; each
     change of it goes to ``log(level, text)``.
     """
 
-    def __init__(self, reacquire_after, window, probability, primary=True, log=None):
-        self.primary, self.log = primary, log
+    def __init__(self, reacquire_after, window, probability, primary=True, log=None,
+                 bias_test=False):
+        self.primary, self.log, self.bias_test = primary, log, bias_test
         self.reacquire_after = reacquire_after
         self.window = NisWindow(window, probability)
         self.rejected = deque(maxlen=3 * reacquire_after)  # (t, y, S, nis) in a row
@@ -212,7 +217,7 @@ class SensorConsistency:
         """Return what the window of accepted innovations says is wrong ('' when nothing)."""
         if self.window.high():
             return 'windowed NIS above its band'
-        if self.window.biased():
+        if self.bias_test and self.window.biased():
             return 'innovations biased over a window'
         return ''
 

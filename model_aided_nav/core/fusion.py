@@ -109,9 +109,9 @@ class Gate:
         10, lo=1, doc='this many rejections in a row, and the filter has lost the sensor: '
         'the DVL, depth and fixes re-initialize what they observe, the others are taken '
         'with their noise inflated to the gate')
-    window: int = param(20, lo=2, doc='samples of the windowed NIS and innovation mean; '
-                        'a DVL, depth or fix window above its band, or biased, also '
-                        're-initializes')
+    window: int = param(20, lo=2, doc='samples of the windowed NIS (and, for fixes, '
+                        'innovation mean); a DVL, depth or fix window above its band (a fix '
+                        'window biased) also re-initializes')
     window_probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0 - 1e-12,
                                       doc='two-sided band of the windowed NIS')
 
@@ -419,7 +419,7 @@ class Fusion:
                  'dl': config.model.gate}
         self.consistency = {name: SensorConsistency(g.reacquire_after, g.window,
                                                     g.window_probability, name in OBSERVES,
-                                                    partial(self._log, name))
+                                                    partial(self._log, name), name == 'fix')
                             for name, g in gates.items()}
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None

@@ -37,13 +37,19 @@ def test_a_consistent_sensor_is_inside_the_band_and_unbiased():
     assert hits < 5  # 1e-4 per test and window: a few in 2000 correlated windows at most
 
 
-def test_a_steady_bias_inside_each_gate_is_seen_over_a_window():
+def test_a_steady_bias_inside_each_gate_is_seen_over_a_window_of_fixes():
     """2 σ off on every sample: hardly any is gated, the window's mean shows it."""
     window = NisWindow(10, 0.9999)
     for _ in range(10):
         y = sample((1.0, 0.0, 0.0))
         window.push(float(y @ np.linalg.solve(S, y)), y, S)
     assert window.biased() and not window.high()
+    fixes = SensorConsistency(5, 10, 0.9999, bias_test=True)
+    dvl = SensorConsistency(5, 10, 0.9999)
+    for consistency in (fixes, dvl):
+        consistency.window = window
+    assert fixes.inconsistent() == 'innovations biased over a window'
+    assert dvl.inconsistent() == ''
 
 
 def test_rejections_that_agree_reset_with_the_inflation_they_show():
