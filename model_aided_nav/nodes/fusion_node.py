@@ -168,10 +168,16 @@ class FusionNode(Node):
         """Log the filter's events (re-initializations, sensors lost and back) once each."""
         new = min(self.fusion.event_count - self.events_logged, len(self.fusion.events))
         logger = self.get_logger()
-        for t, sensor, level, text in list(self.fusion.events)[len(self.fusion.events) - new:]:
-            log = logger.error if level >= ERROR else logger.warning if level else logger.info
-            log(f'{sensor} at {t:.3f}: {text}')
         self.events_logged = self.fusion.event_count
+        for t, sensor, level, text in list(self.fusion.events)[len(self.fusion.events) - new:]:
+            line = f'{sensor} at {t:.3f}: {text}'
+            # One call site per severity: rclpy refuses a call site whose severity changes.
+            if level >= ERROR:
+                logger.error(line)
+            elif level:
+                logger.warning(line)
+            else:
+                logger.info(line)
 
     def input_health(self):
         """Arrival statistics of the inputs, and the node's own error count."""
