@@ -419,7 +419,8 @@ class Fusion:
                  'dl': config.model.gate}
         self.consistency = {name: SensorConsistency(g.reacquire_after, g.window,
                                                     g.window_probability, name in OBSERVES,
-                                                    partial(self._log, name), name == 'fix')
+                                                    partial(self._log, name),
+                                                    bias_test=name == 'fix')
                             for name, g in gates.items()}
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None
