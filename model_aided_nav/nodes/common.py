@@ -1,13 +1,13 @@
 """Config dataclasses as ROS parameters, and the QoS every node uses for its inputs.
 
 A config class (``core.config``) becomes one parameter per leaf field with a dotted name
-(``fusion.dvl.lever_arm_m``) and a descriptor carrying its doc, unit and range, so a ROS
+(``fusion.dvl.mounting.translation_m``) and a descriptor carrying its doc, unit and range, so a ROS
 parameter file nests exactly like the navigation YAML the bag tools read::
 
     /**:
       ros__parameters:
         fusion:
-          dvl: {lever_arm_m: [-0.3, 0.0, 0.08]}
+          dvl: {mounting: {translation_m: [-0.3, 0.0, 0.08]}}
 
 An ``Optional`` field whose default is None (the map datum, a timeout) is declared by its
 type and left unset; ``[]`` in a parameter file also means "not set". Values are validated
