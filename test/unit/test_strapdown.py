@@ -1,5 +1,6 @@
 """core.strapdown against closed-form cases and the simulator's noise-free IMU."""
 
+import functools
 import math
 
 import numpy as np
@@ -91,8 +92,12 @@ def test_earth_rate_is_removed_at_any_heading():
         assert np.linalg.norm(angle) < 1e-9
 
 
-def vehicle_turn(seconds, rate_hz):
-    """Fly a REMUS 100 into a steady 15° rudder turn; return IMU samples and truth states."""
+@functools.cache
+def vehicle_turn(seconds):
+    """Fly a REMUS 100 into a steady 15° rudder turn; return 100-Hz IMU samples and truth.
+
+    Flown once for every test: a lower rate takes every n-th sample of it.
+    """
     vehicle = Remus6Dof(load_vehicle(find('config/vehicles', 'remus100'),
                                      {'rigid_body': {'buoyancy_n': 299.0}}))
 
@@ -103,7 +108,7 @@ def vehicle_turn(seconds, rate_hz):
     x[STATE.Q] = frames.euler_to_quat(0.0, 0.0, 0.0)
     x[STATE.PROP] = 157.08
     pilot = Autopilot(AutopilotConfig())
-    dt, every = 0.01, int(round(100 / rate_hz))
+    dt = 0.01
     samples, truth = [], []
     command = (0.0, 0.0, 157.08)
     for k in range(int(seconds / dt) + 1):
@@ -115,10 +120,9 @@ def vehicle_turn(seconds, rate_hz):
         def f(s, command=command):
             return vehicle.derivative(s, command, still)
         k1 = f(x)
-        if k % every == 0:
-            omega, acc = imu_truth(x, k1[STATE.NU])
-            samples.append(tuple(omega) + tuple(acc))
-            truth.append(x.copy())
+        omega, acc = imu_truth(x, k1[STATE.NU])
+        samples.append(tuple(omega) + tuple(acc))
+        truth.append(x.copy())
         x, _ = rk4_step(f, x, dt, k1)
         x[STATE.Q] /= np.linalg.norm(x[STATE.Q])
     return samples, truth
@@ -131,7 +135,9 @@ def test_continuous_turning_loses_no_accuracy(rate_hz, bound_m):
     Integration starts a minute into the turn: the test's rudder steps 15° in 0.1 s, which no
     scheme working on samples (rather than increments) resolves.
     """
-    samples, truth = vehicle_turn(660.0, rate_hz)
+    samples, truth = vehicle_turn(660.0)
+    # The same flight sampled at the rate: every sample of it at 100 Hz, every other at 50.
+    samples, truth = samples[::100 // rate_hz], truth[::100 // rate_hz]
     start = 60 * rate_hz
     samples, truth = samples[start:], truth[start:]
     x0 = truth[0]
