@@ -159,22 +159,27 @@ def _instrumented():
     timers.wrap(Fusion, '_apply', lambda args: f'update: {args[1].name}')
     timers.wrap(vehicle_io.VehicleModelIO, 'handle', 'vehicle model (node core)')
     timers.wrap(outputs.NavOutputs, 'due', 'output messages')
-    original_replay, original_advance = Fusion._replay, Fusion._advance
+    original_advance = Fusion._advance
 
-    def replay(self, *args):
-        timers.replaying += 1
-        try:
-            return original_replay(self, *args)
-        finally:
-            timers.replaying -= 1
+    def counted(original):
+        def rerun(self, *args):
+            timers.replaying += 1
+            try:
+                return original(self, *args)
+            finally:
+                timers.replaying -= 1
+        return rerun
 
     def advance(self, *args):
         timers.calls['imu steps re-propagated' if timers.replaying else 'imu steps'] += 1
         return original_advance(self, *args)
-    Fusion._replay, Fusion._advance = replay, advance
-    timers._restore.append((Fusion, '_replay', original_replay))
+    for name in ('_replay', '_rerun'):  # delayed: replay, and transport's fallback
+        timers._restore.append((Fusion, name, getattr(Fusion, name)))
+        setattr(Fusion, name, counted(getattr(Fusion, name)))
+        timers.wrap(Fusion, name, 'history re-runs after late measurements (inclusive)')
+    Fusion._advance = advance
     timers._restore.append((Fusion, '_advance', original_advance))
-    timers.wrap(Fusion, '_replay', 'history re-runs after late measurements (inclusive)')
+    timers.wrap(Fusion, '_incorporate', 'delayed measurements transported (inclusive)')
     try:
         yield timers
     finally:
@@ -187,7 +192,8 @@ def profile(bag, work, mode='auto'):
     with _instrumented() as timers:
         wall = _run(bag, Path(work) / 'run_profile', mode, seconds)
     inclusive = 'history re-runs after late measurements (inclusive)'
-    parts = {k: v for k, v in timers.seconds.items() if k != inclusive}
+    transported = 'delayed measurements transported (inclusive)'
+    parts = {k: v for k, v in timers.seconds.items() if k not in (inclusive, transported)}
     parts['other (adapters, ingest, switch, filter bookkeeping, Python)'] = \
         wall - sum(parts.values())
     steps, again = timers.calls['imu steps'], timers.calls['imu steps re-propagated']
@@ -195,6 +201,7 @@ def profile(bag, work, mode='auto'):
             'seconds': dict(sorted(parts.items(), key=lambda kv: -kv[1])),
             'calls': {k: timers.calls[k] for k in parts if k in timers.calls},
             'history_reruns_s': timers.seconds.get(inclusive, 0.0),
+            'delayed_transported_s': timers.seconds.get(transported, 0.0),
             'imu_steps': steps, 'imu_steps_repropagated': again,
             'note': 'timers add about 1 µs per wrapped call; the inclusive re-run time '
                     'overlaps the parts'}

@@ -124,7 +124,8 @@ def position_position(nav, R_N, R_E):
 class ProcessModel:
     """Builds ``F`` for a nominal state; the constant parts and ``Qc`` are computed once.
 
-    ``F(nominal, f_ib_b)`` and ``Qc`` are those of the module docstring (21, 21).
+    ``F(nominal, f_ib_b)`` and ``Qc`` are those of the module docstring (n, n), n =
+    ``LAYOUT.size``.
     """
 
     def __init__(self, noise):
@@ -192,7 +193,7 @@ class ProcessModel:
 
 
 def process_model(nominal, f_ib_b, noise):
-    """Continuous error dynamics ``F`` (21, 21) and white-noise PSD ``Qc`` (21, 21).
+    """Continuous error dynamics ``F`` and white-noise PSD ``Qc``, (n, n) of ``LAYOUT``.
 
     A convenience over ``ProcessModel`` (which the filter keeps, to build ``Qc`` once).
 
@@ -233,11 +234,12 @@ def predict(P, Phi, Qd):
 
 
 class Update(NamedTuple):
-    """A correction: error-state estimate, new covariance, normalized innovation squared."""
+    """A correction: error-state estimate, new covariance, normalized innovation squared, gain."""
 
     dx: np.ndarray
     P: np.ndarray
     nis: float
+    K: np.ndarray
 
 
 def innovation_covariance(P, H, R):
@@ -245,7 +247,7 @@ def innovation_covariance(P, H, R):
     return H @ P @ H.T + R
 
 
-def correct(P, y, H, R):
+def correct(P, y, H, R, S=None):
     """Joseph-form Kalman correction of the error state (zero before the update).
 
     Parameters
@@ -255,18 +257,22 @@ def correct(P, y, H, R):
         Innovation, measured minus predicted.
     H : ndarray (k, n)
     R : ndarray (k, k)
+    S : ndarray (k, k), optional
+        ``H P Hᵀ + R`` when the caller has it already (it gated the innovation with it).
 
     Returns
     -------
     Update
-        ``dx = K y``, ``P = (I - K H) P (I - K H)ᵀ + K R Kᵀ`` (symmetrized) and ``yᵀ S⁻¹ y``.
+        ``dx = K y``, ``P = (I - K H) P (I - K H)ᵀ + K R Kᵀ`` (symmetrized), ``yᵀ S⁻¹ y`` and
+        ``K``.
     """
-    S = innovation_covariance(P, H, R)
+    if S is None:
+        S = innovation_covariance(P, H, R)
     S_inv_y = np.linalg.solve(S, y)
     K = np.linalg.solve(S, H @ P).T  # P Hᵀ S⁻¹, S symmetric
     I_KH = np.eye(P.shape[0]) - K @ H
     P = I_KH @ P @ I_KH.T + K @ R @ K.T
-    return Update(K @ y, 0.5 * (P + P.T), float(y @ S_inv_y))
+    return Update(K @ y, 0.5 * (P + P.T), float(y @ S_inv_y), K)
 
 
 def inject(nominal, dx):

@@ -3,11 +3,13 @@
 One object owns the estimate (DESIGN §5). It is fed samples in core types in the order they
 arrive; it never raises on bad data: it rejects, counts, and reports in ``health()``.
 
-Timeline. Every IMU step stores its state (before that step's measurements) in a bounded
-history. A measurement is applied at the IMU step at or before its stamp. One that arrives
-after later IMU samples (a USBL fix stamped seconds before it arrives, a DVL sample 50 ms
-late) is inserted at its own step and the history after it is re-propagated, re-applying the
-measurements that were applied there; one older than the history is rejected and counted.
+Timeline. Every IMU step stores its state in a bounded history. A measurement is applied at
+the IMU step at or before its stamp. One that arrives after later IMU samples (a USBL fix
+stamped seconds before it arrives, a DVL sample 50 ms late) is predicted from the state of
+its own step, and its correction carried to the present by the error-state transition
+(``delayed: transport``, Larsen et al. 1998), or the history after it is re-propagated,
+re-applying the measurements that were applied there (``delayed: replay``: exact, and as
+costly as the IMU steps it re-runs); one older than the history is rejected and counted.
 
 Robustness. Non-finite or structurally bad samples are rejected by the adapters or here and
 counted. IMU samples that repeat or go back in time are rejected; a gap longer than
@@ -244,6 +246,11 @@ class FusionConfig:
     covariance_period_s: float = param(
         0.1, unit='s', lo=0.0, hi=1.0, doc='P is propagated over up to this long with one '
         'transition matrix (and at every measurement); 0: at every IMU step')
+    delayed: Literal['replay', 'transport'] = param(
+        'replay', doc='a measurement that arrives after later IMU samples: its correction '
+        'computed at its stamp and carried to the present by the error-state transition '
+        '(transport, Larsen et al. 1998), or the history re-run from its stamp (replay, exact '
+        'and costlier)')
 
     def process_noise(self, inflated=False, bridged=False):
         """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn.
@@ -285,6 +292,10 @@ class FusionConfig:
 
 EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
 ALL_REJECTED = 5  # a sensor with this many messages, every one rejected, is an ERROR
+TRANSPORT_INFORMATION = 10.0
+"""A delayed measurement whose predicted variance (trace of H P Hᵀ + R) is more than this
+many times its own noise's re-runs the history instead of being transported (measured on a
+survey: 1.05-1.4 in steady state, 47 to 10⁷ after an IMU stall)."""
 OBSERVES = {'dvl': L.v, 'depth': slice(L.p.start + 2, L.p.stop), 'fix': L.p}
 """What a primary aiding sensor re-initializes when the filter has lost it."""
 NAVIGATION = slice(L.p.start, L.ba.stop)
@@ -365,12 +376,35 @@ class _Anchor:
     The covariance of a later time is ``Φ P Φᵀ + Qd`` over the time elapsed since, with one
     ``F`` built at ``nominal`` (``Fusion._propagated``). ``level`` is the process noise of the
     steps that follow, ``(inflated, bridged)`` (None until the first one).
+
+    The anchors link back to one another with the error-state transition between them, for
+    the delayed measurements (``Fusion._transition``): ``previous`` (None where the chain is
+    cut: a covariance set from outside, a re-initialization, the history's start), ``span``
+    (seconds from it), ``Phi`` over that span (None for none), and ``gain`` ``(K, H)`` of the
+    update made here (the error after it is ``(I - K H)`` that before), or None.
     """
 
-    __slots__ = ('P', 'nominal', 'level')
+    __slots__ = ('P', 'nominal', 'level', 'previous', 'span', 'Phi', 'gain')
 
-    def __init__(self, P, nominal, level=None):
-        self.P, self.nominal, self.level = P, nominal, level
+    def __init__(self, P, nominal, previous=None, span=0.0, Phi=None, gain=None):
+        self.P, self.nominal, self.level = P, nominal, None
+        self.previous, self.span, self.Phi, self.gain = previous, span, Phi, gain
+
+
+class _Transported:
+    """A delayed measurement's correction, applied at ``t_applied``, of the step at ``t``.
+
+    The history steps between the two were stored before it: a later measurement stamped
+    there is predicted with ``dx`` and ``dP`` (the correction to the error and the covariance
+    at the step ``anchor, elapsed, imu``) carried to its own step (``Fusion._state_at``).
+    """
+
+    __slots__ = ('t', 'anchor', 'elapsed', 'imu', 'dx', 'dP', 't_applied')
+
+    def __init__(self, step, dx, dP, t_applied):
+        self.t, self.anchor, self.elapsed, self.imu = step.t, step.anchor, step.elapsed, \
+            step.imu
+        self.dx, self.dP, self.t_applied = dx, dP, t_applied
 
 
 class _Step:
@@ -430,7 +464,8 @@ class Fusion:
         self._anchor = None
         self._elapsed = 0.0
         self._imu_now = None
-        self._P_cache = (None, None, None)
+        self._P_cache = (None, None, None, None)
+        self._transported = deque()  # _Transported, oldest first
         self._previous_imu = None
         self._last_imu = None
         self._started = False
@@ -478,6 +513,7 @@ class Fusion:
         self._imu_now = None
         self.P = self.config.initial_covariance() if P is None else np.array(P, dtype=float)
         self.history.clear()
+        self._transported.clear()
         self.pending = []
         self._previous_imu = None
         self._last_imu = None
@@ -490,36 +526,55 @@ class Fusion:
     @property
     def P(self):
         """Error-state covariance at the state's time (propagated from the anchor on demand)."""
-        anchor, elapsed = self._anchor, self._elapsed
-        if anchor is None:
-            return None
-        if elapsed == 0.0:
-            return anchor.P
-        cached_anchor, cached_elapsed, P = self._P_cache
-        if cached_anchor is not anchor or cached_elapsed != elapsed:
-            P = self._propagated(anchor, elapsed, self._imu_now)
-            self._P_cache = (anchor, elapsed, P)
-        return P
+        return self._covariance()[0]
 
     @P.setter
     def P(self, value):
-        """Set the covariance at the state's time: a new anchor there."""
-        self._anchor = _Anchor(value, self.nominal)
+        """Set the covariance at the state's time, from outside: a new anchor, unlinked."""
+        self._set_P(value, link=False)
+
+    def _covariance(self):
+        """``(P, Φ)`` at the state's time: Φ from the anchor, None when it is the anchor's."""
+        anchor, elapsed = self._anchor, self._elapsed
+        if anchor is None:
+            return None, None
+        if elapsed == 0.0:
+            return anchor.P, None
+        cached_anchor, cached_elapsed, P, Phi = self._P_cache
+        if cached_anchor is not anchor or cached_elapsed != elapsed:
+            P, Phi = self._propagated(anchor, elapsed, self._imu_now)
+            self._P_cache = (anchor, elapsed, P, Phi)
+        return P, Phi
+
+    def _set_P(self, value, gain=None, link=True):
+        """Anchor ``value`` at the state's time.
+
+        Linked to the last anchor unless ``link`` is False; ``gain`` is the ``(K, H)`` of the
+        update that gave it.
+        """
+        previous, span, Phi = None, 0.0, None
+        if link and self._anchor is not None:
+            previous, span, Phi = self._anchor, self._elapsed, self._covariance()[1]
+        self._anchor = _Anchor(value, self.nominal, previous, span, Phi, gain)
         self._elapsed = 0.0
 
-    def _propagated(self, anchor, elapsed, imu_raw):
-        """``anchor.P`` propagated over ``elapsed`` s, F at the anchor's state and this sample."""
+    def _process(self, anchor, imu_raw):
+        """``(F, Qc)`` at the anchor's state, with this sample's specific force."""
         nominal = anchor.nominal
         process = self.processes[anchor.level or (False, False)]
         f = np.array([imu_raw[3] - nominal.b_a[0], imu_raw[4] - nominal.b_a[1],
                       imu_raw[5] - nominal.b_a[2]])
-        Phi, Qd = eskf.discretize(process.F(nominal, f), process.Qc, elapsed)
-        return eskf.predict(anchor.P, Phi, Qd)
+        return process.F(nominal, f), process.Qc
+
+    def _propagated(self, anchor, elapsed, imu_raw):
+        """``(P, Φ)``: ``anchor.P`` propagated over ``elapsed`` s, F at the anchor's state."""
+        Phi, Qd = eskf.discretize(*self._process(anchor, imu_raw), elapsed)
+        return eskf.predict(anchor.P, Phi, Qd), Phi
 
     def _reanchor(self):
         """Compute P at the state's time and anchor there."""
         if self._elapsed > 0.0:
-            self.P = self.P
+            self._set_P(self.P)
 
     # -- IMU ------------------------------------------------------------------------------
 
@@ -590,9 +645,21 @@ class Fusion:
             self.t = t_step
             self.history.append(_Step(self.t, end, self.nominal, self._anchor, self._elapsed,
                                       inflated, n > 1))
+        self._forget()
         self._last_imu = (t, values)
         self.t = t
         self._release_pending()
+
+    def _forget(self):
+        """Let go of what the history no longer reaches: anchors before it, old corrections.
+
+        A delayed correction whose step left the history is dropped: a measurement older
+        than the history, delayed past it, would still have wanted it.
+        """
+        self.history[0].anchor.previous = None
+        transported, start = self._transported, self.history[0].t
+        while transported and (transported[0].t < start or transported[0].t_applied <= start):
+            transported.popleft()
 
     def _lose(self, t, values, gap_s):
         """Drop the state after an IMU gap too long to bridge; ``Ingest`` starts it again."""
@@ -601,8 +668,9 @@ class Fusion:
             self.stats[measurement.name].reject('stale', 'dropped with the state after an '
                                                          'IMU gap beyond imu.max_bridge_s')
         self.nominal, self._anchor, self._elapsed = None, None, 0.0
-        self._P_cache = (None, None, None)
+        self._P_cache = (None, None, None, None)
         self.history.clear()
+        self._transported.clear()
         self.pending = []
         self._previous_imu, self._last_imu, self._imu_now = None, (t, values), None
         self.t = t
@@ -630,15 +698,22 @@ class Fusion:
             return
         # In stamp order, so that each sensor's last stamp is its newest. One that an IMU gap
         # longer than the history pushed out is stale.
-        placed = [i for i in (self._place(m) for m in sorted(due, key=lambda m: m.sample.t))
-                  if i is not None]
-        if placed:
-            self._replay(min(placed), due)
+        due.sort(key=lambda m: m.sample.t)
+        placed = [(i, m) for i, m in ((self._place(m), m) for m in due) if i is not None]
+        if not placed:
+            return
+        if self.config.delayed == 'replay':
+            self._replay(min(i for i, _ in placed), due)
+        else:
+            for index, measurement in placed:
+                self._incorporate(index, measurement)
 
-    def _corrected(self, values):
+    def _corrected(self, values, nominal=None):
+        """Return an IMU sample less the biases of ``nominal`` (the state's when None)."""
         # Floats, not numpy scalars: the strapdown's scalar arithmetic costs twice as much in
         # numpy scalars (each operation checks the floating-point flags), same results.
-        b_g, b_a = self.nominal.b_g.tolist(), self.nominal.b_a.tolist()
+        nominal = self.nominal if nominal is None else nominal
+        b_g, b_a = nominal.b_g.tolist(), nominal.b_a.tolist()
         return (values[0] - b_g[0], values[1] - b_g[1], values[2] - b_g[2],
                 values[3] - b_a[0], values[4] - b_a[1], values[5] - b_a[2])
 
@@ -728,7 +803,7 @@ class Fusion:
     def _model(self, name, nominal, sample):
         c, noise = self.config, self.noise_models[name]
         if name == 'dvl':
-            omega = np.array(self._corrected(self._imu_at(sample.t))[:3], dtype=float)
+            omega = np.array(self._corrected(self._imu_at(sample.t), nominal)[:3], dtype=float)
             return aiding.dvl(nominal, sample, omega, self.R_dvl_b, self.r_b_dvl, noise)
         if name == 'depth':
             return aiding.depth(nominal, sample, self.r_b_depth, noise,
@@ -777,8 +852,12 @@ class Fusion:
             self.pending.append(measurement)  # health counts it pending, its stamp once placed
             return
         index = self._place(measurement)
-        if index is not None:
+        if index is None:
+            return
+        if self.config.delayed == 'replay':
             self._replay(index, [measurement])
+        else:
+            self._incorporate(index, measurement)
 
     def _place(self, measurement):
         """Put a measurement on the history step of its stamp; return the step's index.
@@ -808,7 +887,7 @@ class Fusion:
         return lo
 
     def _replay(self, index, due):
-        """Re-run the history from step ``index``.
+        """Re-run the history from step ``index`` (``delayed: replay``).
 
         The measurements in ``due`` are new (their outcome is counted); the others were
         counted when first applied.
@@ -820,13 +899,154 @@ class Fusion:
         for i in range(index, len(self.history)):
             step = self.history[i]
             if i > index:
-                previous = self.history[i - 2].imu if i >= 2 else None
-                self._advance(previous, self.history[i - 1].imu, step.imu,
-                              step.t - self.history[i - 1].t, step.inflated, step.bridged)
-                step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, \
-                    self._elapsed
+                self._step_again(i)
             for measurement in sorted(step.measurements, key=lambda m: m.sample.t):
                 self._apply(measurement, count=id(measurement) in due_ids, step=step)
+
+    def _step_again(self, i):
+        """Advance from history step ``i - 1`` to ``i`` again and store the state there."""
+        step, before = self.history[i], self.history[i - 1]
+        previous = self.history[i - 2].imu if i >= 2 else None
+        self._advance(previous, before.imu, step.imu, step.t - before.t, step.inflated,
+                      step.bridged)
+        step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, self._elapsed
+
+    # -- delayed measurements (``delayed: transport``) ---------------------------------------
+    #
+    # A history step holds the state after the measurements applied there so far. A
+    # measurement at an earlier step than the latest is predicted from that step's state, its
+    # gain taken with the covariance there, and the correction carried to the present by the
+    # error-state transition M between the two, the updates made in between included
+    # (Larsen, Andersen, Thomsen and Poulsen 1998): δx_now = M K ν, P_now -= M (K S Kᵀ) Mᵀ.
+    # The steps in between keep their states; the correction is recorded, so that a later
+    # measurement stamped there is predicted with it (``_state_at``). Where the transition is
+    # not known (a re-initialization or a covariance set from outside in between) or P would
+    # lose its positive definiteness, for a measurement that re-initializes, and for one that
+    # tells much more than the filter knows (``TRANSPORT_INFORMATION``), the history is re-run
+    # from the step instead, as ``replay`` does.
+
+    def _incorporate(self, index, measurement):
+        """Apply a new measurement placed on history step ``index``."""
+        step = self.history[index]
+        if index == len(self.history) - 1:  # the present: no transport
+            self._apply(measurement, count=True, step=step)
+            self._keep(step)
+            return
+        nominal, P = self._state_at(step)
+        tried = self._try(measurement, True, step, nominal, P)
+        if tried is None:
+            return
+        m, R, S, action, inflation = tried
+        # One that tells much more than the filter knows (after a gap, at the start) moves the
+        # state too far for one linearization: the intermediate updates are made again.
+        S_m = S if S is not None else eskf.innovation_covariance(P, m.H, R)
+        M = None if action in ('reset', 'restart') or \
+            np.trace(S_m) > TRANSPORT_INFORMATION * np.trace(R) else self._transition(step)
+        if M is not None:
+            update = eskf.correct(P, m.y, m.H, R, S)
+            dP = P - update.P
+            P_now = self.P - M @ dP @ M.T
+            P_now = 0.5 * (P_now + P_now.T)
+            try:
+                np.linalg.cholesky(P_now)
+            except np.linalg.LinAlgError:
+                M = None
+        if M is None:
+            self._rerun(index, nominal, P, measurement)
+        else:
+            self.nominal = eskf.inject(self.nominal, M @ update.dx)
+            # As an update of the error now, for the transitions of later ones: gain M K
+            # and measurement matrix H M⁻¹ (the error at the step is M⁻¹ that now).
+            self._set_P(P_now, (M @ update.K, np.linalg.solve(M.T, m.H.T).T))
+            self._keep(self.history[-1])
+            self._transported.append(_Transported(step, update.dx, dP, self.t))
+        self._accepted(measurement.name, action)
+
+    def _keep(self, step):
+        """Store the state, after what was applied there, at history ``step`` (the latest)."""
+        step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, self._elapsed
+
+    def _state_at(self, step):
+        """``(nominal, P)`` at history ``step`` with the corrections transported since."""
+        P = step.anchor.P if step.elapsed == 0.0 else \
+            self._propagated(step.anchor, step.elapsed, step.imu)[0]
+        dx = dP = None
+        for r in self._transported:
+            if r.t <= step.t < r.t_applied:
+                M = self._transition_between(r.anchor, r.elapsed, r.imu, step.anchor,
+                                             step.elapsed, step.imu)
+                if M is None:
+                    continue
+                dx = M @ r.dx if dx is None else dx + M @ r.dx
+                dP = M @ r.dP @ M.T if dP is None else dP + M @ r.dP @ M.T
+        if dx is None:
+            return step.nominal, P
+        return eskf.inject(step.nominal, dx), P - dP
+
+    def _transition(self, step):
+        """Error-state transition from history ``step`` to the present, or None."""
+        return self._transition_between(step.anchor, step.elapsed, step.imu, self._anchor,
+                                        self._elapsed, self._imu_now, now=True)
+
+    def _transition_between(self, a, elapsed_a, imu_a, b, elapsed_b, imu_b, now=False):
+        """M from ``elapsed_a`` after anchor ``a`` to ``elapsed_b`` after anchor ``b``.
+
+        Φ over each span between anchors (the one the covariance used, a part of one computed
+        with the anchor's F), ``I - K H`` at each update. None when the chain is cut before
+        ``a`` is reached.
+        """
+        if a is b:
+            return self._span(a, elapsed_b - elapsed_a, imu_b)
+        M = self._covariance()[1] if now else self._span(b, elapsed_b, imu_b)
+        anchor = b
+        while True:
+            previous = anchor.previous
+            if previous is None:
+                return None
+            if anchor.gain is not None:
+                K, H = anchor.gain
+                M = np.eye(L.size) - K @ H if M is None else M - (M @ K) @ H
+            Phi = self._span(previous, anchor.span - elapsed_a, imu_a) if previous is a \
+                else anchor.Phi
+            if Phi is not None:
+                M = Phi if M is None else M @ Phi
+            if previous is a:
+                return np.eye(L.size) if M is None else M
+            anchor = previous
+
+    def _span(self, anchor, elapsed, imu_raw):
+        """Φ over ``elapsed`` s after ``anchor`` (None for none)."""
+        if elapsed <= 0.0 or imu_raw is None:
+            return None
+        F, Qc = self._process(anchor, imu_raw)
+        return eskf.discretize(F, Qc, elapsed)[0]
+
+    def _rerun(self, index, nominal, P, measurement):
+        """Re-run the history from step ``index``, whose state is ``nominal, P``.
+
+        The judged ``measurement`` is applied there, and every measurement of the steps after
+        it again.
+        """
+        step = self.history[index]
+        self.nominal, self._imu_now = nominal, step.imu
+        self._anchor, self._elapsed = None, 0.0
+        self._set_P(P, link=False)
+        self._keep(step)
+        # The corrections of later steps are applied again; those of earlier ones are in the
+        # state at ``index`` and after.
+        kept = [r for r in self._transported if r.t < step.t]
+        for r in kept:
+            r.t_applied = min(r.t_applied, step.t)
+        self._transported = deque(kept)
+        self._apply(measurement, count=False, step=step)
+        self._keep(step)
+        for i in range(index + 1, len(self.history)):
+            self._step_again(i)
+            for m in sorted(self.history[i].measurements, key=lambda m: m.sample.t):
+                self._apply(m, count=False, step=self.history[i])
+            self._keep(self.history[i])
+
+    # -- the update -------------------------------------------------------------------------
 
     def _threshold(self, gate, dim):
         key = (gate.probability, dim)
@@ -834,24 +1054,24 @@ class Fusion:
             self._thresholds[key] = chi_square.quantile(gate.probability, dim)
         return self._thresholds[key]
 
-    def _apply(self, measurement, count, step=None):
-        """Gate and apply one measurement at the current state, that of history ``step``.
+    def _try(self, measurement, count, step, nominal, P):
+        """Predict and gate one measurement at history ``step``, whose state is ``nominal, P``.
 
-        The measurement is predicted from the state carried from the step to its own stamp
-        (``_at_stamp``). When it is first tried (``count``), the sensor's
-        ``SensorConsistency`` decides what is done with it, and that is remembered: a history
-        re-run re-initializes again where it did, and gates the others anew.
+        Return ``(m, R, S, action, inflation)`` to apply (``S`` None when ``R`` is not the
+        measurement's own), or None. The measurement is predicted from the state carried from
+        the step to its own stamp (``_at_stamp``). When it is first tried (``count``), the
+        sensor's ``SensorConsistency`` decides what is done with it, and that is remembered: a
+        history re-run re-initializes again where it did, and gates the others anew.
         """
         name, sample, gate = measurement.name, measurement.sample, measurement.gate
         stats = self.stats[name]
-        m = self._model(name, self._at_stamp(step, sample.t), sample)
+        m = self._model(name, self._at_stamp(nominal, step, sample.t), sample)
         if m is None:
             if count:  # NaN velocity (no bottom lock) or a fix without a fix: nothing to use
                 stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
-            return
+            return None
         if step is not None and step.inflated and name in ('model', 'dl'):  # Algorithm 1
             m = m._replace(R=m.R * np.outer(self._white_scale, self._white_scale))
-        P = self.P
         S = eskf.innovation_covariance(P, m.H, m.R)
         nis = float(m.y @ np.linalg.solve(S, m.y))
         threshold = self._threshold(gate, len(m.y))
@@ -862,19 +1082,34 @@ class Fusion:
         if action in ('apply', 'reject') and nis > threshold:  # a re-run gates again
             if count:
                 stats.reject('gate', 'innovation outside the gate')
-            return
-        R = m.R
+            return None
         if action == 'reacquire':  # accepted with the noise inflated to the gate
-            R = R + max(nis / threshold - 1.0, 0.0) * S
-        elif action in ('reset', 'restart'):
-            P = self._reinitialized(P, name, m, action == 'restart', inflation)
-        update = eskf.correct(P, m.y, m.H, R)
+            return m, m.R + max(nis / threshold - 1.0, 0.0) * S, None, action, inflation
+        return m, m.R, S, action, inflation
+
+    def _apply(self, measurement, count, step=None):
+        """Gate and apply one measurement at the current state, that of history ``step``."""
+        P = self.P
+        tried = self._try(measurement, count, step, self.nominal, P)
+        if tried is None:
+            return
+        m, R, S, action, inflation = tried
+        reinitialized = action in ('reset', 'restart')
+        if reinitialized:
+            P = self._reinitialized(P, measurement.name, m, action == 'restart', inflation)
+            S = None
+        update = eskf.correct(P, m.y, m.H, R, S)
         self.nominal = eskf.inject(self.nominal, update.dx)
-        self.P = update.P
+        # A re-initialization cuts the chain of transitions: the covariance is made anew.
+        self._set_P(update.P, (update.K, m.H), link=not reinitialized)
         if count:
-            stats.accept()
-            if action != 'apply':
-                stats.notes[action] = stats.notes.get(action, 0) + 1
+            self._accepted(measurement.name, action)
+
+    def _accepted(self, name, action):
+        stats = self.stats[name]
+        stats.accept()
+        if action != 'apply':
+            stats.notes[action] = stats.notes.get(action, 0) + 1
 
     def _log(self, sensor, level, text):
         """Keep an event of ``sensor`` at the filter's time (a re-initialization, an ERROR).
@@ -884,17 +1119,17 @@ class Fusion:
         self.events.append((self.t, sensor, level, text))
         self.event_count += 1
 
-    def _at_stamp(self, step, t):
-        """Return the nominal state carried from history ``step`` to ``t`` (its IMU sample held).
+    def _at_stamp(self, nominal, step, t):
+        """Return ``nominal``, at history ``step``, carried to ``t`` (its IMU sample held).
 
         A measurement goes onto the IMU step at or before its stamp; at 100 Hz that is at
         most 10 ms early, at an AHRS's 2 Hz up to half a second: a fix 0.7 m, a depth
         several cm off at 1.5 m/s. The error state is the same over so short a time.
         """
         if step is None or step.imu is None or t - step.t <= EXTRAPOLATE_S:
-            return self.nominal
-        a = self._corrected(step.imu)
-        return self.nominal._replace(nav=strapdown.step(self.nominal.nav, a, a, a, t - step.t))
+            return nominal
+        a = self._corrected(step.imu, nominal)
+        return nominal._replace(nav=strapdown.step(nominal.nav, a, a, a, t - step.t))
 
     def _reinitialized(self, P, name, m, restart, inflation):
         """``P`` with what ``name`` observes re-initialized: ready to take it as it is.

@@ -1,5 +1,6 @@
 """The timeline: late measurements give the estimate they would have given on time."""
 
+from dataclasses import replace
 from pathlib import Path
 import subprocess
 import sys
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 from model_aided_nav.bagio import BagReader
-from model_aided_nav.core import strapdown
+from model_aided_nav.core import earth, strapdown
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.ingest import Ingest, SENSOR_OF_TOPIC
 from model_aided_nav.pipeline import truth_start
@@ -27,28 +28,52 @@ def messages(order):
     return records
 
 
-def final_state(order):
-    """Start both runs from the same (truth) state, so only the order of arrival differs."""
-    fusion = Fusion(NavConfig().fusion)
+def run(order, delayed):
+    """Start from the same (truth) state, so only the order of arrival differs.
+
+    Return the filter and its position ``(t, lat, lon)`` after every IMU message.
+    """
+    config = NavConfig()
+    config = replace(config, fusion=replace(config.fusion, delayed=delayed))
+    fusion = Fusion(config.fusion)
     with BagReader(FIXTURE) as bag:
         first = next(bag.records(['imu/data_raw']))
         odometry, fix = truth_start(bag, first.t_stamp_ns)
     fusion.initialize(odometry.t, strapdown.NavState.from_arrays(
         fix.lat, fix.lon, fix.h, odometry.v_eb_n, odometry.q_n_b))
-    ingest = Ingest(fusion, NavConfig())
+    ingest = Ingest(fusion, config)
+    track = []
     for record in messages(order):
-        ingest.handle(SENSOR_OF_TOPIC[record.topic.lstrip('/')], record.msg)
-    return fusion
+        sensor = SENSOR_OF_TOPIC[record.topic.lstrip('/')]
+        ingest.handle(sensor, record.msg)
+        if sensor == 'imu':
+            track.append((fusion.t, fusion.nominal.nav.lat, fusion.nominal.nav.lon))
+    return fusion, np.array(track)
 
 
 def test_receive_order_with_replays_equals_stamp_order():
-    late, on_time = final_state('receive'), final_state('stamp')
+    (late, _), (on_time, _) = run('receive', 'replay'), run('stamp', 'replay')
     assert late.stats['fix'].applied == on_time.stats['fix'].applied > 40
     a, b = late.nominal, on_time.nominal
     np.testing.assert_allclose([a.nav.lat, a.nav.lon], [b.nav.lat, b.nav.lon], atol=1e-12)
     np.testing.assert_allclose(a.nav.v_eb_n, b.nav.v_eb_n, atol=1e-9)
     scale = np.sqrt(np.outer(np.diag(on_time.P), np.diag(on_time.P)))
     assert (np.abs(late.P - on_time.P) / scale).max() < 1e-9
+
+
+def test_transported_corrections_agree_with_replays_at_every_step():
+    """Fixes 1.8-2.8 s late, DVL samples 40 ms: the correction carried by the transition.
+
+    Measured: 3.7 cm apart at most over the 3 min, 0.6 cm at the end; variances 0.13 %.
+    """
+    (replayed, a), (transported, b) = run('receive', 'replay'), run('receive', 'transport')
+    assert transported.stats['fix'].applied == replayed.stats['fix'].applied > 40
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    lat = a[:, 1]
+    apart = np.hypot((b[:, 1] - lat) * earth.A, (b[:, 2] - a[:, 2]) * earth.A * np.cos(lat))
+    assert apart.max() < 0.05
+    variances = np.diag(transported.P) / np.diag(replayed.P)
+    assert np.abs(variances - 1.0).max() < 0.01
 
 
 def run_cli(*args):

@@ -4,6 +4,7 @@ from dataclasses import replace
 import math
 
 import numpy as np
+import pytest
 
 from model_aided_nav.core import eskf, frames, strapdown
 from model_aided_nav.core.fusion import Fusion, FusionConfig
@@ -209,11 +210,16 @@ def test_rudder_inflates_the_model_error_for_the_turn_and_the_settle_time():
     assert fusion.stats['actuators'].applied == 600
 
 
-def test_a_replay_uses_the_noise_level_each_step_had():
-    """Late measurements re-propagate across the turn's start and end: same result."""
+@pytest.mark.parametrize('delayed', ['replay', 'transport'])
+def test_late_measurements_use_the_noise_level_each_step_had(delayed):
+    """Late measurements across the turn's start and end: the result on time.
+
+    A re-run gives it exactly; the transported correction within what the linearization
+    over 0.5 s misses (measured 7e-4 of a σ in P, 3e-8 m/s in velocity).
+    """
     from model_aided_nav.core.fusion import ModelAiding
     from model_aided_nav.core.types import ActuatorSample
-    config = FusionConfig(model=ModelAiding(settle_s=0.2))
+    config = FusionConfig(model=ModelAiding(settle_s=0.2), delayed=delayed)
     on_time, late = started(config=config), started(config=config)
     for fusion, delay in ((on_time, 0), (late, 50)):
         pending = []
@@ -229,8 +235,14 @@ def test_a_replay_uses_the_noise_level_each_step_had():
                 fusion.water_velocity(due[1])
                 pending.remove(due)
     assert late.stats['model'].applied == on_time.stats['model'].applied == 9
-    np.testing.assert_allclose(late.P, on_time.P, rtol=1e-9, atol=1e-15)
-    np.testing.assert_allclose(late.nominal.nav, on_time.nominal.nav, rtol=0, atol=1e-12)
+    if delayed == 'replay':
+        np.testing.assert_allclose(late.P, on_time.P, rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(late.nominal.nav, on_time.nominal.nav, rtol=0, atol=1e-12)
+        return
+    scale = np.sqrt(np.outer(np.diag(on_time.P), np.diag(on_time.P)))
+    assert (np.abs(late.P - on_time.P) / scale).max() < 1e-2
+    np.testing.assert_allclose(late.nominal.nav.v_eb_n, on_time.nominal.nav.v_eb_n, atol=1e-6)
+    np.testing.assert_allclose(late.nominal.m, on_time.nominal.m, atol=1e-6)
 
 
 def test_the_covariance_period_changes_p_by_little_and_zero_is_every_step():
@@ -343,3 +355,30 @@ def test_a_measurement_between_slow_imu_samples_is_predicted_at_its_stamp():
     fusion.depth(DepthSample(t=1.9, depth=depth, var=1e-6))
     assert fusion.stats['depth'].applied == 1
     assert abs(fusion.stats['depth'].last_nis) < 0.1
+
+
+def test_a_late_measurement_that_knows_far_more_than_the_filter_re_runs_the_history():
+    """A fix 1.5 s late, 1 m σ, on a filter 30 m unsure: the history is re-run.
+
+    Too far for one linearization: ``transport`` re-runs the history as ``replay`` does, the
+    depth samples between taken again from the corrected state, and gives the same estimate.
+    """
+    from model_aided_nav.core.fusion import InitialSigma
+    from model_aided_nav.core.types import FixSample
+    runs = {}
+    for delayed in ('replay', 'transport'):
+        fusion = started(config=FusionConfig(initial=InitialSigma(position_m=30.0),
+                                              delayed=delayed))
+        for k in range(1, 301):
+            fusion.imu(level_imu(0.01 * k))
+            if k % 20 == 0:
+                fusion.depth(DepthSample(t=0.01 * k, depth=30.0, var=1e-2))
+            if k == 250:  # stamped at 1 s, 10 m north of the estimate
+                fusion.fix(FixSample(t=1.0, lat=LAT + 10.0 / 6.36e6, lon=0.2, h=-30.0,
+                                     cov_ned=np.eye(3)))
+        assert fusion.stats['fix'].applied == 1
+        runs[delayed] = fusion
+    replayed, transported = runs['replay'], runs['transport']
+    np.testing.assert_allclose(transported.nominal.nav, replayed.nominal.nav, rtol=0,
+                               atol=1e-12)
+    np.testing.assert_allclose(transported.P, replayed.P, rtol=1e-9, atol=1e-15)
