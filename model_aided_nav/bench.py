@@ -179,7 +179,7 @@ def _instrumented():
         timers.wrap(Fusion, name, 'history re-runs after late measurements (inclusive)')
     Fusion._advance = advance
     timers._restore.append((Fusion, '_advance', original_advance))
-    timers.wrap(Fusion, '_incorporate', 'delayed measurements transported (inclusive)')
+    timers.wrap(Fusion, '_incorporate', 'measurements placed, delayed: transport (inclusive)')
     try:
         yield timers
     finally:
@@ -192,7 +192,7 @@ def profile(bag, work, mode='auto'):
     with _instrumented() as timers:
         wall = _run(bag, Path(work) / 'run_profile', mode, seconds)
     inclusive = 'history re-runs after late measurements (inclusive)'
-    transported = 'delayed measurements transported (inclusive)'
+    transported = 'measurements placed, delayed: transport (inclusive)'
     parts = {k: v for k, v in timers.seconds.items() if k not in (inclusive, transported)}
     parts['other (adapters, ingest, switch, filter bookkeeping, Python)'] = \
         wall - sum(parts.values())
@@ -201,7 +201,7 @@ def profile(bag, work, mode='auto'):
             'seconds': dict(sorted(parts.items(), key=lambda kv: -kv[1])),
             'calls': {k: timers.calls[k] for k in parts if k in timers.calls},
             'history_reruns_s': timers.seconds.get(inclusive, 0.0),
-            'delayed_transported_s': timers.seconds.get(transported, 0.0),
+            'transport_placed_s': timers.seconds.get(transported, 0.0),
             'imu_steps': steps, 'imu_steps_repropagated': again,
             'note': 'timers add about 1 µs per wrapped call; the inclusive re-run time '
                     'overlaps the parts'}

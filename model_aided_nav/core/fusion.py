@@ -896,20 +896,29 @@ class Fusion:
         step = self.history[index]
         self.nominal, self._anchor, self._elapsed = step.nominal, step.anchor, step.elapsed
         self._imu_now = step.imu
-        for i in range(index, len(self.history)):
-            step = self.history[i]
-            if i > index:
-                self._step_again(i)
-            for measurement in sorted(step.measurements, key=lambda m: m.sample.t):
-                self._apply(measurement, count=id(measurement) in due_ids, step=step)
+        self._apply_at(index, due_ids)
+        self._run_on(index, due_ids, keep=False)
 
-    def _step_again(self, i):
-        """Advance from history step ``i - 1`` to ``i`` again and store the state there."""
-        step, before = self.history[i], self.history[i - 1]
-        previous = self.history[i - 2].imu if i >= 2 else None
-        self._advance(previous, before.imu, step.imu, step.t - before.t, step.inflated,
-                      step.bridged)
-        step.nominal, step.anchor, step.elapsed = self.nominal, self._anchor, self._elapsed
+    def _apply_at(self, i, due_ids, keep=False):
+        """Apply the measurements of history step ``i`` at the state, in stamp order.
+
+        ``due_ids``: those new (counted); ``keep``: store the state after them at the step.
+        """
+        step = self.history[i]
+        for measurement in sorted(step.measurements, key=lambda m: m.sample.t):
+            self._apply(measurement, count=id(measurement) in due_ids, step=step)
+        if keep:
+            self._keep(step)
+
+    def _run_on(self, index, due_ids, keep):
+        """From the state at history step ``index``, advance and apply again to the end."""
+        for i in range(index + 1, len(self.history)):
+            step, before = self.history[i], self.history[i - 1]
+            previous = self.history[i - 2].imu if i >= 2 else None
+            self._advance(previous, before.imu, step.imu, step.t - before.t, step.inflated,
+                          step.bridged)
+            self._keep(step)
+            self._apply_at(i, due_ids, keep)
 
     # -- delayed measurements (``delayed: transport``) ---------------------------------------
     #
@@ -939,9 +948,10 @@ class Fusion:
         m, R, S, action, inflation = tried
         # One that tells much more than the filter knows (after a gap, at the start) moves the
         # state too far for one linearization: the intermediate updates are made again.
-        S_m = S if S is not None else eskf.innovation_covariance(P, m.H, R)
+        if S is None:
+            S = eskf.innovation_covariance(P, m.H, R)
         M = None if action in ('reset', 'restart') or \
-            np.trace(S_m) > TRANSPORT_INFORMATION * np.trace(R) else self._transition(step)
+            np.trace(S) > TRANSPORT_INFORMATION * np.trace(R) else self._transition(step)
         if M is not None:
             update = eskf.correct(P, m.y, m.H, R, S)
             dP = P - update.P
@@ -970,18 +980,14 @@ class Fusion:
         """``(nominal, P)`` at history ``step`` with the corrections transported since."""
         P = step.anchor.P if step.elapsed == 0.0 else \
             self._propagated(step.anchor, step.elapsed, step.imu)[0]
-        dx = dP = None
-        for r in self._transported:
-            if r.t <= step.t < r.t_applied:
-                M = self._transition_between(r.anchor, r.elapsed, r.imu, step.anchor,
-                                             step.elapsed, step.imu)
-                if M is None:
-                    continue
-                dx = M @ r.dx if dx is None else dx + M @ r.dx
-                dP = M @ r.dP @ M.T if dP is None else dP + M @ r.dP @ M.T
-        if dx is None:
+        carried = [(self._transition_between(r.anchor, r.elapsed, r.imu, step.anchor,
+                                             step.elapsed, step.imu), r)
+                   for r in self._transported if r.t <= step.t < r.t_applied]
+        carried = [(M, r) for M, r in carried if M is not None]
+        if not carried:
             return step.nominal, P
-        return eskf.inject(step.nominal, dx), P - dP
+        return eskf.inject(step.nominal, sum(M @ r.dx for M, r in carried)), \
+            P - sum(M @ r.dP @ M.T for M, r in carried)
 
     def _transition(self, step):
         """Error-state transition from history ``step`` to the present, or None."""
@@ -997,7 +1003,9 @@ class Fusion:
         """
         if a is b:
             return self._span(a, elapsed_b - elapsed_a, imu_b)
-        M = self._covariance()[1] if now else self._span(b, elapsed_b, imu_b)
+        M = self._covariance()[1] if now else None  # the span the covariance used
+        if M is None:
+            M = self._span(b, elapsed_b, imu_b)
         anchor = b
         while True:
             previous = anchor.previous
@@ -1005,19 +1013,17 @@ class Fusion:
                 return None
             if anchor.gain is not None:
                 K, H = anchor.gain
-                M = np.eye(L.size) - K @ H if M is None else M - (M @ K) @ H
-            Phi = self._span(previous, anchor.span - elapsed_a, imu_a) if previous is a \
-                else anchor.Phi
-            if Phi is not None:
-                M = Phi if M is None else M @ Phi
+                M = M - (M @ K) @ H
             if previous is a:
-                return np.eye(L.size) if M is None else M
+                return M @ self._span(a, anchor.span - elapsed_a, imu_a)
+            if anchor.Phi is not None:
+                M = M @ anchor.Phi
             anchor = previous
 
     def _span(self, anchor, elapsed, imu_raw):
-        """Φ over ``elapsed`` s after ``anchor`` (None for none)."""
+        """Φ over ``elapsed`` s after ``anchor`` (the identity for none)."""
         if elapsed <= 0.0 or imu_raw is None:
-            return None
+            return np.eye(L.size)
         F, Qc = self._process(anchor, imu_raw)
         return eskf.discretize(F, Qc, elapsed)[0]
 
@@ -1029,9 +1035,7 @@ class Fusion:
         """
         step = self.history[index]
         self.nominal, self._imu_now = nominal, step.imu
-        self._anchor, self._elapsed = None, 0.0
         self._set_P(P, link=False)
-        self._keep(step)
         # The corrections of later steps are applied again; those of earlier ones are in the
         # state at ``index`` and after.
         kept = [r for r in self._transported if r.t < step.t]
@@ -1040,11 +1044,7 @@ class Fusion:
         self._transported = deque(kept)
         self._apply(measurement, count=False, step=step)
         self._keep(step)
-        for i in range(index + 1, len(self.history)):
-            self._step_again(i)
-            for m in sorted(self.history[i].measurements, key=lambda m: m.sample.t):
-                self._apply(m, count=False, step=self.history[i])
-            self._keep(self.history[i])
+        self._run_on(index, (), keep=True)
 
     # -- the update -------------------------------------------------------------------------
 
