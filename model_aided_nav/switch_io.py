@@ -25,6 +25,11 @@ class SwitchIO:
         self.invalid = dict.fromkeys(INPUTS, 0)
         self.last_error = ''
 
+    def reconfigure(self, config):
+        """Take a changed ``SwitchConfig`` (mode, thresholds) from the next sample on."""
+        self.core.config = config
+        self.model_source = config.model_topic_source()
+
     def handle(self, topic, msg, now=None):
         """Route one input message; return the (topic, message) pairs now due.
 

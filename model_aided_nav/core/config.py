@@ -10,6 +10,7 @@ mapping of dotted keys to an existing config (scenario overrides of a vehicle or
 
 import dataclasses
 from dataclasses import dataclass, field, fields, is_dataclass, replace
+import difflib
 import math
 import typing
 
@@ -20,13 +21,16 @@ class ConfigError(ValueError):
     """A configuration value is missing, unknown, of the wrong type or out of range."""
 
 
-def param(default=dataclasses.MISSING, unit='', lo=None, hi=None, doc='', per_axis=False):
+def param(default=dataclasses.MISSING, unit='', lo=None, hi=None, doc='', per_axis=False,
+          live=False):
     """Declare a config field with its unit, inclusive range [lo, hi] and description.
 
     ``per_axis``: a tuple of numbers, one per axis, that a file may also give as one number
-    for every axis (``gyro_arw_deg_rt_h: 0.4``).
+    for every axis (``gyro_arw_deg_rt_h: 0.4``). ``live``: a running node takes a change of
+    it (a ROS parameter set at runtime); the others are read once, at start.
     """
-    metadata = {'unit': unit, 'lo': lo, 'hi': hi, 'doc': doc, 'per_axis': per_axis}
+    metadata = {'unit': unit, 'lo': lo, 'hi': hi, 'doc': doc, 'per_axis': per_axis,
+                'live': live}
     if isinstance(default, (list, dict)):
         raise TypeError('use a tuple, or a default_factory, for container defaults')
     return field(default=default, metadata=metadata)
@@ -115,6 +119,14 @@ def _check_range(f, value, path):
             raise ConfigError(f'{path}: {v} {unit} is outside {span}'.replace('  ', ' '))
 
 
+def unknown_key(key_path, known):
+    """Return the message for an unknown key: its path, the nearest known name, the others."""
+    key = str(key_path).rpartition('.')[2]
+    nearest = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
+    hint = f"; did you mean '{nearest[0]}'?" if nearest else ''
+    return f'{key_path}: unknown key{hint} (known: {", ".join(sorted(known))})'
+
+
 def from_mapping(cls, data, path=''):
     """Build config dataclass ``cls`` from a mapping; ``ConfigError`` names the bad key."""
     where = path or cls.__name__
@@ -126,8 +138,7 @@ def from_mapping(cls, data, path=''):
     known = {f.name: f for f in fields(cls) if f.init}
     for key in data:
         if key not in known:
-            raise ConfigError(f'{path + "." if path else ""}{key}: unknown key '
-                              f'(known: {", ".join(sorted(known))})')
+            raise ConfigError(unknown_key(f'{path + "." if path else ""}{key}', known))
     kwargs = {}
     for name, f in known.items():
         key_path = f'{path}.{name}' if path else name
@@ -208,4 +219,4 @@ def load(cls, path, section=None):
 
 
 __all__ = ['ConfigError', 'dataclass', 'from_mapping', 'load', 'merge', 'optional_inner',
-           'override', 'param', 'read_yaml', 'replace', 'to_mapping']
+           'override', 'param', 'read_yaml', 'replace', 'to_mapping', 'unknown_key']

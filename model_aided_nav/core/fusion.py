@@ -105,7 +105,7 @@ class ImuNoise:
 class Gate:
     """χ² innovation gate of one sensor."""
 
-    probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0,
+    probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0, live=True,
                                doc='probability that a good sample passes')
     reacquire_after: int = param(
         10, lo=1, doc='this many rejections in a row, and the filter has lost the sensor: '
@@ -125,8 +125,10 @@ class DvlAiding:
     mounting: Mounting = param(Mounting(translation_m=(-0.3, 0.0, -0.08)),
                                doc='dvl_link (the frame of its velocities) in base_link')
     covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, doc='1σ per axis (see covariance)')
-    floor_m_s: float = param(0.005, unit='m/s', lo=0.0, doc='least 1σ per axis with max')
+    sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, live=True,
+                             doc='1σ per axis (see covariance)')
+    floor_m_s: float = param(0.005, unit='m/s', lo=0.0, live=True,
+                             doc='least 1σ per axis with max')
     max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, doc='faster samples are rejected')
     scale_sigma: float = param(0.005, unit='-', lo=0.0, doc='initial 1σ of the scale error')
     misalignment_sigma_deg: float = param(0.5, unit='deg', lo=0.0, doc='initial 1σ per axis')
@@ -143,8 +145,8 @@ class DepthAiding:
                                     'WGS-84 ellipsoid, which depths are below: the geoid '
                                     'height at sea, the altitude of a lake')
     covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_m: float = param(0.05, unit='m', lo=1e-4, doc='1σ (see covariance)')
-    floor_m: float = param(0.01, unit='m', lo=0.0, doc='least 1σ with max')
+    sigma_m: float = param(0.05, unit='m', lo=1e-4, live=True, doc='1σ (see covariance)')
+    floor_m: float = param(0.01, unit='m', lo=0.0, live=True, doc='least 1σ with max')
     gate: Gate = param(Gate())
 
 
@@ -156,8 +158,9 @@ class FixAiding:
                                doc='the USBL transponder or GNSS antenna in base_link (its '
                                'rotation is not used)')
     covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_m: float = param(2.0, unit='m', lo=1e-3, doc='1σ per axis (see covariance)')
-    floor_m: float = param(0.1, unit='m', lo=0.0, doc='least 1σ per axis with max')
+    sigma_m: float = param(2.0, unit='m', lo=1e-3, live=True,
+                           doc='1σ per axis (see covariance)')
+    floor_m: float = param(0.1, unit='m', lo=0.0, live=True, doc='least 1σ per axis with max')
     gate: Gate = param(Gate(probability=0.999, reacquire_after=5, window=10))
 
 
@@ -169,8 +172,8 @@ class HeadingAiding:
     mounting: Mounting = param(Mounting(), doc='compass_link (the frame whose orientation it '
                                'reports) in base_link (its translation is not used)')
     covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_deg: float = param(2.0, unit='deg', lo=1e-3, doc='1σ (see covariance)')
-    floor_deg: float = param(0.3, unit='deg', lo=0.0, doc='least 1σ with max')
+    sigma_deg: float = param(2.0, unit='deg', lo=1e-3, live=True, doc='1σ (see covariance)')
+    floor_deg: float = param(0.3, unit='deg', lo=0.0, live=True, doc='least 1σ with max')
     offset_deg: float = param(0.0, unit='deg', doc='declination / mounting yaw to add')
     offset_sigma_deg: float = param(
         1.0, unit='deg', lo=0.0, doc='initial 1σ of an unknown constant compass offset, '
@@ -203,9 +206,10 @@ class ModelAiding:
     covariance: Policy = param('message', doc=POLICY_DOC + ' (the model nodes publish the '
                                "identified model's error)")
     sigma_m_s: tuple[float, float, float] = param((0.03, 0.03, 0.1), unit='m/s', lo=1e-4,
+                                                  live=True,
                                                   doc='white noise ξ (see covariance)')
     floor_m_s: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m/s', lo=0.0,
-                                                  doc='least ξ with max')
+                                                  live=True, doc='least ξ with max')
     gate: Gate = param(Gate())
     switching: bool = param(True, doc='noise-level switching on rudder (Algorithm 1)')
     rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0)
@@ -444,7 +448,6 @@ class Fusion:
             for bridged in (False, True)}
         m = config.model
         self.noise_level = NoiseLevel(m.rudder_threshold_deg * DEG, m.settle_s)
-        self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
         self.events = deque(maxlen=1000)  # (t, sensor, level, text), as they happen
         self.event_count = 0
         self.stats = {name: SensorStats(log=partial(self._log, name)) for name in self.SENSORS}
@@ -483,7 +486,14 @@ class Fusion:
         self.r_b_fix = config.fix.mounting.r_b_m(imu)
         self.r_b_base = -imu.r_b_m()  # where base_link's origin is, for the outputs
         self.R_dvl_b = config.dvl.mounting.R_b_s().T
-        c, m = config, config.model
+        self._measurement_noise()
+        self._thresholds = {}
+        self._decays = {}
+        self._map = None  # (datum, earth.NedFrame) of the last solution()
+
+    def _measurement_noise(self):
+        """Build the measurement noise models, and the model's in a turn, from ``config``."""
+        c, m = self.config, self.config.model
         model_noise = aiding.Noise(m.sigma_m_s, m.covariance, m.floor_m_s)
         self.noise_models = {
             'dvl': aiding.Noise(c.dvl.sigma_m_s, c.dvl.covariance, c.dvl.floor_m_s),
@@ -492,9 +502,17 @@ class Fusion:
             'heading': aiding.Noise(c.heading.sigma_deg * DEG, c.heading.covariance,
                                     c.heading.floor_deg * DEG),
             'model': model_noise, 'dl': model_noise}
-        self._thresholds = {}
-        self._decays = {}
-        self._map = None  # (datum, earth.NedFrame) of the last solution()
+        self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
+
+    def reconfigure(self, config):
+        """Take a config whose live fields changed (gates, measurement noise: ``param(live=)``).
+
+        The measurements from now on are gated and weighted with it; those already on the
+        history keep what they were taken with. Other fields are read at construction: a
+        change of one needs a new ``Fusion``.
+        """
+        self.config = config
+        self._measurement_noise()
 
     # -- initialization -------------------------------------------------------------------
 

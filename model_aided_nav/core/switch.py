@@ -42,13 +42,15 @@ class SwitchConfig:
     """Parameters of the aiding switch."""
 
     mode: Literal['dvl', 'model', 'dl', 'auto', 'both', 'none'] = param(
-        'auto', doc='which velocity aiding the filter gets (DESIGN §8)')
+        'auto', live=True, doc='which velocity aiding the filter gets (DESIGN §8)')
     model_source: Literal['kinetic', 'dl'] = param(
         'kinetic', doc='model source in auto and both: the vehicle model or the surge network')
-    timeout_s: float = param(3.0, unit='s', lo=0.01,
+    timeout_s: float = param(3.0, unit='s', lo=0.01, live=True,
                              doc='no good DVL sample for this long: DVL not trusted')
-    max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, doc='faster DVL samples are bad')
-    recover_samples: int = param(5, lo=1, doc='good DVL samples in a row to trust it again')
+    max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, live=True,
+                                 doc='faster DVL samples are bad')
+    recover_samples: int = param(5, lo=1, live=True,
+                                 doc='good DVL samples in a row to trust it again')
 
     def uses_dvl(self):
         """Say whether DVL samples can reach the filter in this mode."""

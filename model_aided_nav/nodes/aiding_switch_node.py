@@ -16,16 +16,22 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
 from model_aided_nav import switch_io, topics
-from model_aided_nav.core.config import param
+from model_aided_nav.core.config import ConfigError, param
 from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import NodeRos, TimeJumps, declare_config, input_events, \
-    input_qos, log_config, seconds, spin
+from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
+    seconds, spin
+from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 from model_aided_nav.settings import Interfaces
 
 NAME = 'aiding_switch_node'
 SOURCE_TOPIC = {'kinetic': 'model/velocity', 'dl': 'dl/velocity'}
+
+
+def model_topic_of(switch):
+    """Return the model topic a ``SwitchConfig`` reads (``model_source``'s in dvl and none)."""
+    return SOURCE_TOPIC[switch.model_topic_source() or switch.model_source]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -49,14 +55,15 @@ class AidingSwitchNode(Node):
     """Forwards the DVL and the model source as the switch selects them."""
 
     def __init__(self, **kwargs):
-        super().__init__(NAME, **kwargs)
-        self.config = config = declare_config(self, SwitchNodeConfig)
+        super().__init__(NAME, **node_options(kwargs))
+        self.config = config = declare_config(self, SwitchNodeConfig, apply=self.reconfigure,
+                                              check=self.can_take)
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
         self.io = switch_io.SwitchIO(self.kit, config.switch, config.interfaces)
         self.errors = 0
-        model_topic = SOURCE_TOPIC[config.switch.model_source]
+        model_topic = model_topic_of(config.switch)
         self.inputs = ['dvl/twist', model_topic]
         self.monitor = InputMonitor(NAME, {'dvl/twist': ros.dvl_timeout_s,
                                            model_topic: ros.model_timeout_s})
@@ -78,6 +85,17 @@ class AidingSwitchNode(Node):
                                      lambda msg, topic=topic: self.on_input(topic, msg), qos,
                                      event_callbacks=input_events(self, topic, self.monitor))
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
+
+    def can_take(self, config):
+        """Refuse a live mode whose model source is not the one this node subscribes."""
+        if model_topic_of(config.switch) != self.inputs[1]:
+            raise ConfigError(f'switch.mode: {config.switch.mode} needs '
+                              f'{model_topic_of(config.switch)}, and this node subscribes '
+                              f'{self.inputs[1]} (switch.model_source is read at start)')
+
+    def reconfigure(self, config):
+        """Route the next sample by a changed live parameter (mode, thresholds)."""
+        self.io.reconfigure(config.switch)
 
     def restart(self):
         """Start afresh (``TimeJumps``): no source until the new replay's first input."""

@@ -1,28 +1,15 @@
-"""Config dataclasses as ROS parameters, and the QoS every node uses for its inputs.
+"""What every node shares: its ``ros`` parameters, input QoS, restarts, and its ``main``.
 
-A config class (``core.config``) becomes one parameter per leaf field with a dotted name
-(``fusion.dvl.mounting.translation_m``) and a descriptor carrying its doc, unit and range, so a ROS
-parameter file nests exactly like the navigation YAML the bag tools read::
-
-    /**:
-      ros__parameters:
-        fusion:
-          dvl: {mounting: {translation_m: [-0.3, 0.0, 0.08]}}
-
-An ``Optional`` field whose default is None (the map datum, a timeout) is declared by its
-type and left unset; ``[]`` in a parameter file also means "not set". Values are validated
-again by ``from_mapping``, so a bad value fails with its key.
+The parameters themselves (config dataclasses as ROS parameters, the graph's parameter file)
+are ``nodes.parameters``.
 """
 
-import dataclasses
 from dataclasses import dataclass
 import faulthandler
-import math
+import os
 import sys
-import typing
 from typing import Literal
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.clock import JumpThreshold
@@ -30,102 +17,21 @@ from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
 from msg_adapters import cdr
 from model_aided_nav import topics, vehicle_io
-from model_aided_nav.core.config import ConfigError, from_mapping, optional_inner, param, \
-    to_mapping
+from model_aided_nav.core.config import ConfigError, param
 from model_aided_nav.core.stamps import BackSteps
 from model_aided_nav.core.types import OK, HealthStatus
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.nodes.executor import LeanExecutor
+from model_aided_nav.nodes.parameters import declare_config, log_config, node_options, \
+    rcl_arguments
 
-INT_MAX = 2 ** 63 - 1
 JUMP_BACK_S = 1.0  # sim time or a main input's stamps stepping back by more restarts a node
 STEP_CONFIRM_S = 5.0  # ... the stamps, once they ran on behind for this long (``TimeJumps``)
-
-
-def _leaves(cls, prefix=''):
-    hints = typing.get_type_hints(cls)
-    for f in dataclasses.fields(cls):
-        hint, name = hints[f.name], prefix + f.name
-        if dataclasses.is_dataclass(hint):
-            yield from _leaves(hint, name + '.')
-        else:
-            yield name, hint, f.metadata
-
-
-def _descriptor(name, hint, metadata):
-    hint = optional_inner(hint)
-    unit, lo, hi = metadata.get('unit', ''), metadata.get('lo'), metadata.get('hi')
-    text = ' '.join(p for p in (metadata.get('doc', ''), f'[{unit}]' if unit else '') if p)
-    choices = typing.get_args(hint) if typing.get_origin(hint) is typing.Literal else ()
-    if choices:
-        text = f'{text} one of {list(choices)}'.strip()
-    d = ParameterDescriptor(name=name, description=text)
-    if hint is float and (lo is not None or hi is not None):
-        d.floating_point_range = [FloatingPointRange(
-            from_value=-math.inf if lo is None else float(lo),
-            to_value=math.inf if hi is None else float(hi), step=0.0)]
-    elif hint is int and (lo is not None or hi is not None):
-        d.integer_range = [IntegerRange(from_value=-INT_MAX if lo is None else int(lo),
-                                        to_value=INT_MAX if hi is None else int(hi), step=0)]
-    return d
-
-
-def _flatten(mapping, prefix=''):
-    for key, value in mapping.items():
-        if isinstance(value, dict):
-            yield from _flatten(value, f'{prefix}{key}.')
-        else:
-            yield prefix + key, value
-
-
-def _nest(flat):
-    nested = {}
-    for name, value in flat.items():
-        *parents, leaf = name.split('.')
-        node = nested
-        for p in parents:
-            node = node.setdefault(p, {})
-        node[leaf] = value
-    return nested
-
-
-def _unset_type(hint):
-    """Parameter type of an ``Optional`` field whose default is None (declared unset)."""
-    kinds = {float: Parameter.Type.DOUBLE, int: Parameter.Type.INTEGER,
-             str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
-    return kinds.get(optional_inner(hint), Parameter.Type.DOUBLE_ARRAY)
-
-
-def declare_config(node, cls, defaults=None):
-    """Declare ``cls``'s fields as parameters in one call; return the resolved config.
-
-    ``defaults`` (an instance of ``cls``) supplies the declared defaults. Raises
-    ``ConfigError`` naming the parameter for a value ``from_mapping`` rejects.
-    """
-    values = dict(_flatten(to_mapping(defaults if defaults is not None else cls())))
-    leaves = list(_leaves(cls))
-    node.declare_parameters('', [
-        (name, _unset_type(hint) if values[name] is None else values[name],
-         _descriptor(name, hint, meta)) for name, hint, meta in leaves])
-    flat = {}
-    for name, _, _ in leaves:
-        value = node.get_parameter_or(name).value
-        if hasattr(value, '__len__') and not isinstance(value, str):
-            value = list(value) or None  # [] in a parameter file means "not set"
-        flat[name] = value
-    return from_mapping(cls, _nest(flat))
-
-
-def log_config(node, config):
-    """Log every resolved parameter of ``config`` once, one line each."""
-    lines = [f'  {name} = {value}' for name, value in _flatten(to_mapping(config))]
-    node.get_logger().info('parameters:\n' + '\n'.join(lines))
 
 
 def input_qos(reliable=True, depth=1000):
@@ -255,7 +161,7 @@ class VelocitySourceNode(Node):
     """
 
     def __init__(self, **kwargs):
-        super().__init__(self.NAME, **kwargs)
+        super().__init__(self.NAME, **node_options(kwargs))
         self.config = config = declare_config(self, self.CONFIG)
         log_config(self, config)
         ros = config.ros
@@ -312,14 +218,38 @@ def seconds(node):
     return node.get_clock().now().nanoseconds * 1e-9
 
 
-def spin_nodes(build, label, args=None):
+USAGE = """
+usage: {label} [--ros-args [--params-file FILE] [-p NAME:=VALUE] [-r FROM:=TO] ...]
+
+Every parameter with its default, unit, range and meaning: config/nav.yaml in the package's
+share folder (`model-aided-nav config` prints it). A key no node has, or a bad value, stops
+the node naming it."""
+
+
+def spin_nodes(build, label, args=None, doc=''):
     """Init, ``build()`` a list of nodes, spin them on one executor until Ctrl-C, tear down.
 
-    A configuration error is reported in one line (``label: …``) and exits with status 1. A
-    crash in native code prints the Python stack of every thread to stderr (the node's log).
+    ``-h`` / ``--help`` (before ``--ros-args``) prints ``doc`` and the usage. A configuration
+    error (a parameter file, a parameter) is reported in one line (``label: …``) and exits
+    with status 1. A crash in native code prints the Python stack of every thread to stderr
+    (the node's log).
     """
+    args = list(sys.argv if args is None else args)
+    own = args[:args.index('--ros-args')] if '--ros-args' in args else args
+    if '-h' in own or '--help' in own:
+        print(doc.strip() + '\n' + USAGE.format(label=label))
+        return
     faulthandler.enable()
-    rclpy.init(args=args)
+    try:
+        rcl_args, copies = rcl_arguments(args)
+    except ConfigError as err:
+        print(f'{label}: {err}', file=sys.stderr)
+        raise SystemExit(1) from None
+    try:
+        rclpy.init(args=rcl_args)
+    finally:
+        for copy in copies:  # rcl has read them
+            os.unlink(copy)
     nodes, executor = [], None
     try:
         nodes = build()
@@ -340,4 +270,5 @@ def spin_nodes(build, label, args=None):
 
 def spin(node_class, args=None):
     """Jazzy ``main()`` of one node: ``spin_nodes`` with just it."""
-    spin_nodes(lambda: [node_class()], node_class.__name__, args)
+    module = sys.modules[node_class.__module__]
+    spin_nodes(lambda: [node_class()], module.__name__.rpartition('.')[2], args, module.__doc__)

@@ -25,8 +25,9 @@ from model_aided_nav.core.types import ERROR, HealthStatus
 from model_aided_nav.ingest import Ingest
 from model_aided_nav.monitor import InputMonitor
 from model_aided_nav.ordering import ArrivalOrder
-from model_aided_nav.nodes.common import NodeRos, TimeJumps, declare_config, input_events, \
-    input_qos, log_config, seconds, spin
+from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
+    seconds, spin
+from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 from model_aided_nav.settings import NavConfig
 
 INPUT_SENSORS = {
@@ -66,8 +67,8 @@ class FusionNode(Node):
     """Mechanizes the IMU, applies every aiding measurement, publishes the estimate."""
 
     def __init__(self, **kwargs):
-        super().__init__('fusion_node', **kwargs)
-        self.config = config = declare_config(self, FusionNodeConfig)
+        super().__init__('fusion_node', **node_options(kwargs))
+        self.config = config = declare_config(self, FusionNodeConfig, apply=self.reconfigure)
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
@@ -110,6 +111,10 @@ class FusionNode(Node):
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
+
+    def reconfigure(self, config):
+        """Hand the filter a changed live parameter (gates, measurement noise)."""
+        self.fusion.reconfigure(config.fusion)
 
     def restart(self):
         """Start afresh (``TimeJumps``): the held messages of the replay before are dropped."""

@@ -22,8 +22,9 @@ from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.ingest import imu_reader
 from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.nodes.common import NodeRos, TimeJumps, declare_config, input_events, \
-    input_qos, log_config, seconds, spin
+from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
+    seconds, spin
+from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 from model_aided_nav.settings import Interfaces
 
 FUSED = ('nav/odometry', 'nav/fix', 'nav/imu_bias/gyro', 'nav/imu_bias/accel')
@@ -70,7 +71,7 @@ class InsNode(Node):
 
         nav_bringup does so from fusion_node, in its process: no DDS round trip for them.
         """
-        super().__init__('ins_node', **kwargs)
+        super().__init__('ins_node', **node_options(kwargs))
         self.config = config = declare_config(self, InsNodeConfig)
         log_config(self, config)
         ros = config.ros

@@ -58,5 +58,5 @@ def test_core_is_plain_numpy():
             top = name.split('.')[0]
             assert top in {'numpy', 'scipy', 'yaml', 'model_aided_nav', 'dataclasses',
                            'typing', 'math', 'enum', 'functools', 'collections', 'bisect',
-                           'json'}, \
+                           'json', 'difflib'}, \
                 f'{path.name} imports {name}'

@@ -34,7 +34,8 @@ def test_defaults_nesting_and_conversion():
 
 @pytest.mark.parametrize('data, message', [
     ({}, 'name: required key is missing'),
-    ({'name': 'x', 'inner': {'rate_hzz': 1}}, 'inner.rate_hzz: unknown key (known: lever_m'),
+    ({'name': 'x', 'inner': {'rate_hzz': 1}},
+     "inner.rate_hzz: unknown key; did you mean 'rate_hz'? (known: lever_m"),
     ({'name': 'x', 'inner': {'rate_hz': 50}}, 'inner.rate_hz: 50.0 Hz is outside [0.1, 20.0]'),
     ({'name': 'x', 'inner': {'rate_hz': 'fast'}}, "inner.rate_hz: expected a number, got 'fast'"),
     ({'name': 'x', 'inner': {'rate_hz': float('nan')}}, 'inner.rate_hz: must be finite'),
