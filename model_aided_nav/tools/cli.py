@@ -9,12 +9,12 @@ import argparse
 import sys
 
 from model_aided_nav.bagio import BagError
-from model_aided_nav.tools import bench_tool, demo_tool, eval_surge_tool, evaluate_tool, \
-    identify_tool, inspect_bag, replay, run_tool, simulate_tool, train_surge_tool
+from model_aided_nav.tools import bench_tool, config_tool, demo_tool, eval_surge_tool, \
+    evaluate_tool, identify_tool, inspect_bag, replay, run_tool, simulate_tool, train_surge_tool
 from model_aided_nav.tools.errors import ToolError
 
 TOOLS = (simulate_tool, run_tool, replay, evaluate_tool, identify_tool, train_surge_tool,
-         eval_surge_tool, inspect_bag, demo_tool, bench_tool)
+         eval_surge_tool, inspect_bag, config_tool, demo_tool, bench_tool)
 
 
 def build_parser():

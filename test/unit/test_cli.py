@@ -72,3 +72,15 @@ def test_wrong_imu_type_exits_nonzero_with_one_line(tmp_path):
 def test_usage_errors_exit_2():
     assert run().returncode == 2
     assert run('inspect').returncode == 2
+
+
+def test_the_shipped_parameter_file_is_the_generated_one_and_runs(tmp_path):
+    """config/nav.yaml is what ``config`` prints, and ``run --config`` takes it as it is."""
+    root = Path(__file__).resolve().parents[2]
+    shipped = root / 'config' / 'nav.yaml'
+    printed = run('config')
+    assert printed.returncode == 0 and printed.stdout == shipped.read_text(), \
+        'config/nav.yaml is stale: model-aided-nav config --out config/nav.yaml --force'
+    done = run('run', root / 'bags' / 'hugin_3min', '--config', shipped, '--out', tmp_path / 'o')
+    assert done.returncode == 0, done.stderr
+    assert run('config', '--out', shipped).returncode == 1  # exists: not replaced
