@@ -1,21 +1,23 @@
 # One-command set-up: every target creates or refreshes the project-local .venv from the pinned
 # requirement files, and reinstalls only when one of them (or the package metadata) changed.
+# The demo and the bench need the runtime set only; the tests and lint add the test set (with
+# PyTorch's CPU build for the surge networks' tests and training).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+RUNTIME := $(VENV)/.runtime-installed
 STAMP := $(VENV)/.installed
-SETUP_FILES := requirements/runtime.txt requirements/test.txt requirements/constraints.txt \
-	setup.py setup.cfg package.xml
+PACKAGE_FILES := requirements/constraints.txt setup.py setup.cfg package.xml
 
 .PHONY: demo test bench lint venv clean surge-model
 
 # The main job on a simulated survey: every aiding mode through the same outage, a table and
 # figures in demo/plots/ (see the README).
-demo: $(STAMP)
+demo: $(RUNTIME)
 	$(BIN)/model-aided-nav demo --out demo --force
 
 # What the pipeline costs on this machine (about 20 minutes; see the README).
-bench: $(STAMP)
+bench: $(RUNTIME)
 	$(BIN)/model-aided-nav bench --json bench.json
 
 # The shipped surge network (models/surge_default.npz): a CNN (Table 1; the best of the four in
@@ -45,13 +47,22 @@ lint: $(STAMP)
 
 venv: $(STAMP)
 
-$(STAMP): $(SETUP_FILES)
+# Python 3.10-3.13, a venv, one pinned requirement set, the package itself (editable).
+define install
 	@$(PYTHON) -c 'import sys; v = sys.version_info[:2]; sys.exit(None if (3, 10) <= v <= (3, 13) else "model_aided_nav needs Python 3.10-3.13; $(PYTHON) is %d.%d (set PYTHON=...)" % v)'
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check \
-		-r requirements/test.txt -c requirements/constraints.txt
+		-r $(1) -c requirements/constraints.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	touch $@
+endef
+
+$(RUNTIME): requirements/runtime.txt $(PACKAGE_FILES)
+	$(call install,requirements/runtime.txt)
+
+$(STAMP): requirements/runtime.txt requirements/test.txt requirements/train.txt $(PACKAGE_FILES)
+	$(call install,requirements/test.txt)
+	touch $(RUNTIME)
 
 clean:
 	rm -rf $(VENV) build install log demo *.egg-info
