@@ -193,10 +193,15 @@ def read_currents(path, topic):
 
 
 def current_errors(estimate_bag, truth_bag=None):
-    """Stamps, estimated and true NED current at the estimate's stamps (None without truth)."""
+    """Stamps, estimated and true NED current at the estimate's stamps.
+
+    None without truth, and for a run that did not estimate the current: one whose
+    ``nav/current`` never left its first value (without water-relative aiding the current
+    states are not observed, and the filter publishes its prior).
+    """
     t, c = read_currents(estimate_bag, 'nav/current')
     t_ref, c_ref = read_currents(truth_bag or estimate_bag, 'sim/current')
-    if len(t) == 0 or len(t_ref) < 2:
+    if len(t) == 0 or len(t_ref) < 2 or not np.any(c[:, :2] != c[0, :2]):
         return None
     keep = (t >= t_ref[0]) & (t <= t_ref[-1])
     t, c = t[keep], c[keep]

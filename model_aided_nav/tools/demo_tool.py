@@ -63,8 +63,9 @@ def demo(args):
         for mode in pool.map(_run, [bag] * len(RUNS), outs.values(), RUNS,
                              [start] * len(RUNS)):
             print(f'  {mode} done')
-    bags = [outs[m] for m in ('none', 'auto', 'both', 'auto:dl', 'dvl')]
-    results = [evaluation.report(b) for b in bags]
+    modes = ('none', 'auto', 'both', 'auto:dl', 'dvl')
+    bags = [outs[m] for m in modes]
+    results = [{**evaluation.report(b), 'label': m} for b, m in zip(bags, modes, strict=True)]
     print()
     print(evaluate_tool.table(results))
     paths = evaluate_tool.plot(bags, results, None, root / 'plots')

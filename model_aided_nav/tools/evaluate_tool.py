@@ -34,8 +34,8 @@ def parse_window(text):
 
 
 def label_of(result):
-    """Legend label of one run: its aiding mode, else the bag's name."""
-    return result['aiding'] or Path(result['bag']).name
+    """Row and legend label of one run: ``--label``, else the bag's name."""
+    return result.get('label') or Path(result['bag']).name
 
 
 def _fmt(value, spec):
@@ -56,7 +56,8 @@ def table(results):
                 f"{_fmt(m['within_2sigma'] and 100 * m['within_2sigma'], '5.0f')}% "
                 f"{m['distance_m'] / 1000:8.2f}")
         c = r['current']['rms_error_m_s']
-        lines.append(f"{label_of(r):<12} current RMS error {_fmt(c and 100 * c, '.2f')} cm/s")
+        if c is not None:  # a run that estimated the current, against a truth
+            lines.append(f'{label_of(r):<12} current RMS error {100 * c:.2f} cm/s')
     return '\n'.join(lines)
 
 
@@ -163,12 +164,17 @@ def evaluate(args):
     """Run the sub-command."""
     extra = [parse_window(w) for w in args.window]
     bags = args.bags + args.compare
+    if args.label and len(args.label) != len(bags):
+        raise ToolError(f'--label: {len(args.label)} given for {len(bags)} bags')
+    if args.json and (Path(args.json).is_dir() or not Path(args.json).parent.is_dir()):
+        raise ToolError(f'--json {args.json}: expected a file in an existing folder')
     results = []
-    for bag in bags:
+    for k, bag in enumerate(bags):
         try:
             results.append(evaluation.report(bag, args.truth, extra))
         except (BagError, ValueError) as err:
             raise ToolError(f'{bag}: {err}') from None
+        results[-1]['label'] = args.label[k] if args.label else Path(bag).name
     print(table(results))
     if args.json:
         path = Path(args.json)
@@ -192,6 +198,9 @@ def add_parser(subparsers):
     parser.add_argument('--compare', nargs='+', default=[], metavar='BAG',
                         help='more output bags for the same table and figure')
     parser.add_argument('--truth', help='bag with sim/ground_truth_fix (default: each bag)')
+    parser.add_argument('--label', action='append', default=[], metavar='NAME',
+                        help="a run's name in the table and figures, one per bag in order "
+                             "(default: the bag's name)")
     parser.add_argument('--json', metavar='FILE', help='write the numbers as JSON')
     parser.add_argument('--plots', metavar='DIR', help='write PNG figures here')
     parser.add_argument('--window', action='append', default=[], metavar='NAME:T0:T1',

@@ -52,6 +52,25 @@ def test_evaluate_writes_the_report_and_the_figures(tmp_path):
     assert none > 5.0 * auto  # the model keeps what the free INS loses
     assert 'fix_outage' in compare.stdout and 'none' in compare.stdout
     assert np.isfinite(auto)
+    # Rows by bag name; the free INS estimated no current: no current row, null in the JSON.
+    rows = [line.split()[0] for line in compare.stdout.splitlines()[1:] if line.strip()]
+    assert set(rows) - {'wrote'} == {'auto', 'none'}
+    assert 'auto         current RMS error' in compare.stdout
+    assert 'none         current' not in compare.stdout
+    assert runs[1]['current']['rms_error_m_s'] is None
+
+    labelled = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'auto'), str(tmp_path / 'none'),
+                               '--label', 'model', '--label', 'free'],
+                              capture_output=True, text=True)
+    assert labelled.returncode == 0, labelled.stderr
+    assert {line.split()[0] for line in labelled.stdout.splitlines()[1:]} == {'model', 'free'}
+    for args, message in ((['--label', 'one'], '--label: 1 given for 2 bags'),
+                          (['--json', str(tmp_path)], 'expected a file in an existing folder'),
+                          (['--json', str(tmp_path / 'no' / 'x.json')], 'existing folder')):
+        bad = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'auto'), str(tmp_path / 'none'),
+                              *args], capture_output=True, text=True)
+        assert bad.returncode == 1 and message in bad.stderr, bad.stderr
+        assert len(bad.stderr.strip().splitlines()) == 1
 
 
 def test_evaluate_without_truth_names_the_topic(tmp_path):
