@@ -67,7 +67,7 @@ class InputMonitor:
                 message = 'no message yet'
             elif self.timed_out(topic, now):
                 level = ERROR if topic in self.required else WARN
-                message = f'timed out ({age:.1f} s silent)'
+                message = 'timed out'  # how long: age_s (a stable message)
             else:
                 level = WARN if self.lost[topic] else OK
                 message = f'{self.lost[topic]} lost' if self.lost[topic] else 'ok'

@@ -72,5 +72,5 @@ class NavOutputs:
                                                                conv.R_body)),
             ('nav/imu_bias/accel', ad.vector_to_vector3_stamped(kit, t, b_a, conv.body_frame,
                                                                 conv.R_body)),
-            ('diagnostics', ad.diagnostic_array(kit, t, health)),
+            ('diagnostics', ad.diagnostic_array(kit, t, health, 'fusion_node')),
         ]

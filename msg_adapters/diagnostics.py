@@ -9,13 +9,17 @@ def _text(value):
     return str(value)
 
 
-def diagnostic_array(kit, t, statuses):
-    """DiagnosticArray stamped ``t`` (s) with one DiagnosticStatus per ``HealthStatus``."""
+def diagnostic_array(kit, t, statuses, hardware_id=''):
+    """DiagnosticArray stamped ``t`` (s) with one DiagnosticStatus per ``HealthStatus``.
+
+    ``hardware_id`` is each status's without one of its own (a node's name).
+    """
     return kit.new(
         'diagnostic_msgs/msg/DiagnosticArray',
         header=kit.header(sec_to_ns(t), ''),
         status=[kit.new('diagnostic_msgs/msg/DiagnosticStatus', level=kit.byte(s.level),
-                        name=s.name, message=s.message, hardware_id=s.hardware_id,
+                        name=s.name, message=s.message,
+                        hardware_id=s.hardware_id or hardware_id,
                         values=[kit.new('diagnostic_msgs/msg/KeyValue', key=str(k),
                                         value=_text(v)) for k, v in s.values.items()])
                 for s in statuses],

@@ -296,6 +296,7 @@ class FusionConfig:
 
 EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
 ALL_REJECTED = 5  # a sensor with this many messages, every one rejected, is an ERROR
+EPISODE_S = 10.0  # unusable messages (NaN, unreadable) or an IMU gap: WARN this long after
 TRANSPORT_INFORMATION = 10.0
 """A delayed measurement whose predicted variance (trace of H P Hᵀ + R) is more than this
 many times its own noise's re-runs the history instead of being transported (measured on a
@@ -330,6 +331,10 @@ class SensorStats:
     covariance_error: str = ''
     notes: dict = field(default_factory=dict)
     log: Optional[Callable] = None  # (level, text): the filter's event log
+    clock: Optional[Callable] = None  # the filter's time (s; None before it starts)
+    trouble_t: Optional[float] = None  # the latest trouble (``trouble``), filter time
+    trouble: str = ''
+    troubles: int = 0  # in the episode under way
 
     @property
     def rejected(self):
@@ -338,12 +343,36 @@ class SensorStats:
             self.rejected_ahead
 
     def counts(self):
-        """Return the counters as a plain dict (for summaries), without the event log."""
-        return {k: v for k, v in vars(self).items() if k != 'log'}
+        """Return the counters as a plain dict (for summaries), without the callbacks."""
+        return {k: v for k, v in vars(self).items() if k not in ('log', 'clock')}
+
+    def note_trouble(self, what, t=None):
+        """Note an unusable message or an IMU gap at filter time ``t`` (default: now).
+
+        The sensor is WARN until ``EPISODE_S`` after the latest; the first of an episode (none
+        in the ``EPISODE_S`` before it) is logged, the others only counted. Before the filter
+        has a time, a rejection is only counted.
+        """
+        t = self.clock() if t is None and self.clock is not None else t
+        if t is None:
+            return
+        if self.trouble_t is None or t - self.trouble_t > EPISODE_S:
+            self.troubles = 0
+            if self.log is not None:
+                self.log(WARN, what)
+        self.troubles += 1
+        self.trouble, self.trouble_t = what, t
+
+    def troubled(self, now):
+        """Say whether the latest trouble is less than ``EPISODE_S`` before ``now``."""
+        return self.trouble_t is not None and now is not None and \
+            now - self.trouble_t <= EPISODE_S
 
     def reject(self, kind, reason):
         """Count one rejection of ``kind`` (``invalid``, ``gate``, ``stale``, ``ahead``)."""
         setattr(self, f'rejected_{kind}', getattr(self, f'rejected_{kind}') + 1)
+        if kind == 'invalid':
+            self.note_trouble(f'unusable message: {reason}')
         if kind == 'gate':
             self.consecutive_rejections += 1
         else:
@@ -450,7 +479,8 @@ class Fusion:
         self.noise_level = NoiseLevel(m.rudder_threshold_deg * DEG, m.settle_s)
         self.events = deque(maxlen=1000)  # (t, sensor, level, text), as they happen
         self.event_count = 0
-        self.stats = {name: SensorStats(log=partial(self._log, name)) for name in self.SENSORS}
+        self.stats = {name: SensorStats(log=partial(self._log, name), clock=lambda: self.t)
+                      for name in self.SENSORS}
         gates = {'dvl': config.dvl.gate, 'depth': config.depth.gate, 'fix': config.fix.gate,
                  'heading': config.heading.gate, 'model': config.model.gate,
                  'dl': config.model.gate}
@@ -650,8 +680,11 @@ class Fusion:
         else:
             stats.notes['last_gap_s'] = round(dt, 3)
             if dt > self.config.imu.max_bridge_s:
+                stats.note_trouble(f'a {dt:.1f}-s gap, beyond imu.max_bridge_s: the state is '
+                                   'dropped, the filter starts again', t)
                 self._lose(t, values, dt)
                 return
+            stats.note_trouble(f'a {dt:.1f}-s gap, bridged', t)
             self.gap_bridges += 1
             n = int(math.ceil(dt * self.config.imu.rate_hz))
         for i in range(1, n + 1):
@@ -1258,13 +1291,16 @@ class Fusion:
             elif s.rejected and s.applied == 0:
                 level = WARN
                 problems.append(f'none applied: {s.reason}')
+            if s.troubled(now) and not problems:  # not again what its rejections say
+                level = max(level, WARN)
+                problems.append(s.trouble)
             age = float('nan') if s.last_stamp is None else now - s.last_stamp
             values = {'received': s.received, 'applied': s.applied,
                       'rejected_invalid': s.rejected_invalid, 'rejected_gate': s.rejected_gate,
                       'rejected_stale': s.rejected_stale,
                       'rejected_ahead': s.rejected_ahead, 'rejected_in_a_row':
                       s.consecutive_rejections + s.unusable_in_a_row,
-                      'pending': pending.get(name, 0),
+                      'pending': pending.get(name, 0), 'troubles_in_episode': s.troubles,
                       'last_nis': s.last_nis, 'age_s': age, **s.notes}
             consistency = self.consistency.get(name)
             if consistency is not None:

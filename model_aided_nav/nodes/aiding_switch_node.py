@@ -133,7 +133,7 @@ class AidingSwitchNode(Node):
             level, message = OK, f'aiding source: {core.source}'
         statuses = [HealthStatus(f'{NAME}: switch', level, message, values)]
         self.diagnostics_pub.publish(ad.diagnostic_array(
-            self.kit, now, statuses + self.monitor.health(now) + self.jumps.health()))
+            self.kit, now, statuses + self.monitor.health(now) + self.jumps.health(), NAME))
 
 
 def main(args=None):

@@ -210,7 +210,7 @@ class VelocitySourceNode(Node):
     def publish_status(self, status, now):
         """Publish ``status`` with the inputs' arrival statuses."""
         self.diagnostics_pub.publish(ad.diagnostic_array(
-            self.kit, now, [status] + self.monitor.health(now) + self.jumps.health()))
+            self.kit, now, [status] + self.monitor.health(now) + self.jumps.health(), self.NAME))
 
 
 def seconds(node):

@@ -16,6 +16,7 @@ from typing import Optional
 
 from rclpy.clock import Clock
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
 from model_aided_nav import outputs, topics
@@ -37,6 +38,18 @@ INPUT_SENSORS = {
 }
 INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'],
                'aiding/water_velocity': topics.OUTPUTS['aiding/water_velocity']}
+
+
+def velocity_timeouts(source, timeout_s):
+    """Timeouts of the aiding velocity inputs while the switch's source is ``source``.
+
+    An input the source does not use is optional, reported but never a WARN: in ``auto``
+    with a good DVL the model's topic is silent by design. Before a source is known (no
+    switch: the DVL remapped onto aiding/ground_velocity), the DVL is expected.
+    """
+    parts = {'dvl'} if source is None else set(source.split('+'))
+    return {'aiding/ground_velocity': timeout_s if 'dvl' in parts else None,
+            'aiding/water_velocity': timeout_s if parts & {'kinetic', 'dl'} else None}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -73,10 +86,9 @@ class FusionNode(Node):
         ros = config.ros
         self.kit = ad.rclpy_kit()
         self.monitor = InputMonitor('fusion_node', {
-            'imu/data_raw': ros.imu_timeout_s, 'aiding/ground_velocity': ros.velocity_timeout_s,
-            'aiding/water_velocity': ros.velocity_timeout_s, 'pressure': ros.depth_timeout_s,
-            'fix': ros.fix_timeout_s, 'compass': None, 'actuators/joint_states': None},
-            required={'imu/data_raw'})
+            'imu/data_raw': ros.imu_timeout_s, **velocity_timeouts(None, ros.velocity_timeout_s),
+            'pressure': ros.depth_timeout_s, 'fix': ros.fix_timeout_s, 'compass': None,
+            'actuators/joint_states': None}, required={'imu/data_raw'})
         self._start()
         self.jumps = TimeJumps(self, self.restart)
         self.internal_errors = 0
@@ -96,6 +108,10 @@ class FusionNode(Node):
                                      partial(self.on_message, topic, sensor), qos,
                                      event_callbacks=input_events(self, topic, self.monitor),
                                      raw=sensor == 'imu')  # CDR bytes: imu_reader decodes
+        self.create_subscription(
+            self.kit.cls(topics.OUTPUTS['aiding/source']), 'aiding/source', self.on_source,
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.create_timer(1.0 / ros.status_rate_hz, self.report_when_not_navigating)
         # Reception times are wall-clock, so is the timer that releases messages when the
         # inputs go quiet (a sim clock stops with the replay).
@@ -111,6 +127,11 @@ class FusionNode(Node):
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
+
+    def on_source(self, msg):
+        """Expect the velocity inputs the switch's source uses (``velocity_timeouts``)."""
+        self.monitor.timeouts.update(velocity_timeouts(msg.data,
+                                                       self.config.ros.velocity_timeout_s))
 
     def reconfigure(self, config):
         """Hand the filter a changed live parameter (gates, measurement noise)."""
@@ -201,7 +222,7 @@ class FusionNode(Node):
         if not self.fusion.initialized or self.monitor.timed_out('imu/data_raw', seconds(self)):
             t = self.fusion.t if self.fusion.initialized else seconds(self)
             self.publishers_['diagnostics'].publish(ad.diagnostic_array(
-                self.kit, t, self.fusion.health(t) + self.input_health()))
+                self.kit, t, self.fusion.health(t) + self.input_health(), 'fusion_node'))
 
 
 def main(args=None):

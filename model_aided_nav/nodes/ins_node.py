@@ -198,7 +198,7 @@ class InsNode(Node):
         statuses = [status] + self.monitor.health(now) + self.jumps.health()
         if self.monitor.timed_out('imu/data_raw', now):
             statuses[0] = HealthStatus('ins_node: predictor', ERROR, 'no IMU', status.values)
-        self.diagnostics_pub.publish(ad.diagnostic_array(self.kit, now, statuses))
+        self.diagnostics_pub.publish(ad.diagnostic_array(self.kit, now, statuses, 'ins_node'))
 
 
 def main(args=None):

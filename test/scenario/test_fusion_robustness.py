@@ -249,7 +249,7 @@ def test_a_sensor_whose_every_message_is_rejected_is_an_error(tmp_path):
 
 
 def test_a_dvl_lost_for_a_minute_is_an_error_and_comes_back(tmp_path, seeded_baseline):
-    """Every DVL message invalid from 40 to 100 s: ERROR while it lasts, said when it ends."""
+    """Every DVL message invalid from 40 to 100 s: WARN, then ERROR while it lasts, and OK."""
     def wild(topic, t, msg):
         if topic == '/dvl/twist' and 40.0 <= t < 100.0:
             msg = copy.deepcopy(msg)
@@ -258,8 +258,9 @@ def test_a_dvl_lost_for_a_minute_is_an_error_and_comes_back(tmp_path, seeded_bas
     rewrite(tmp_path / 'in', wild)
     summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), init_from_truth=True)
     events = [(e['level'], round(e['t_s'])) for e in summary['events'] if e['sensor'] == 'dvl']
-    assert events[0][0] == 2 and 40 <= events[0][1] <= 50, events
-    assert events[1][0] == 0 and 100 <= events[1][1] <= 105, events
+    assert events[0] == (1, 40), events  # the first unusable message
+    assert events[1][0] == 2 and 40 <= events[1][1] <= 50, events
+    assert events[2][0] == 0 and 100 <= events[2][1] <= 105, events
     assert recovered(track(tmp_path / 'out'), seeded_baseline[1], 100.0)
 
 

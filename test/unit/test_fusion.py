@@ -8,7 +8,7 @@ import pytest
 
 from model_aided_nav.core import eskf, frames, strapdown
 from model_aided_nav.core.fusion import Fusion, FusionConfig
-from model_aided_nav.core.types import DepthSample, ImuSample, VelocitySample
+from model_aided_nav.core.types import OK, WARN, DepthSample, ImuSample, VelocitySample
 
 LAT = math.radians(59.5)
 DEG = math.pi / 180.0
@@ -382,3 +382,42 @@ def test_a_late_measurement_that_knows_far_more_than_the_filter_re_runs_the_hist
     np.testing.assert_allclose(transported.nominal.nav, replayed.nominal.nav, rtol=0,
                                atol=1e-12)
     np.testing.assert_allclose(transported.P, replayed.P, rtol=1e-9, atol=1e-15)
+
+
+def test_unusable_imu_samples_and_a_gap_warn_and_are_logged_once_per_episode():
+    """100 NaN samples among good ones left ``fusion: imu`` OK and logged nothing."""
+    import msg_adapters as ad
+    from model_aided_nav.ingest import Ingest
+    from model_aided_nav.settings import NavConfig
+
+    kit = ad.bag_kit()
+    fusion = started()
+    ingest = Ingest(fusion, NavConfig())
+
+    def imu(t, nan=False):
+        msg = ad.imu_to_msg(kit, level_imu(t), 'imu')
+        if nan:
+            msg.angular_velocity.x = float('nan')
+        ingest.handle('imu', msg)
+
+    def status(now):
+        return next(s for s in fusion.health(now) if s.name == 'fusion: imu')
+
+    def imu_events():
+        return [(round(t, 2), level) for t, sensor, level, _ in fusion.events if sensor == 'imu']
+
+    for k in range(1, 301):  # every other sample NaN from 1 s to 3 s
+        imu(0.01 * k, nan=k > 100 and k % 2 == 1)
+    assert fusion.stats['imu'].rejected_invalid == 100
+    assert status(3.0).level == WARN and 'unusable message' in status(3.0).message
+    assert imu_events() == [(1.0, WARN)]  # once for the episode, at the filter's time
+    for k in range(301, 1400):
+        imu(0.01 * k)
+    assert status(fusion.t).level == OK
+    imu(15.99)  # a 2-s gap, bridged (the next sample confirms that the clock moved on)
+    imu(16.0)
+    assert status(fusion.t).level == WARN and '2.0-s gap, bridged' in status(fusion.t).message
+    assert imu_events()[1:] == [(13.99, WARN)]  # where the gap began
+    for k in range(1, 1100):
+        imu(16.0 + 0.01 * k)
+    assert status(fusion.t).level == OK and len(imu_events()) == 2

@@ -163,3 +163,19 @@ def test_monitor_reports_rate_age_timeouts_and_losses():
     assert later['n: fix'].level == STALE
     monitor.seen('dvl', 13.0)
     assert {s.name: s.level for s in monitor.health(13.5)}['n: dvl'] == OK
+
+
+def test_fusion_node_expects_only_the_velocity_its_switch_source_uses():
+    """In auto with a good DVL the model's topic is silent by design: not a WARN."""
+    from model_aided_nav.nodes.fusion_node import velocity_timeouts
+    ground, water = 'aiding/ground_velocity', 'aiding/water_velocity'
+    cases = {None: (5.0, None), 'dvl': (5.0, None), 'kinetic': (None, 5.0),
+             'dvl+dl': (5.0, 5.0), 'none': (None, None)}
+    for source, (g, w) in cases.items():
+        assert velocity_timeouts(source, 5.0) == {ground: g, water: w}, source
+    monitor = InputMonitor('fusion_node', velocity_timeouts('dvl', 5.0))
+    for k in range(100):
+        monitor.seen(ground, 0.1 * k)
+    levels = {s.name: (s.level, s.message) for s in monitor.health(20.0)}
+    assert levels[f'fusion_node: {water}'][0] != WARN
+    assert levels[f'fusion_node: {ground}'] == (WARN, 'timed out')  # the age is a value
