@@ -48,6 +48,37 @@ def test_inspect_reports_rates_latency_and_duplicates(mission, tmp_path):
     assert '/pressure' in report['missing_inputs']
 
 
+def test_inspect_is_a_check_a_bad_stream_fails(tmp_path):
+    """A 30-s IMU gap and NaN samples, fixes stamped backwards: exit 1, each problem named."""
+    path = tmp_path / 'bad'
+    with BagWriter(path) as bag:
+        stamps = [10.0 + 0.01 * i for i in range(300)] + [43.0 + 0.01 * i for i in range(300)]
+        for i, t in enumerate(stamps):
+            msg = ad.imu_to_msg(KIT, ImuSample(t=t, omega_ib_b=np.zeros(3), f_ib_b=np.zeros(3)),
+                                'imu')
+            if 100 <= i < 110:
+                msg.angular_velocity.x = float('nan')
+            bag.write('imu/data_raw', ad.sec_to_ns(t), msg)
+        for k, t in enumerate((20.0, 19.0, 21.0)):  # received in order, the second older
+            bag.write('fix', ad.sec_to_ns(22.0 + k), ad.fix_to_navsat(
+                KIT, FixSample(t=t, lat=1.0, lon=0.2, h=-10.0), 'usbl'))
+    result = run('inspect', path, '--json', tmp_path / 'r.json')
+    assert result.returncode == 1
+    assert '/imu/data_raw: a 30-s gap in its stamps (limit 0.5 s)' in result.stdout
+    assert '/imu/data_raw: 10 messages with a non-finite value (limit 0)' in result.stdout
+    assert '/fix: 1 stamps go backwards' in result.stdout
+    assert result.stderr.strip() == f'model-aided-nav: error: {path}: 3 problems (listed above)'
+    report = json.loads((tmp_path / 'r.json').read_text())
+    imu = report['topics']['/imu/data_raw']
+    assert imu['frame_ids'] == {'imu': 600} and imu['max_gap_s'] == pytest.approx(30.01)
+    # Limits of one's own: the gap allowed, the fixes required and present, pressure not.
+    result = run('inspect', path, '--max-gap', 'imu/data_raw:60', '--max-nan', 'imu/data_raw:10',
+                 '--require', 'pressure')
+    assert result.returncode == 1 and 'gap in its stamps' not in result.stdout
+    assert '/pressure: required, not in the bag' in result.stdout
+    assert run('inspect', path, '--max-gap', 'imu/data_raw').returncode == 1
+
+
 def test_truncated_bag_exits_nonzero_with_one_line(mission):
     data_file = next(mission.glob('*.mcap'))
     data_file.write_bytes(data_file.read_bytes()[:3000])
