@@ -2,10 +2,12 @@
 
 Each tool module exposes ``add_parser(subparsers)`` (which sets ``func``) and raises
 ``ToolError`` (or ``BagError``) for anything the user can fix; those print as one line,
-``model-aided-nav: error: ...``, and exit 1. Usage errors exit 2 (argparse).
+``model-aided-nav: error: ...``, and exit 1. Usage errors exit 2 (argparse). Ctrl-C and
+SIGTERM discard an output being written (no partial bag is left or passed off as complete).
 """
 
 import argparse
+import signal
 import sys
 
 from model_aided_nav.bagio import BagError
@@ -28,9 +30,21 @@ def build_parser():
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM, unwinding like Ctrl-C: a bag being written is discarded, not left behind.
+
+    A ``BaseException``, so that no ``except Exception`` on the way stops it.
+    """
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
 def main(argv=None):
-    """Run a tool; return the process exit code."""
+    """Run a tool; return the process exit code (130 on Ctrl-C, 143 on SIGTERM)."""
     args = build_parser().parse_args(argv)
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args) or 0
     except (ToolError, BagError) as err:
@@ -39,6 +53,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print('model-aided-nav: interrupted', file=sys.stderr)
         return 130
+    except Terminated:
+        print('model-aided-nav: terminated', file=sys.stderr)
+        return 143
 
 
 if __name__ == '__main__':

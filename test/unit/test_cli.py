@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -115,3 +116,18 @@ def test_the_shipped_parameter_file_is_the_generated_one_and_runs(tmp_path):
     done = run('run', root / 'bags' / 'hugin_3min', '--config', shipped, '--out', tmp_path / 'o')
     assert done.returncode == 0, done.stderr
     assert run('config', '--out', shipped).returncode == 1  # exists: not replaced
+
+
+def test_sigterm_during_run_leaves_no_output_and_no_partial_folder(tmp_path):
+    root = Path(__file__).resolve().parents[2]
+    process = subprocess.Popen([str(EXE), 'run', str(root / 'bags' / 'hugin_3min'), '--out',
+                                str(tmp_path / 'out')], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60.0
+    while not list(tmp_path.glob('.out.*.partial')):  # writing has begun
+        assert process.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    process.terminate()
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 143 and 'model-aided-nav: terminated' in err
+    assert list(tmp_path.iterdir()) == []
