@@ -145,8 +145,7 @@ class TimeJumps:
         """Return a status once the node has restarted (none before)."""
         if not self.count:
             return []
-        return [HealthStatus(f'{self.node.get_name()}: time', OK,
-                             f'restarted {self.count}x: {self.reason}',
+        return [HealthStatus(f'{self.node.get_name()}: time', OK, f'restarted: {self.reason}',
                              {'restarts': self.count, 'last_step_back_s': self.last_step_s})]
 
 

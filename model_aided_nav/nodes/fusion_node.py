@@ -210,7 +210,8 @@ class FusionNode(Node):
         statuses = self.monitor.health(seconds(self)) + self.jumps.health()
         if self.internal_errors:
             statuses.append(HealthStatus('fusion_node: internal', ERROR,
-                                            f'{self.internal_errors} messages raised', {}))
+                                         'messages raised an internal error',
+                                         {'internal_errors': self.internal_errors}))
         return statuses
 
     def report_when_not_navigating(self):

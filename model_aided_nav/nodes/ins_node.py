@@ -190,7 +190,7 @@ class InsNode(Node):
         else:
             timeout = self.config.ros.fused_timeout_s
             level, message = (OK, 'following fusion') if free <= timeout else \
-                (WARN, f'free-inertial for {free:.1f} s')
+                (WARN, 'free-inertial: no fused state')  # for how long: free_inertial_s
             status = HealthStatus('ins_node: predictor', level, message, {
                 'free_inertial_s': free, 'imu_rejected': self.predictor.rejected,
                 'imu_superseded': self.predictor.superseded,
