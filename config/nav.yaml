@@ -31,6 +31,13 @@
       # the point a log's truth (sim/ground_truth) refers to, in base_link (FLU): for
       # --init-from-truth and evaluation [m]
       truth_translation_m: [0.0, 0.0, 0.0]
+      # REP-105 map frame of the fused solution (nav/odometry, nav/current); default map, or
+      # map_ned
+      map_frame: ~
+      # REP-105 odom frame of ins/odometry (continuous); default odom, or odom_ned
+      odom_frame: ~
+      # the body frame of every output; default base_link, or base_link_frd
+      base_link_frame: ~
     init:
       # one of ['fix', 'parameter']
       position: "fix"
@@ -385,6 +392,9 @@
       # a longer IMU gap drops the state until the next fused one (fusion_node drops its own
       # beyond imu.max_bridge_s) [s]; range [0.01, inf]; ins_node
       max_gap_s: 120.0
+      # map -> odom and odom -> base_link on /tf at every IMU sample (needs tf2_msgs: a full ROS
+      # install); ins_node
+      publish_tf: true
       # diagnostics only [s]; range [0.01, inf]; aiding_switch_node
       dvl_timeout_s: 5.0
       # diagnostics only [s]; range [0.01, inf]; aiding_switch_node

@@ -7,7 +7,8 @@ publishes the pairs; ``run`` writes them to a bag, so both produce the same stre
 """
 
 import msg_adapters as ad
-from model_aided_nav.core import earth
+from model_aided_nav import topics
+from model_aided_nav.core import earth, frames
 from model_aided_nav.core.types import FixSample, VelocitySample
 
 FAST_TOPICS = ('nav/odometry', 'nav/fix')
@@ -18,9 +19,15 @@ TOPICS = FAST_TOPICS + SLOW_TOPICS
 class NavOutputs:
     """Due output messages of a ``Fusion`` at ``rates`` = (fast, slow) in Hz."""
 
-    def __init__(self, kit, fusion, interfaces, datum=None, rates=(10.0, 1.0), extra_health=()):
-        self.kit, self.fusion, self.datum = kit, fusion, datum
-        self.convention = ad.get_convention(interfaces.output_convention)
+    def __init__(self, kit, fusion, interfaces, datum=None, rates=(10.0, 1.0), extra_health=(),
+                 tf=False):
+        """Set up; ``tf``: a ``/tf`` message with each ``nav/odometry``, map -> base_link.
+
+        That is ``run``'s bag (offline there is no odom frame); the nodes' ``/tf`` is
+        ins_node's, map -> odom -> base_link.
+        """
+        self.kit, self.fusion, self.datum, self.tf = kit, fusion, datum, tf
+        self.convention = interfaces.convention()
         self.periods = (1.0 / rates[0], 1.0 / rates[1])
         self.next = [None, None]
         self.extra_health = extra_health
@@ -53,11 +60,17 @@ class NavOutputs:
         """Build the odometry and geodetic fix messages of the estimate."""
         kit, f, conv = self.kit, self.fusion, self.convention
         lat, lon, h, _, pose = f.base_link()
-        return [
-            ('nav/odometry', ad.nav_solution_to_odometry(kit, f.solution(self.datum), conv)),
+        solution = f.solution(self.datum)
+        out = [
+            ('nav/odometry', ad.nav_solution_to_odometry(kit, solution, conv)),
             ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=lat, lon=lon, h=h,
-                                                        cov_ned=pose[:3, :3]), 'base_link')),
+                                                        cov_ned=pose[:3, :3]),
+                                      conv.body_frame)),
         ]
+        if self.tf:
+            out.append((topics.TF[0], ad.tf_message(kit, [ad.map_to_base(
+                kit, t, frames.quat_to_rotmat(solution.q_n_b), solution.p_n, conv)])))
+        return out
 
     def slow(self, t):
         """Build the current, IMU bias and diagnostics messages."""

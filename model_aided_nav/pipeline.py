@@ -180,8 +180,9 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                                                              else ())
             for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
+            out.add_topic(*topics.TF)
             kit = ad.bag_kit(out.typestore)
-            nav_outputs = outputs.NavOutputs(kit, fusion, config.interfaces, datum)
+            nav_outputs = outputs.NavOutputs(kit, fusion, config.interfaces, datum, tf=True)
             model = None
             if model_io is vehicle_io:
                 model = vehicle_io.VehicleModelIO(

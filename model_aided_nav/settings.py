@@ -25,6 +25,7 @@ import os
 from pathlib import Path
 from typing import Literal, Optional
 
+import msg_adapters as ad
 from model_aided_nav.core import earth
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
 from model_aided_nav.core.fusion import FusionConfig
@@ -54,6 +55,17 @@ class Interfaces:
     truth_translation_m: tuple[float, float, float] = param(
         (0.0, 0.0, 0.0), unit='m', doc="the point a log's truth (sim/ground_truth) refers "
         'to, in base_link (FLU): for --init-from-truth and evaluation')
+    map_frame: Optional[str] = param(None, doc='REP-105 map frame of the fused solution '
+                                     '(nav/odometry, nav/current); default map, or map_ned')
+    odom_frame: Optional[str] = param(None, doc='REP-105 odom frame of ins/odometry '
+                                      '(continuous); default odom, or odom_ned')
+    base_link_frame: Optional[str] = param(None, doc='the body frame of every output; '
+                                           'default base_link, or base_link_frd')
+
+    def convention(self):
+        """Return the outputs' ``msg_adapters`` convention, with this vehicle's frame names."""
+        return ad.get_convention(self.output_convention).with_frames(
+            self.map_frame, self.odom_frame, self.base_link_frame)
 
     def datum(self):
         """Return the configured map origin as an ``earth.Datum``, or None."""

@@ -35,7 +35,7 @@ class SurgeIO:
         spec = FeatureSpec.of_vehicle(vehicle, self.net.metadata['propeller_gain'])
         self.core = SurgeEstimator(self.net, spec, config)
         self.joints = joint_map(vehicle)
-        self.convention = conv = ad.get_convention(interfaces.output_convention)
+        self.convention = conv = interfaces.convention()
         self.frame_id = conv.body_frame
         self.invalid = dict.fromkeys(INPUTS, 0)
         self.last_error = ''

@@ -39,6 +39,7 @@ TRUTH = {
 CONTRACT = {**INPUTS, **OUTPUTS, **TRUTH}
 
 CLOCK = ('/clock', 'rosgraph_msgs/msg/Clock')
+TF = ('/tf', 'tf2_msgs/msg/TFMessage')  # ins_node's map->odom->base_link; run's map->base_link
 
 
 def resolve(name):

@@ -32,7 +32,7 @@ class VehicleModelIO:
         self.kit = kit
         self.core = ModelVelocity(vehicle, config)
         self.joints = joint_map(vehicle)
-        self.convention = conv = ad.get_convention(interfaces.output_convention)
+        self.convention = conv = interfaces.convention()
         self.frame_id = conv.body_frame
         self.invalid = {topic: 0 for topic in INPUTS}
         self.last_error = ''

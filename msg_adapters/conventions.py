@@ -1,10 +1,12 @@
 """Frame conventions of ROS messages, and the flips between them and the core (NED/FRD).
 
-``enu`` is REP-103/REP-105: world frame ``map`` in ENU, body ``base_link`` in FLU. ``ned`` keeps
-the core's NED/FRD axes and names the frames ``map_ned`` and ``base_link_frd``. An input stream's
-body convention is given as ``flu`` or ``frd``, which select the same two conventions.
+``enu`` is REP-103/REP-105: world frames ``map`` and ``odom`` in ENU, body ``base_link`` in FLU.
+``ned`` keeps the core's NED/FRD axes and names the frames ``map_ned``, ``odom_ned`` and
+``base_link_frd``. An input stream's body convention is given as ``flu`` or ``frd``, which
+select the same two conventions. ``with_frames`` renames the frames (a vehicle's own names).
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,14 +23,21 @@ class Convention:
     """
 
     name: str
-    world_frame: str
+    world_frame: str  # the map frame
     body_frame: str
     R_world: np.ndarray
     R_body: np.ndarray
+    odom_frame: str
+
+    def with_frames(self, map_frame=None, odom_frame=None, base_link_frame=None):
+        """Return this convention with the frames named so (None: the name it has)."""
+        return dataclasses.replace(self, world_frame=map_frame or self.world_frame,
+                                   odom_frame=odom_frame or self.odom_frame,
+                                   body_frame=base_link_frame or self.body_frame)
 
 
-ENU = Convention('enu', 'map', 'base_link', R_ENU_NED, R_FLU_FRD)
-NED = Convention('ned', 'map_ned', 'base_link_frd', np.eye(3), np.eye(3))
+ENU = Convention('enu', 'map', 'base_link', R_ENU_NED, R_FLU_FRD, 'odom')
+NED = Convention('ned', 'map_ned', 'base_link_frd', np.eye(3), np.eye(3), 'odom_ned')
 
 _BY_NAME = {'enu': ENU, 'flu': ENU, 'ned': NED, 'frd': NED}
 

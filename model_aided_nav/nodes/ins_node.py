@@ -1,4 +1,4 @@
-"""ins_node: the IMU-rate output predictor (DESIGN §5, as PX4 EKF2's).
+"""ins_node: the IMU-rate output predictor (DESIGN §5, as PX4 EKF2's), in REP-105's odom frame.
 
 Subscribes ``imu/data_raw`` and fusion_node's ``nav/odometry``, ``nav/fix`` and
 ``nav/imu_bias/*``; publishes ``ins/odometry`` at every IMU sample. A fused state is the pair
@@ -7,17 +7,26 @@ geodetic position from the second); on each, ``core.predictor`` restarts from it
 re-integrates its buffered IMU samples. If fused states stop, it keeps publishing a
 free-inertial solution and says so in ``diagnostics``; before the first one it publishes
 nothing and says it is waiting.
+
+``ins/odometry`` is in ``odom`` (``interfaces.odom_frame``): continuous, the jumps of the
+predicted pose at each fused state taken into ``map -> odom`` instead (``core.odom``), as
+robot_localization's two filters publish them. ``nav/odometry`` stays the fused solution in
+``map``. With tf2_msgs installed (a full ROS install) both ``map -> odom`` and
+``odom -> base_link`` go on ``/tf`` at every IMU sample (``ros.publish_tf``).
 """
 
 from dataclasses import dataclass
 
+import numpy as np
 from rclpy.node import Node
 
 import msg_adapters as ad
+from msg_adapters.common import rotated
 from model_aided_nav import topics
-from model_aided_nav.core import strapdown
+from model_aided_nav.core import frames, strapdown
 from model_aided_nav.core.config import param
 from model_aided_nav.core.fusion import ImuNoise
+from model_aided_nav.core.odom import OdomFrame
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.ingest import imu_reader
@@ -45,6 +54,8 @@ class InsRos(NodeRos):
     max_gap_s: float = param(120.0, unit='s', lo=0.01,
                              doc='a longer IMU gap drops the state until the next fused one '
                                  '(fusion_node drops its own beyond imu.max_bridge_s)')
+    publish_tf: bool = param(True, doc='map -> odom and odom -> base_link on /tf at every IMU '
+                             'sample (needs tf2_msgs: a full ROS install)')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,7 +87,7 @@ class InsNode(Node):
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
-        self.convention = ad.get_convention(config.interfaces.output_convention)
+        self.convention = config.interfaces.convention()
         self.read_imu = imu_reader(config.interfaces, config.fusion.imu)
         self._start()
         self.rejected = 0
@@ -89,13 +100,23 @@ class InsNode(Node):
             self.kit.cls(topics.OUTPUTS['ins/odometry']), 'ins/odometry', ros.output_depth)
         self.diagnostics_pub = self.create_publisher(
             self.kit.cls(topics.OUTPUTS['diagnostics']), 'diagnostics', ros.output_depth)
+        self.tf_pub = None
+        if ros.publish_tf and ad.tf_available():
+            self.tf_pub = self.create_publisher(self.kit.cls('tf2_msgs/msg/TFMessage'), '/tf',
+                                                ros.output_depth)
+        elif ros.publish_tf:
+            self.get_logger().warning(
+                'tf2_msgs is not in this environment: nothing on /tf (ins/odometry is in '
+                f'{self.convention.odom_frame}, nav/odometry in {self.convention.world_frame})')
         self.create_timer(1.0 / ros.status_rate_hz, self.publish_diagnostics)
         if subscribe:
             self._subscribe(input_qos(ros.input_reliability == 'reliable', ros.input_depth))
 
     def _start(self):
         """Build the predictor, the fused state being collected and the biases."""
-        self.encode_odometry = ad.OdometryEncoder(self.convention.name)
+        self.encode_odometry = ad.OdometryEncoder(self.convention,
+                                                  world_frame=self.convention.odom_frame)
+        self.odom = OdomFrame()  # map -> odom: the jumps at the fused states
         ros = self.config.ros
         self.predictor = OutputPredictor(ros.buffer_s, jump_s=ros.imu_timeout_s,
                                          max_gap_s=ros.max_gap_s, rate_hz=ros.imu_rate_hz,
@@ -159,10 +180,21 @@ class InsNode(Node):
             del self.fused[old]  # a partner that never came
         nav = ad.nav_solution_from_odometry(parts['nav/odometry'], self.convention.name)
         fix = ad.fix_from_navsat(parts['nav/fix'])
-        self.encode_odometry.hold(nav.P_pose, nav.P_v_n, nav.P_omega_b)
+        before = self._pose() if self.predictor.ready else None
         self.predictor.reset(nav.t, strapdown.NavState.from_arrays(
             fix.lat, fix.lon, fix.h, nav.v_eb_n, nav.q_n_b), self.biases['nav/imu_bias/gyro'],
             self.biases['nav/imu_bias/accel'], nav.p_n)
+        if before is not None:
+            self.odom.jump(before, self._pose())
+        R_om = np.array(self.odom.R).T  # map axes into odom's
+        self.encode_odometry.hold(rotated(np.kron(np.eye(2), R_om), nav.P_pose),
+                                  rotated(R_om, nav.P_v_n), nav.P_omega_b)
+
+    def _pose(self):
+        """Return the predictor's map pose: (R_n_b, p_n) as nested floats."""
+        nav = self.predictor.nav
+        return frames.quat_to_rotmat_floats(nav.qx, nav.qy, nav.qz, nav.qw), \
+            self.predictor.p_map_n()
 
     def guarded(self, topic, handler, *args):
         """Run a callback body; a bad message or a defect costs that message, not the node."""
@@ -176,9 +208,20 @@ class InsNode(Node):
                                     throttle_duration_sec=10.0)
 
     def odometry(self):
-        """Return ``ins/odometry`` (CDR bytes) of the predictor, with the last fused covariance."""
-        p = self.predictor
-        return self.encode_odometry.encode(p.t, p.p_map_n(), p.nav, p.omega_eb_b())
+        """Return ``ins/odometry`` (CDR bytes, in odom) with the last fused covariance.
+
+        Also publishes ``/tf`` when it can.
+        """
+        p, nav = self.predictor, self.predictor.nav
+        R_o_b, p_o = self.odom.odom_pose(*self._pose())
+        vn, ve, vd = self.odom.odom_vector((nav.vn, nav.ve, nav.vd))
+        qx, qy, qz, qw = frames.rotmat_to_quat_floats(R_o_b)
+        in_odom = nav._replace(vn=vn, ve=ve, vd=vd, qx=qx, qy=qy, qz=qz, qw=qw)
+        if self.tf_pub is not None:
+            self.tf_pub.publish(ad.tf_message(self.kit, (
+                ad.map_to_odom(self.kit, p.t, self.odom.R, self.odom.t, self.convention),
+                ad.odom_to_base(self.kit, p.t, R_o_b, p_o, self.convention))))
+        return self.encode_odometry.encode(p.t, p_o, in_odom, p.omega_eb_b())
 
     def publish_diagnostics(self):
         """Predictor state (fused / free-inertial / waiting) and the inputs' arrival."""

@@ -62,3 +62,52 @@ def test_ins_node_waits_then_runs_free_inertial(ros_context):
         assert abs(last.t - 104.0) < 1e-6
         # 2.51 s at 1 m/s north from north 10 m, east 20 m (NED, the core's frame).
         assert abs(last.p_n[0] - (10.0 + 2.51)) < 0.01 and abs(last.p_n[1] - 20.0) < 0.01
+
+
+def test_ins_odometry_is_in_odom_and_does_not_jump_at_a_correction(ros_context):
+    """REP-105: the fused state's correction goes into map -> odom, not into ins/odometry."""
+    from rclpy.serialization import deserialize_message
+    kit = ad.rclpy_kit()
+    node = InsNode(context=ros_context, subscribe=False)
+    sent = []
+    node.odometry_pub.publish = sent.append  # the CDR bytes ins_node publishes
+    odometry_cls = kit.cls(topics.OUTPUTS['ins/odometry'])
+    try:
+        def imu(t):
+            node.on_imu(ad.imu_to_msg(kit, ImuSample(t=t, omega_ib_b=np.zeros(3),
+                                                     f_ib_b=np.array([0.0, 0.0, -9.81])), 'imu'))
+
+        def fused(t, p_n, yaw_deg):
+            nav = NavSolution(t=t, p_n=np.array(p_n), v_eb_n=np.array([1.0, 0.0, 0.0]),
+                              q_n_b=frames.euler_to_quat(0, 0, math.radians(yaw_deg)),
+                              omega_eb_b=np.zeros(3), P_pose=np.eye(6), P_v_n=np.eye(3),
+                              P_omega_b=np.eye(3))
+            node.on_fused('nav/odometry', ad.nav_solution_to_odometry(kit, nav))
+            north = (p_n[0] - 10.0) / 6371e3  # the fix's latitude goes with p_n
+            node.on_fused('nav/fix', ad.fix_to_navsat(kit, FixSample(
+                t=t, lat=LAT + north, lon=LON + (p_n[1] - 20.0) / (6371e3 * math.cos(LAT)),
+                h=-p_n[2], cov_ned=np.eye(3)), 'base_link'))
+
+        for k in range(50):
+            imu(100.0 + 0.01 * k)
+        fused(100.49, [10.0, 20.0, 5.0], 0.0)
+        for k in range(50, 100):
+            imu(100.0 + 0.01 * k)
+        # At 100.99 the filter moves the vehicle 0.5 m north, 0.3 m east and turns it 1 deg.
+        fused(100.99, [10.5 + 0.5, 20.3, 5.0], 1.0)
+        for k in range(100, 150):
+            imu(100.0 + 0.01 * k)
+    finally:
+        node.destroy_node()
+    msgs = [deserialize_message(raw, odometry_cls) for raw in sent]
+    assert {m.header.frame_id for m in msgs} == {'odom'}
+    assert {m.child_frame_id for m in msgs} == {'base_link'}
+    p = np.array([ad.nav_solution_from_odometry(m).p_n for m in msgs])
+    steps = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    assert len(msgs) == 100 and steps.max() < 0.0101, steps.max()  # 1 cm a sample, no jump
+    # odom went on without the correction, 1 m/s north from (10, 20) for 1 s ...
+    assert np.allclose(p[-1], [11.0, 20.0, 5.0], atol=0.02), p[-1]
+    # ... and map -> odom took it: R_mo p_odom + t is the corrected pose, 0.5 s on from it.
+    assert node.odom.jumps == 1
+    in_map = np.array(node.odom.R) @ p[-1] + np.array(node.odom.t)
+    assert np.allclose(in_map, [11.5, 20.3, 5.0], atol=0.02), in_map

@@ -63,11 +63,21 @@ def test_nodes_over_dds_match_the_offline_pipeline(offline, live):
     superseded = max(int(p.get('imu_superseded', 0)) for p in predictor)
     assert len(expected - set(ins)) == superseded, \
         f'ins/odometry missed {len(expected - set(ins))} IMU samples, {superseded} superseded'
-    # It follows the fused solution: between fused states it differs by the corrections
-    # applied since (a fix moves the estimate by decimetres), not by drift.
-    settled = [t for t in common if t in ins and t - first_fused > 60e9]
-    near = np.array([np.linalg.norm(np.subtract(ins[t], nav[t])) for t in settled])
-    assert np.median(near) < 0.01 and near.max() < 0.5, np.percentile(near, [50, 99, 100])
+    # In odom (REP-105) it is continuous: the corrections a fix makes (decimetres) went into
+    # map -> odom, so from one IMU sample to the next it moves as the vehicle (1.5 m/s).
+    stamps = sorted(ins)
+    steps = np.array([np.linalg.norm(np.subtract(ins[b], ins[a])) / ((b - a) * 1e-9)
+                      for a, b in zip(stamps, stamps[1:], strict=False)])
+    assert steps.max() < 3.0, f'ins/odometry jumped: {steps.max():.2f} m/s'
+    # It follows the fused solution: the body-frame velocity is the same in odom and map.
+    twist = {ad.stamp_to_ns(m.header.stamp): m.twist.twist.linear
+             for m in live['recorder'].messages('ins/odometry')}
+    fused = {ad.stamp_to_ns(m.header.stamp): m.twist.twist.linear
+             for m in live['recorder'].messages('nav/odometry')}
+    settled = [t for t in common if t in twist and t - first_fused > 60e9]
+    near = np.array([np.linalg.norm([twist[t].x - fused[t].x, twist[t].y - fused[t].y,
+                                     twist[t].z - fused[t].z]) for t in settled])
+    assert np.median(near) < 0.005 and near.max() < 0.1, np.percentile(near, [50, 99, 100])
 
     # Every IMU sample was played, and fusion_node applied as many as the offline run.
     assert f"/imu/data_raw {len(live['imu_stamps'])}" in ' '.join(live['played'].split())

@@ -405,3 +405,40 @@ def test_bias_vectors_flip_to_flu(kit):
 def test_stamps_round_trip_negative_and_large(kit):
     for ns in (0, 1, -1, 1_765_432_100_123_456_789):
         assert ad.stamp_to_ns(kit.time(ns)) == ns
+
+
+@pytest.mark.parametrize('convention', ['enu', 'ned'])
+def test_map_odom_and_odom_base_transforms_compose_to_the_map_pose(convention):
+    """The /tf chain map -> odom -> base_link is the map pose, in either convention's axes."""
+    from model_aided_nav.core.odom import OdomFrame
+    kit = ad.bag_kit()
+    conv = ad.get_convention(convention)
+    odom = OdomFrame()
+    R_b, p_b = frames.euler_to_rotmat(0.02, -0.01, 0.7), np.array([100.0, -40.0, 25.0])
+    R_a = R_b @ frames.euler_to_rotmat(0.001, 0.0, 0.02)
+    p_a = p_b + np.array([0.4, -0.3, 0.05])
+    odom.jump((R_b.tolist(), p_b.tolist()), (R_a.tolist(), p_a.tolist()))
+    R_o, p_o = odom.odom_pose(R_a.tolist(), p_a.tolist())
+
+    def matrix(tr):
+        q = tr.transform.rotation
+        T = np.eye(4)
+        T[:3, :3] = frames.quat_to_rotmat(np.array([q.x, q.y, q.z, q.w]))
+        v = tr.transform.translation
+        T[:3, 3] = [v.x, v.y, v.z]
+        return T
+    mo = ad.map_to_odom(kit, 5.0, odom.R, odom.t, conv)
+    ob = ad.odom_to_base(kit, 5.0, R_o, p_o, conv)
+    mb = ad.map_to_base(kit, 5.0, R_a, p_a, conv)
+    assert (mo.header.frame_id, mo.child_frame_id) == (conv.world_frame, conv.odom_frame)
+    assert (ob.header.frame_id, ob.child_frame_id) == (conv.odom_frame, conv.body_frame)
+    assert np.allclose(matrix(mo) @ matrix(ob), matrix(mb), atol=1e-9)
+    # map -> base_link is the Odometry message's pose, axes and all.
+    nav = NavSolution(t=5.0, p_n=p_a, v_eb_n=np.zeros(3), q_n_b=frames.rotmat_to_quat(R_a),
+                      omega_eb_b=np.zeros(3))
+    pose = ad.nav_solution_to_odometry(kit, nav, conv).pose.pose
+    q = pose.orientation
+    assert np.allclose(matrix(mb)[:3, 3], [pose.position.x, pose.position.y, pose.position.z])
+    assert np.allclose(matrix(mb)[:3, :3], frames.quat_to_rotmat(np.array([q.x, q.y, q.z, q.w])))
+    message = ad.tf_message(kit, [mo, ob])
+    assert message.__msgtype__ == 'tf2_msgs/msg/TFMessage' and len(message.transforms) == 2

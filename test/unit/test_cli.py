@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagWriter
+from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core.types import DepthSample, FixSample, ImuSample
 
 KIT = ad.bag_kit()
@@ -116,6 +116,18 @@ def test_the_shipped_parameter_file_is_the_generated_one_and_runs(tmp_path):
     done = run('run', root / 'bags' / 'hugin_3min', '--config', shipped, '--out', tmp_path / 'o')
     assert done.returncode == 0, done.stderr
     assert run('config', '--out', shipped).returncode == 1  # exists: not replaced
+    # The output bag carries /tf (map -> base_link, offline) for RViz or Foxglove: the pose of
+    # each nav/odometry, at its stamp.
+    with BagReader(tmp_path / 'o') as bag:
+        poses = {ad.stamp_to_ns(r.msg.header.stamp): r.msg.pose.pose
+                 for r in bag.records(['nav/odometry'])}
+        tf = [r.msg.transforms for r in bag.records(['tf'])]
+    assert len(tf) == len(poses) > 1000 and all(len(t) == 1 for t in tf)
+    for (transform,) in tf:
+        pose = poses[ad.stamp_to_ns(transform.header.stamp)]
+        assert (transform.header.frame_id, transform.child_frame_id) == ('map', 'base_link')
+        assert transform.transform.translation.x == pose.position.x
+        assert transform.transform.rotation.w == pytest.approx(pose.orientation.w, abs=1e-12)
 
 
 def test_sigterm_during_run_leaves_no_output_and_no_partial_folder(tmp_path):
