@@ -20,6 +20,7 @@ from model_aided_nav.core.mounting import Mounting
 from model_aided_nav.core.switch import MODES
 from model_aided_nav.core.types import OK
 from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
+from model_aided_nav.tf_mountings import with_tf_mountings
 
 ALWAYS = {'imu', 'depth', 'fix', 'heading', 'actuators'}  # whatever the aiding mode
 OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
@@ -123,10 +124,13 @@ def truth_at_imu(odometry, fix, config):
 
 
 def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_truth=False,
-                init_error=None, seed=0, progress=None):
+                init_error=None, seed=0, progress=None, given=None):
     """Run the fusion on a bag; write the node graph's outputs (and the bag's truth) to a bag.
 
-    Returns a summary dict (message counts, rejections, whether the start was seeded).
+    ``given``: the keys the navigation YAML set (``settings.given_keys``): the mountings it
+    does not give are taken from the bag's ``/tf_static`` (``tf_mountings``); None: the
+    config's mountings stand. Returns a summary dict (message counts, rejections, whether the
+    start was seeded, the mountings taken from /tf_static).
     """
     if aiding not in MODES:
         raise ValueError(f'--aiding must be one of {", ".join(MODES)}, got {aiding!r}')
@@ -136,9 +140,11 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     model_io = {'kinetic': vehicle_io, 'dl': surge_io}.get(source)
     used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
         {'model'} if model_io else set())
-    fusion = Fusion(config.fusion)
     inputs, wanted = bag_topics()  # records() checks every type
     with BagReader(bag_path) as bag:
+        config, from_tf = (config, {}) if given is None else \
+            with_tf_mountings(bag, config, given)
+        fusion = Fusion(config.fusion)
         # The graph runs its own model source; model outputs recorded in the bag are not read.
         produced = {vehicle_io.OUTPUT, surge_io.OUTPUT} if model_io else set()
         required = {'imu/data_raw'} | ({'actuators/joint_states'} if model_io else set())
@@ -169,7 +175,9 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                   'model_aided_nav.truth_translation_m': ','.join(
                       repr(v) for v in config.interfaces.truth_translation_m),
                   'model_aided_nav.outages': ';'.join(f'{o.sensor}:{o.start_s}:{o.end_s}'
-                                                      for o in outages)}
+                                                      for o in outages),
+                  'model_aided_nav.mountings_from_tf': ','.join(
+                      f'{sensor}:{frame}' for sensor, frame in from_tf.items())}
         for key in ('model_aided_nav.datum', 'model_aided_nav.scenario'):
             if key in bag.custom_data:
                 custom[key] = bag.custom_data[key]
@@ -254,5 +262,5 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             'vehicle_model': model.health() if model_io is vehicle_io else None,
             'surge_estimator': model.health() if model_io is surge_io else None,
             'switch': {**switch.core.counts, 'invalid': sum(switch.invalid.values())},
-            'seeded_from_truth': bool(init_from_truth),
+            'seeded_from_truth': bool(init_from_truth), 'mountings_from_tf': from_tf,
             'stats': {k: v.counts() for k, v in fusion.stats.items() if v.received}}

@@ -127,22 +127,47 @@ def _with_files_resolved(data, folder):
     return data
 
 
-def load_nav_config(paths=None):
-    """Load navigation YAMLs or ROS parameter files, merged in order (defaults without one).
-
-    ``paths`` is one path or a list: each file overlays the ones before it, key by key, as
-    a vehicle's file and a mission's changes would. ``ConfigError`` names the file and the key.
-    """
-    if paths is None:
-        return NavConfig()
-    paths = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
+def _merged(paths):
+    """Return the navigation mapping of YAMLs or ROS parameter files, merged in order."""
     merged = {}
     for path in paths:
         data = ros_parameters(read_yaml(path)) or {}
         if not isinstance(data, dict):
             raise ConfigError(f'{path}: expected a mapping of navigation keys')
         merged = merge(merged, _with_files_resolved(data, Path(path).resolve().parent))
+    return merged
+
+
+def _paths(paths):
+    return [] if paths is None else [paths] if isinstance(paths, (str, os.PathLike)) \
+        else list(paths)
+
+
+def load_nav_config(paths=None):
+    """Load navigation YAMLs or ROS parameter files, merged in order (defaults without one).
+
+    ``paths`` is one path or a list: each file overlays the ones before it, key by key, as
+    a vehicle's file and a mission's changes would. ``ConfigError`` names the file and the key.
+    """
+    paths = _paths(paths)
+    if not paths:
+        return NavConfig()
+    merged = _merged(paths)
     try:
         return from_mapping(NavConfig, merged)
     except ConfigError as err:
         raise ConfigError(f'{" + ".join(str(p) for p in paths)}: {err}') from None
+
+
+def given_keys(paths=None):
+    """Return the dotted keys the files set (``fusion.dvl.mounting.translation_m``, …).
+
+    What a file states wins over what a bag states (``tf_mountings``).
+    """
+    def walk(mapping, prefix=''):
+        for key, value in mapping.items():
+            if isinstance(value, dict) and value:
+                yield from walk(value, f'{prefix}{key}.')
+            else:
+                yield prefix + key
+    return frozenset(walk(_merged(_paths(paths))))

@@ -3,7 +3,7 @@
 from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.switch import MODES
 from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import load_nav_config
+from model_aided_nav.settings import given_keys, load_nav_config
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
 
@@ -45,6 +45,9 @@ def add_parser(subparsers):
     parser.add_argument('--init-error', metavar='vel=..,att_deg=..,ba_mg=..,bg_deg_h=..',
                         help='with --init-from-truth: draw the initial error from these 1σ')
     parser.add_argument('--seed', type=int, default=0, help='for --init-error draws')
+    parser.add_argument('--ignore-tf-static', action='store_true',
+                        help="keep the configured mountings where --config gives none (by "
+                             "default those come from the bag's /tf_static)")
     parser.set_defaults(func=run)
 
 
@@ -52,6 +55,7 @@ def run(args):
     """Run and summarize."""
     try:
         config = load_nav_config(args.config)
+        given = None if args.ignore_tf_static else given_keys(args.config)
         outages = [Outage.parse(text) for text in args.outage]
     except (ConfigError, ValueError) as err:
         raise ToolError(str(err)) from None
@@ -62,13 +66,16 @@ def run(args):
     try:
         summary = run_offline(args.bag, args.out, config, aiding=args.aiding, outages=outages,
                               init_from_truth=args.init_from_truth, init_error=init_error,
-                              seed=args.seed, progress=progress.update)
+                              seed=args.seed, progress=progress.update, given=given)
     except ValueError as err:
         raise ToolError(str(err)) from None
     finally:
         progress.close()
     seeded = ' (initial state seeded from truth)' if summary['seeded_from_truth'] else ''
     print(f'{args.out}: aiding {args.aiding}{seeded}')
+    if summary['mountings_from_tf']:
+        print('  mountings from /tf_static: ' + ', '.join(
+            f'{sensor} ({frame})' for sensor, frame in summary['mountings_from_tf'].items()))
     for sensor, s in summary['stats'].items():
         print(f"  {sensor:8} received {s['received']:7d} applied {s['applied']:7d} "
               f"invalid {s['rejected_invalid']:5d} gated {s['rejected_gate']:5d} "

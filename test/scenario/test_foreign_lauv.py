@@ -72,3 +72,36 @@ def test_a_start_half_a_second_off_is_noticed_and_recovered(foreign, tmp_path):
     assert errors.horizontal[after].max() <= 2.0 * normal.horizontal[after].max()
     e, s = errors.error_ned[after, :2], errors.sigma_ned[after, :2]
     assert np.mean(np.sum((e / s) ** 2, axis=1)) / 2.0 <= 2.0
+
+
+def test_mountings_the_yaml_leaves_out_come_from_the_bags_tf_static(foreign, tmp_path):
+    """lauv.yaml without its mountings: /tf_static, by each message's frame_id, gives them.
+
+    The run is then the run with the spec sheet's mountings written out (the same transforms,
+    quaternions rounded to 7 digits in the YAML); a mounting the YAML gives wins.
+    """
+    import yaml
+    from model_aided_nav.settings import given_keys
+    bag = foreign(BAG)
+    data = yaml.safe_load(CONFIG.read_text())
+    for sensor in data['fusion'].values():
+        sensor.pop('mounting', None)
+    data['fusion']['dvl']['mounting'] = {'translation_m': [-0.3, 0.0, -0.1],
+                                         'quaternion_xyzw': [0.0, 0.0, 0.3826834, 0.9238795]}
+    bare = tmp_path / 'bare.yaml'
+    bare.write_text(yaml.safe_dump(data))
+    written = run_offline(bag, tmp_path / 'written', load_nav_config(CONFIG),
+                          given=given_keys(CONFIG))
+    assert written['mountings_from_tf'] == {}  # every one given
+    from_tf = run_offline(bag, tmp_path / 'tf', load_nav_config(bare), given=given_keys(bare))
+    assert from_tf['mountings_from_tf'] == {'imu': 'imu_link', 'depth': 'pressure_link',
+                                            'fix': 'usbl_link', 'heading': 'compass_link'}
+    a, b = track(tmp_path / 'written', bag), track(tmp_path / 'tf', bag)
+    assert len(a.t) == len(b.t) > 1000
+    assert np.abs(a.error_ned - b.error_ned).max() < 1e-3
+    # Without /tf_static (or ignoring it) the bare file's defaults are the REMUS mountings:
+    # the IMU's 0.5-deg yaw is lost, and the run is not the same.
+    ignored = run_offline(bag, tmp_path / 'ignored', load_nav_config(bare))
+    assert ignored['mountings_from_tf'] == {}
+    c = track(tmp_path / 'ignored', bag)
+    assert np.abs(a.error_ned - c.error_ned).max() > 0.01
