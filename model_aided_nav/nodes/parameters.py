@@ -279,9 +279,14 @@ def rcl_arguments(args):
         elif arg == '--':
             in_ros = False
         elif in_ros and arg == '--params-file' and i + 1 < len(args):
-            data = read_yaml(args[i + 1])
-            if not isinstance(data, dict):
-                raise ConfigError(f'{args[i + 1]}: expected a mapping of node sections')
+            try:
+                data = read_yaml(args[i + 1])
+                if not isinstance(data, dict):
+                    raise ConfigError(f'{args[i + 1]}: expected a mapping of node sections')
+            except ConfigError:
+                for copy in copies:  # of the files before this one
+                    os.unlink(copy)
+                raise
             fd, copy = tempfile.mkstemp(prefix='model_aided_nav_', suffix='.yaml')
             with os.fdopen(fd, 'w') as stream:
                 yaml.safe_dump(_for_rcl(data), stream)
