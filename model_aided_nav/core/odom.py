@@ -24,11 +24,20 @@ def _transposed(R):
     return [list(column) for column in zip(*R, strict=True)]
 
 
+def _quat_multiply(a, b):
+    """Hamilton product of xyzw quaternions in floats (``frames.quat_multiply``'s)."""
+    x1, y1, z1, w1 = a
+    x2, y2, z2, w2 = b
+    return (w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2, w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2, w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2)
+
+
 class OdomFrame:
     """``map -> odom`` as (R, t): ``p_map = R p_odom + t``, ``R_map_b = R R_odom_b``."""
 
     def __init__(self):
         self.R, self.t, self.jumps = [list(r) for r in _IDENTITY], [0.0, 0.0, 0.0], 0
+        self._RT, self._q_om = self.R, (0.0, 0.0, 0.0, 1.0)  # odom <- map, for ``odom_state``
 
     def jump(self, before, after):
         """Take a jump of the pose, ``before`` -> ``after`` ((R_n_b, p_n) each), into map -> odom.
@@ -43,10 +52,18 @@ class OdomFrame:
         self.R = frames.quat_to_rotmat_floats(*frames.rotmat_to_quat_floats(R))
         self.t = [a + b for a, b in zip(_apply(J, self.t), t_j, strict=True)]
         self.jumps += 1
+        self._RT = _transposed(self.R)
+        x, y, z, w = frames.rotmat_to_quat_floats(self._RT)
+        self._q_om = (x, y, z, w)
 
-    def odom_vector(self, v_n):
-        """Return a map-resolved vector (a velocity) resolved in odom."""
-        return _apply(_transposed(self.R), v_n)
+    def odom_state(self, q_n_b, p_n, v_n):
+        """Return (q_odom_b xyzw, p_odom, v_odom) of a map attitude, position and velocity.
+
+        ``odom_pose``'s, at every IMU sample: a quaternion product and two rotations.
+        """
+        RT, t = self._RT, self.t
+        d = (p_n[0] - t[0], p_n[1] - t[1], p_n[2] - t[2])
+        return _quat_multiply(self._q_om, q_n_b), _apply(RT, d), _apply(RT, v_n)
 
     def odom_pose(self, R_n_b, p_n):
         """Return ``odom -> base_link`` (R_odom_b, p_odom) of a map pose (R_n_b, p_n)."""

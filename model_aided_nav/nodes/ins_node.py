@@ -213,14 +213,14 @@ class InsNode(Node):
         Also publishes ``/tf`` when it can.
         """
         p, nav = self.predictor, self.predictor.nav
-        R_o_b, p_o = self.odom.odom_pose(*self._pose())
-        vn, ve, vd = self.odom.odom_vector((nav.vn, nav.ve, nav.vd))
-        qx, qy, qz, qw = frames.rotmat_to_quat_floats(R_o_b)
-        in_odom = nav._replace(vn=vn, ve=ve, vd=vd, qx=qx, qy=qy, qz=qz, qw=qw)
+        (qx, qy, qz, qw), p_o, (vn, ve, vd) = self.odom.odom_state(
+            (nav.qx, nav.qy, nav.qz, nav.qw), p.p_map_n(), (nav.vn, nav.ve, nav.vd))
+        in_odom = strapdown.NavState(nav.lat, nav.lon, nav.h, vn, ve, vd, qx, qy, qz, qw)
         if self.tf_pub is not None:
             self.tf_pub.publish(ad.tf_message(self.kit, (
                 ad.map_to_odom(self.kit, p.t, self.odom.R, self.odom.t, self.convention),
-                ad.odom_to_base(self.kit, p.t, R_o_b, p_o, self.convention))))
+                ad.odom_to_base(self.kit, p.t, frames.quat_to_rotmat_floats(qx, qy, qz, qw),
+                                p_o, self.convention))))
         return self.encode_odometry.encode(p.t, p_o, in_odom, p.omega_eb_b())
 
     def publish_diagnostics(self):

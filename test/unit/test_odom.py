@@ -37,6 +37,12 @@ def test_odom_is_continuous_and_map_odom_composes_back_to_map():
         R_o2, p_o2 = odom.odom_pose(R_a.tolist(), p_a.tolist())
         # odom -> base_link does not jump at the fused state ...
         assert np.allclose(R_o, R_o2, atol=1e-9) and np.allclose(p_o, p_o2, atol=1e-9)
+        # ``odom_state`` (the IMU-rate path) says the same as ``odom_pose``
+        q_o, p_s, v_s = odom.odom_state(tuple(frames.rotmat_to_quat(R_a)), p_a.tolist(),
+                                        [1.0, 2.0, 3.0])
+        assert np.allclose(frames.quat_to_rotmat(np.array(q_o)), R_o2, atol=1e-9)
+        assert np.allclose(p_s, p_o2, atol=1e-9)
+        assert np.allclose(v_s, np.array(odom.R).T @ [1.0, 2.0, 3.0], atol=1e-12)
         # ... and map -> odom composed with it is the corrected map pose.
         R, t = np.array(odom.R), np.array(odom.t)
         assert np.allclose(R @ np.array(R_o2), R_a, atol=1e-9)
