@@ -224,6 +224,20 @@ class BagReader:
                 f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
 
 
+_UNFINISHED = set()  # the temporary folders of writers neither closed nor aborted
+
+
+def discard_unfinished():
+    """Remove the folders of bags whose writing was interrupted (Ctrl-C, SIGTERM).
+
+    A signal can land before a ``with BagWriter(...)`` block is entered, where its exit does
+    not run: the tools call this as they stop, so no ``.partial`` folder is left behind.
+    """
+    for folder in list(_UNFINISHED):
+        shutil.rmtree(folder, ignore_errors=True)
+        _UNFINISHED.discard(folder)
+
+
 class BagWriter:
     """Writes a new bag; the bag appears at ``path`` only when the writer closes cleanly.
 
@@ -246,15 +260,21 @@ class BagWriter:
         self.typestore = typestore or jazzy_typestore()
         self._tmpdir = Path(tempfile.mkdtemp(prefix=f'.{self.path.name}.', suffix='.partial',
                                              dir=self.path.parent))
-        self._writer = Writer(self._tmpdir / self.path.name, version=WRITE_VERSION,
-                              storage_plugin=plugins[storage])
-        if compress:
-            if storage != 'mcap':
-                raise BagError(f'{self.path}: compression needs mcap storage')
-            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        for key, value in (custom_data or {}).items():
-            self._writer.set_custom_data(str(key), str(value))
-        self._writer.open()
+        _UNFINISHED.add(self._tmpdir)
+        try:
+            self._writer = Writer(self._tmpdir / self.path.name, version=WRITE_VERSION,
+                                  storage_plugin=plugins[storage])
+            if compress:
+                if storage != 'mcap':
+                    raise BagError(f'{self.path}: compression needs mcap storage')
+                self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+            for key, value in (custom_data or {}).items():
+                self._writer.set_custom_data(str(key), str(value))
+            self._writer.open()
+        except BaseException:  # the folder of a writer that never opened goes too
+            shutil.rmtree(self._tmpdir, ignore_errors=True)
+            _UNFINISHED.discard(self._tmpdir)
+            raise
         self._connections = {}
         self.counts = {}
 
@@ -294,11 +314,13 @@ class BagWriter:
             raise BagError(f'{self.path}: appeared while writing; the new bag was discarded')
         (self._tmpdir / self.path.name).rename(self.path)
         shutil.rmtree(self._tmpdir, ignore_errors=True)
+        _UNFINISHED.discard(self._tmpdir)
 
     def abort(self):
         """Discard everything written."""
         self._writer.abort()
         shutil.rmtree(self._tmpdir, ignore_errors=True)
+        _UNFINISHED.discard(self._tmpdir)
 
 
 def _one_line(err):

@@ -10,7 +10,7 @@ import argparse
 import signal
 import sys
 
-from model_aided_nav.bagio import BagError
+from model_aided_nav.bagio import BagError, discard_unfinished
 from model_aided_nav.tools import bench_tool, config_tool, demo_tool, eval_surge_tool, \
     evaluate_tool, identify_tool, inspect_bag, replay, run_tool, simulate_tool, train_surge_tool
 from model_aided_nav.tools.errors import ToolError
@@ -51,9 +51,11 @@ def main(argv=None):
         print(f'model-aided-nav: error: {err}', file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        discard_unfinished()
         print('model-aided-nav: interrupted', file=sys.stderr)
         return 130
     except Terminated:
+        discard_unfinished()
         print('model-aided-nav: terminated', file=sys.stderr)
         return 143
 
