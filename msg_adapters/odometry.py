@@ -11,6 +11,8 @@ import struct
 import numpy as np
 
 from model_aided_nav.core import frames
+from model_aided_nav.core.frames import apply_floats as _apply, matmul_floats as _matmul, \
+    transposed_floats as _transposed
 from model_aided_nav.core.types import NavSolution
 from msg_adapters import cdr
 from msg_adapters.common import block_diag, covariance, covariance_field, quaternion, \
@@ -113,21 +115,6 @@ class OdometryEncoder:
                          self._pose_cov, struct.pack('<6d', *_apply(R_mb_n, v),
                                                      *_apply(Rb, omega_eb_b)),
                          struct.pack('<36d', *twist)))
-
-
-def _matmul(A, B):
-    """Product of two 3x3 matrices given as nested rows of floats."""
-    return [[a[0] * B[0][j] + a[1] * B[1][j] + a[2] * B[2][j] for j in range(3)] for a in A]
-
-
-def _transposed(R):
-    """Transpose of a 3x3 matrix given as nested rows of floats."""
-    return [list(col) for col in zip(*R, strict=True)]
-
-
-def _apply(R, v):
-    """``R @ v`` of a 3x3 (nested rows) and a 3-sequence, in floats."""
-    return [r[0] * v[0] + r[1] * v[1] + r[2] * v[2] for r in R]
 
 
 def nav_solution_from_odometry(msg, convention='enu'):

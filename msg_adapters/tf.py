@@ -40,17 +40,20 @@ def map_to_odom(kit, t, R, p, convention):
 def odom_to_base(kit, t, R_o_b, p_o, convention):
     """``odom -> base_link`` of an odom pose (R_odom_b FRD in NED, p_odom NED)."""
     conv = get_convention(convention)
-    return _transform(kit, t, conv.odom_frame, conv.body_frame,
-                      conv.R_world @ np.asarray(R_o_b, float) @ conv.R_body,
-                      conv.R_world @ np.asarray(p_o, float))
+    return _to_base(kit, t, conv.odom_frame, R_o_b, p_o, conv)
 
 
 def map_to_base(kit, t, R_n_b, p_n, convention):
     """``map -> base_link`` of a map pose (an offline run, which has no odom frame)."""
     conv = get_convention(convention)
-    return _transform(kit, t, conv.world_frame, conv.body_frame,
-                      conv.R_world @ np.asarray(R_n_b, float) @ conv.R_body,
-                      conv.R_world @ np.asarray(p_n, float))
+    return _to_base(kit, t, conv.world_frame, R_n_b, p_n, conv)
+
+
+def _to_base(kit, t, parent, R_w_b, p_w, conv):
+    """``parent -> base_link`` of a body pose in a world frame (FRD in NED, NED)."""
+    return _transform(kit, t, parent, conv.body_frame,
+                      conv.R_world @ np.asarray(R_w_b, float) @ conv.R_body,
+                      conv.R_world @ np.asarray(p_w, float))
 
 
 def tf_message(kit, transforms):

@@ -118,6 +118,29 @@ def rotmat_to_quat_floats(R):
     return _shepperd(R)
 
 
+def matmul_floats(A, B):
+    """Product of two 3x3 matrices given as nested rows of floats."""
+    return [[a[0] * B[0][j] + a[1] * B[1][j] + a[2] * B[2][j] for j in range(3)] for a in A]
+
+
+def transposed_floats(R):
+    """Transpose of a 3x3 matrix given as nested rows of floats."""
+    return [list(col) for col in zip(*R, strict=True)]
+
+
+def apply_floats(R, v):
+    """``R @ v`` of a 3x3 (nested rows) and a 3-sequence, in floats."""
+    return [r[0] * v[0] + r[1] * v[1] + r[2] * v[2] for r in R]
+
+
+def quat_multiply_floats(a, b):
+    """``quat_multiply`` of two xyzw quaternions given as 4-sequences of floats: a tuple."""
+    x1, y1, z1, w1 = a
+    x2, y2, z2, w2 = b
+    return (w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2, w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2, w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2)
+
+
 def quat_multiply(q1, q2):
     """Hamilton product ``q1 ⊗ q2`` of xyzw quaternions; composes as ``R(q1) @ R(q2)``."""
     q1 = _vectors('q1', q1, 4)
