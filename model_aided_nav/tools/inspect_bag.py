@@ -16,6 +16,7 @@ topic of the wrong type is an error too.
 
 import json
 import math
+from operator import attrgetter
 
 import numpy as np
 
@@ -62,37 +63,40 @@ def _limits(items, option, kind):
     return out
 
 
-def _non_finite(msg):
-    """Say whether a message has a non-finite number outside its header and covariances."""
-    stack = [msg]
-    while stack:
-        value = stack.pop()
-        if isinstance(value, float):
-            if not math.isfinite(value):
-                return True
-        elif isinstance(value, np.ndarray):
-            if value.dtype.kind == 'f' and not np.isfinite(value).all():
-                return True
-        elif hasattr(value, '__dataclass_fields__'):
-            stack += [getattr(value, name) for name in value.__dataclass_fields__
-                      if name not in HEADER and 'covariance' not in name]
-    return False
+def _fields(msg):
+    """Return the dotted paths of a message's numbers and of its covariances, apart.
 
-
-def _covariance_kinds(msg):
-    """{covariance field: 'given', '-1' (not provided) or 'zeros' (unknown)} of a message."""
-    out, stack = {}, [('', msg)]
+    Numbers: float and numeric-array fields outside the header and the covariances. A message
+    type's fields are the same in every message, so a topic walks them once.
+    """
+    numbers, covariances, stack = [], [], [('', msg)]
     while stack:
         prefix, value = stack.pop()
-        if hasattr(value, '__dataclass_fields__'):
-            for name in value.__dataclass_fields__:
-                field = getattr(value, name)
-                if 'covariance' in name and isinstance(field, np.ndarray) and field.size:
-                    out[prefix + name] = '-1' if field.flat[0] == -1.0 else \
-                        'zeros' if not np.any(field) else 'given'
-                elif name not in HEADER:
-                    stack.append((f'{prefix}{name}.', field))
-    return out
+        for name in value.__dataclass_fields__:
+            field = getattr(value, name)
+            if name in HEADER:
+                continue
+            if 'covariance' in name:
+                if isinstance(field, np.ndarray):
+                    covariances.append(prefix + name)
+            elif isinstance(field, (float, np.ndarray)):
+                numbers.append(prefix + name)
+            elif hasattr(field, '__dataclass_fields__'):
+                stack.append((f'{prefix}{name}.', field))
+    return numbers, covariances
+
+
+def _finite(value):
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return value.dtype.kind != 'f' or bool(np.isfinite(value).all())
+
+
+def _covariance_kind(field):
+    """'given', '-1' (not provided) or 'zeros' (unknown) of a covariance field; None if empty."""
+    if not field.size:
+        return None
+    return '-1' if field.flat[0] == -1.0 else 'zeros' if not np.any(field) else 'given'
 
 
 class _Topic:
@@ -102,6 +106,7 @@ class _Topic:
         self.stamps, self.recv, self.non_finite = [], [], 0
         self.covariances, self.frames = {}, {}  # {field: {kind: count}}, {frame_id: count}
         self.nan_counts = msgtype not in NAN_MEANS_UNSET
+        self._paths = None  # (number paths, covariance paths), from the first message
 
     def add(self, record):
         msg = record.msg
@@ -111,10 +116,18 @@ class _Topic:
         frame = getattr(getattr(msg, 'header', None), 'frame_id', None)
         if frame is not None:
             self.frames[frame] = self.frames.get(frame, 0) + 1
-        for name, kind in _covariance_kinds(msg).items():
-            kinds = self.covariances.setdefault(name, {})
-            kinds[kind] = kinds.get(kind, 0) + 1
-        self.non_finite += self.nan_counts and _non_finite(msg)
+        if self._paths is None:
+            self._paths = _fields(msg)
+        numbers, covariances = self._paths
+        for name in covariances:
+            kind = _covariance_kind(attrgetter(name)(msg))
+            if kind is not None:
+                kinds = self.covariances.setdefault(name, {})
+                kinds[kind] = kinds.get(kind, 0) + 1
+        if self.nan_counts and numbers:
+            values = attrgetter(*numbers)(msg)
+            values = values if len(numbers) > 1 else (values,)
+            self.non_finite += not all(_finite(v) for v in values)
 
     def report(self):
         out = {'non_finite': self.non_finite if self.nan_counts else None,
