@@ -9,7 +9,7 @@ import math
 from pathlib import Path
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagReader, BagWriter
+from model_aided_nav.io.bagio import BagReader, BagWriter
 
 FIXTURE = Path(__file__).resolve().parents[1] / 'bags' / 'hugin_3min'
 NS = 1_000_000_000

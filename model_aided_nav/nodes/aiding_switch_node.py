@@ -4,7 +4,7 @@ Subscribes ``dvl/twist`` and the model source's topic (``model/velocity`` for
 ``switch.model_source: kinetic``, ``dl/velocity`` for ``dl``); republishes the selected
 messages unchanged on ``aiding/ground_velocity`` (DVL) and ``aiding/water_velocity``
 (model), and ``aiding/source`` (transient local, so a late subscriber still learns it) each
-time the choice changes. The decisions are ``switch_io.SwitchIO``'s, the same object
+time the choice changes. The decisions are ``aiding_switch.SwitchIO``'s, the same object
 ``model-aided-nav run --aiding MODE`` uses. Diagnostics: the source, whether the DVL is
 trusted, forwarded and dropped counts, and the inputs' arrival.
 """
@@ -15,15 +15,15 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from model_aided_nav import switch_io, topics
 from model_aided_nav.core.config import ConfigError, param
 from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
-from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.io import aiding_switch, topics
+from model_aided_nav.io.monitor import InputMonitor
+from model_aided_nav.io.settings import Interfaces
 from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
-from model_aided_nav.settings import Interfaces
 
 NAME = 'aiding_switch_node'
 SOURCE_TOPIC = {'kinetic': 'model/velocity', 'dl': 'dl/velocity'}
@@ -61,19 +61,19 @@ class AidingSwitchNode(Node):
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
-        self.io = switch_io.SwitchIO(self.kit, config.switch, config.interfaces)
+        self.io = aiding_switch.SwitchIO(self.kit, config.switch, config.interfaces)
         self.errors = 0
         model_topic = model_topic_of(config.switch)
         self.inputs = ['dvl/twist', model_topic]
         self.monitor = InputMonitor(NAME, {'dvl/twist': ros.dvl_timeout_s,
                                            model_topic: ros.model_timeout_s})
         self.jumps = TimeJumps(self, self.restart)
-        kind = topics.OUTPUTS[switch_io.GROUND]
+        kind = topics.OUTPUTS[aiding_switch.GROUND]
         self.publishers_ = {
             name: self.create_publisher(self.kit.cls(kind), name, ros.output_depth)
-            for name in (switch_io.GROUND, switch_io.WATER)}
-        self.publishers_[switch_io.SOURCE] = self.create_publisher(
-            self.kit.cls(topics.OUTPUTS[switch_io.SOURCE]), switch_io.SOURCE,
+            for name in (aiding_switch.GROUND, aiding_switch.WATER)}
+        self.publishers_[aiding_switch.SOURCE] = self.create_publisher(
+            self.kit.cls(topics.OUTPUTS[aiding_switch.SOURCE]), aiding_switch.SOURCE,
             QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.diagnostics_pub = self.create_publisher(
@@ -99,7 +99,7 @@ class AidingSwitchNode(Node):
 
     def restart(self):
         """Start afresh (``TimeJumps``): no source until the new replay's first input."""
-        self.io = switch_io.SwitchIO(self.kit, self.config.switch, self.config.interfaces)
+        self.io = aiding_switch.SwitchIO(self.kit, self.config.switch, self.config.interfaces)
         self.monitor.clear()
 
     def on_input(self, topic, msg):
@@ -111,7 +111,7 @@ class AidingSwitchNode(Node):
             # On sim time before the first /clock the clock reads 0: arrival unknown.
             for name, out in self.io.handle(topic, msg, now if now > 0.0 else None):
                 self.publishers_[name].publish(out)
-                if name == switch_io.SOURCE:
+                if name == aiding_switch.SOURCE:
                     self.get_logger().info(f'aiding source: {out.data}')
         except Exception as err:  # noqa: B902 - a defect costs the message, not the node
             self.errors += 1

@@ -20,15 +20,15 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from msg_adapters import cdr
-from model_aided_nav import topics, vehicle_io
 from model_aided_nav.core.config import ConfigError, param
 from model_aided_nav.core.stamps import BackSteps
 from model_aided_nav.core.types import OK, HealthStatus
-from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.io import topics, vehicle_model
+from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.nodes.executor import LeanExecutor
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options, \
     rcl_arguments
+from msg_adapters import cdr
 
 JUMP_BACK_S = 1.0  # sim time or a main input's stamps stepping back by more restarts a node
 STEP_CONFIRM_S = 5.0  # ... the stamps, once they ran on behind for this long (``TimeJumps``)
@@ -165,7 +165,7 @@ class VelocitySourceNode(Node):
         log_config(self, config)
         ros = config.ros
         self.kit = ad.rclpy_kit()
-        self.vehicle = vehicle_io.vehicle_of(config.interfaces)
+        self.vehicle = vehicle_model.vehicle_of(config.interfaces)
         self.io = self.make_io(self.vehicle)
         self.errors = 0
         self.monitor = InputMonitor(self.NAME, self.timeouts(), required=self.REQUIRED)

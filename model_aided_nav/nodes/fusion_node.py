@@ -19,17 +19,17 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from model_aided_nav import outputs, topics
 from model_aided_nav.core.config import param
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.types import ERROR, HealthStatus
-from model_aided_nav.ingest import Ingest
-from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.ordering import ArrivalOrder
+from model_aided_nav.io import fusion_outputs, topics
+from model_aided_nav.io.fusion_inputs import Ingest
+from model_aided_nav.io.monitor import InputMonitor
+from model_aided_nav.io.ordering import ArrivalOrder
+from model_aided_nav.io.settings import NavConfig
 from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
-from model_aided_nav.settings import NavConfig
 
 INPUT_SENSORS = {
     'imu/data_raw': 'imu', 'aiding/ground_velocity': 'dvl', 'aiding/water_velocity': 'model',
@@ -100,7 +100,7 @@ class FusionNode(Node):
         self.quiet_ns = int(max(ros.imu_timeout_s, ros.reorder_window_s) * 1e9)
         self.publishers_ = {topic: self.create_publisher(self.kit.cls(topics.OUTPUTS[topic]),
                                                          topic, ros.output_depth)
-                            for topic in outputs.TOPICS}
+                            for topic in fusion_outputs.TOPICS}
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
         for topic, sensor in INPUT_SENSORS.items():
             msgtype = INPUT_TYPES.get(topic) or topics.INPUTS[topic]
@@ -123,7 +123,7 @@ class FusionNode(Node):
         self.fusion = Fusion(config.fusion)
         self.events_logged = 0
         self.ingest = Ingest(self.fusion, config)
-        self.outputs = outputs.NavOutputs(
+        self.outputs = fusion_outputs.NavOutputs(
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
         self.order = ArrivalOrder(ros.reorder_window_s * 1e9)
@@ -215,7 +215,7 @@ class FusionNode(Node):
         return statuses
 
     def report_when_not_navigating(self):
-        """Publish diagnostics from the timer while no IMU step drives the outputs.
+        """Publish diagnostics from the timer while no IMU step drives the fusion_outputs.
 
         The IMU stopped, or the filter waits for what it starts from (at start-up, after a
         gap beyond ``imu.max_bridge_s``): the operator sees what it waits for.

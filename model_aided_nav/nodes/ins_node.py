@@ -21,20 +21,20 @@ import numpy as np
 from rclpy.node import Node
 
 import msg_adapters as ad
-from msg_adapters.common import rotated
-from model_aided_nav import topics
 from model_aided_nav.core import frames, strapdown
 from model_aided_nav.core.config import param
 from model_aided_nav.core.fusion import ImuNoise
 from model_aided_nav.core.odom import OdomFrame
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
-from model_aided_nav.ingest import imu_reader
-from model_aided_nav.monitor import InputMonitor
+from model_aided_nav.io import topics
+from model_aided_nav.io.fusion_inputs import imu_reader
+from model_aided_nav.io.monitor import InputMonitor
+from model_aided_nav.io.settings import Interfaces
 from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
-from model_aided_nav.settings import Interfaces
+from msg_adapters.common import rotated
 
 FUSED = ('nav/odometry', 'nav/fix', 'nav/imu_bias/gyro', 'nav/imu_bias/accel')
 

@@ -45,7 +45,7 @@ import yaml
 
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, optional_inner, \
     override, param, read_yaml, to_mapping
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.settings import NavConfig
 
 INT_MAX = 2 ** 63 - 1
 RCLPY_OWN = ('use_sim_time', 'start_type_description_service')  # every rclpy node declares

@@ -6,19 +6,19 @@ bias-corrected body rates); puts them on the network's grid (1 Hz by default, th
 own rate), runs the numpy forward pass over the last ``window`` samples and publishes
 ``dl/velocity`` — ``[u, 0, 0]`` in the body frame, the surge variance from the network's
 validation error, sway and heave with ``surge_estimator.sigma_sway_heave_m_s`` (the DL
-paper's Assumption 1). The computation is ``surge_io.SurgeIO``, the same object
+paper's Assumption 1). The computation is ``surge_estimator.SurgeIO``, the same object
 ``run --aiding dl`` uses. Diagnostics: the inputs' rates and timeouts, unreadable messages,
 grid rows that could not be formed (and why), and features outside the training range.
 """
 
 from dataclasses import dataclass
 
-from model_aided_nav import surge_io
 from model_aided_nav.core.config import param
 from model_aided_nav.core.surge_net import SurgeEstimatorConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
+from model_aided_nav.io import surge_estimator
+from model_aided_nav.io.settings import Interfaces
 from model_aided_nav.nodes.common import VelocitySourceNode, VelocitySourceRos, seconds, spin
-from model_aided_nav.settings import Interfaces
 
 NAME = 'surge_estimator_node'
 
@@ -35,8 +35,8 @@ class SurgeEstimatorNodeConfig:
 class SurgeEstimatorNode(VelocitySourceNode):
     """Publishes ``dl/velocity`` from the actuators and the fused state."""
 
-    NAME, CONFIG, IO = NAME, SurgeEstimatorNodeConfig, surge_io
-    REQUIRED = set(surge_io.INPUTS)
+    NAME, CONFIG, IO = NAME, SurgeEstimatorNodeConfig, surge_estimator
+    REQUIRED = set(surge_estimator.INPUTS)
 
     def __init__(self, **kwargs):
         self.last_out_of_range = 0
@@ -45,7 +45,7 @@ class SurgeEstimatorNode(VelocitySourceNode):
     def make_io(self, vehicle):
         """Build the network behind message conversion (``SurgeNetError`` if it does not fit)."""
         c = self.config
-        io = surge_io.SurgeIO(self.kit, vehicle, c.surge_estimator, c.interfaces)
+        io = surge_estimator.SurgeIO(self.kit, vehicle, c.surge_estimator, c.interfaces)
         meta = io.net.metadata
         self.get_logger().info(
             f'surge network {io.path}: {meta["arch"]}, {meta["rate_hz"]:g} Hz, window '
@@ -64,7 +64,7 @@ class SurgeEstimatorNode(VelocitySourceNode):
         elif health['rows.out_of_range'] > self.last_out_of_range:
             level, message = WARN, 'inputs outside the training range'
         self.last_out_of_range = health['rows.out_of_range']
-        for topic in surge_io.INPUTS:
+        for topic in surge_estimator.INPUTS:
             if self.monitor.timed_out(topic, now):
                 level, message = ERROR, f'no {topic}'
         self.publish_status(HealthStatus(f'{NAME}: network', level, message, health), now)

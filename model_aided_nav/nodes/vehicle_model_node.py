@@ -5,19 +5,19 @@ Subscribes ``actuators/joint_states`` (through the vehicle file's joint map), fu
 it starts from) and ``nav/current`` (the Coriolis terms of eq. 7); publishes
 ``model/velocity`` — ``[u_r, v_r, 0]`` and r in the body frame, with the vehicle file's
 validation error as covariance — at ``vehicle_model.rate_hz``. The computation is
-``vehicle_io.VehicleModelIO``, the same object ``run --aiding model`` uses; the callbacks only
+``vehicle_model.VehicleModelIO``, the same object ``run --aiding model`` uses; the callbacks only
 hand it messages. Diagnostics: the inputs' rates and timeouts, rejected messages, restarts,
 and actuator values outside the range the model was identified over.
 """
 
 from dataclasses import dataclass
 
-from model_aided_nav import vehicle_io
 from model_aided_nav.core.config import param
 from model_aided_nav.core.model_velocity import ModelVelocityConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
+from model_aided_nav.io import vehicle_model
+from model_aided_nav.io.settings import Interfaces
 from model_aided_nav.nodes.common import VelocitySourceNode, VelocitySourceRos, seconds, spin
-from model_aided_nav.settings import Interfaces
 
 NAME = 'vehicle_model_node'
 
@@ -41,7 +41,7 @@ class VehicleModelNodeConfig:
 class VehicleModelNode(VelocitySourceNode):
     """Publishes ``model/velocity`` from the actuators and the fused state."""
 
-    NAME, CONFIG, IO = NAME, VehicleModelNodeConfig, vehicle_io
+    NAME, CONFIG, IO = NAME, VehicleModelNodeConfig, vehicle_model
     REQUIRED = {'actuators/joint_states', 'nav/odometry'}
 
     def __init__(self, **kwargs):
@@ -54,7 +54,7 @@ class VehicleModelNode(VelocitySourceNode):
         self.get_logger().info(f'vehicle {vehicle.name} ({c.interfaces.vehicle})'
                                + ('' if vehicle.identification else
                                   '; not identified: run model-aided-nav identify'))
-        return vehicle_io.VehicleModelIO(self.kit, vehicle, c.vehicle_model, c.interfaces)
+        return vehicle_model.VehicleModelIO(self.kit, vehicle, c.vehicle_model, c.interfaces)
 
     def timeouts(self):
         """Input timeouts, s."""

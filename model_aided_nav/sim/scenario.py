@@ -11,7 +11,7 @@ from typing import Any
 
 from model_aided_nav.core import earth
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
-from model_aided_nav.resources import find
+from model_aided_nav.io.resources import find
 from model_aided_nav.sim.environment import CurrentConfig, SeabedConfig
 from model_aided_nav.sim.mission import AutopilotConfig, PathConfig, Step
 from model_aided_nav.sim.sensors import SensorsConfig

@@ -14,10 +14,10 @@ import math
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagWriter
 from model_aided_nav.core import earth, frames
 from model_aided_nav.core.types import FixSample, NavSolution, VelocitySample
-from model_aided_nav.resources import find
+from model_aided_nav.io.bagio import BagWriter
+from model_aided_nav.io.resources import find
 from model_aided_nav.sim import mission
 from model_aided_nav.sim.environment import Current
 from model_aided_nav.sim.sensors import Clock, Truth, build_sensors

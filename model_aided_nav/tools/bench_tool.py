@@ -22,9 +22,10 @@ import json
 from pathlib import Path
 import tempfile
 
-from model_aided_nav import bench
+from model_aided_nav.offline import bench
 from model_aided_nav.sim.scenario import load_scenario
 from model_aided_nav.sim.simulate import simulate
+from model_aided_nav.tools import graph_bench
 from model_aided_nav.tools.errors import ToolError
 
 SCENARIO = 'hugin_dropout'
@@ -107,8 +108,8 @@ def run_bench(args, report=print):
         if not args.no_graph:
             report('node graph over DDS...')
             setups = ((0.0, False), (0.0, True), (args.clock_hz, False))
-            result['graph'] = [bench.graph(_bag(root, graph_s, report), clock_hz=hz,
-                                           bringup=bringup, report=report)
+            result['graph'] = [graph_bench.graph(_bag(root, graph_s, report), clock_hz=hz,
+                                                 bringup=bringup, report=report)
                                for hz, bringup in setups]
     return result
 

@@ -10,7 +10,7 @@ import argparse
 import signal
 import sys
 
-from model_aided_nav.bagio import BagError, discard_unfinished
+from model_aided_nav.io.bagio import BagError, discard_unfinished
 from model_aided_nav.tools import bench_tool, config_tool, demo_tool, eval_surge_tool, \
     evaluate_tool, identify_tool, inspect_bag, replay, run_tool, simulate_tool, train_surge_tool
 from model_aided_nav.tools.errors import ToolError

@@ -21,9 +21,9 @@ import os
 from pathlib import Path
 import shutil
 
-from model_aided_nav import evaluation
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline import evaluation
+from model_aided_nav.offline.pipeline import Outage, run_offline
 from model_aided_nav.sim.scenario import load_scenario
 from model_aided_nav.sim.simulate import simulate
 from model_aided_nav.tools import evaluate_tool

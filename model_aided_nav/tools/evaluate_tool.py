@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from model_aided_nav import evaluation
-from model_aided_nav.bagio import BagError, BagReader
+from model_aided_nav.io.bagio import BagError, BagReader
+from model_aided_nav.offline import evaluation
 from model_aided_nav.tools.errors import ToolError
 
 COLORS = ('tab:red', 'tab:blue', 'tab:green', 'tab:purple', 'tab:orange', 'tab:brown')

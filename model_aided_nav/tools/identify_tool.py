@@ -5,12 +5,12 @@ import json
 from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.identification import IdentificationError
 from model_aided_nav.core.vehicle import load_vehicle
-from model_aided_nav.identify import identify_bags, write_vehicle
-from model_aided_nav.resources import find
-from model_aided_nav.settings import load_nav_config
+from model_aided_nav.io.resources import find
+from model_aided_nav.io.settings import load_nav_config
+from model_aided_nav.offline.identify import identify_bags, write_vehicle
+from model_aided_nav.offline.trials import REFERENCES
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
-from model_aided_nav.trials import REFERENCES
 
 
 def add_parser(subparsers):

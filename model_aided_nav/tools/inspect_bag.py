@@ -20,10 +20,10 @@ from operator import attrgetter
 
 import numpy as np
 
-from model_aided_nav import topics as contract
-from model_aided_nav.bagio import BagReader
 from model_aided_nav.core.config import ConfigError
-from model_aided_nav.settings import load_nav_config
+from model_aided_nav.io import topics as contract
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.io.settings import load_nav_config
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
 

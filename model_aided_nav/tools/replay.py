@@ -16,8 +16,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from model_aided_nav import topics as contract
-from model_aided_nav.bagio import BagReader
+from model_aided_nav.io import topics as contract
+from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.nodes.common import input_qos
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress

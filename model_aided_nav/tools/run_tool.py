@@ -2,8 +2,8 @@
 
 from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.switch import MODES
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import given_keys, load_nav_config
+from model_aided_nav.io.settings import given_keys, load_nav_config
+from model_aided_nav.offline.pipeline import Outage, run_offline
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
 

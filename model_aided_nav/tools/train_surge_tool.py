@@ -7,17 +7,17 @@ vehicle runs the result with numpy only.
 import json
 import os
 
-from model_aided_nav import surge_train
 from model_aided_nav.core import surge_net
 from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.surge_net import ARCHITECTURES, SurgeNetError
 from model_aided_nav.core.vehicle import load_vehicle
-from model_aided_nav.resources import find
-from model_aided_nav.settings import load_nav_config
-from model_aided_nav.surge_data import SurgeDataError
+from model_aided_nav.io.resources import find
+from model_aided_nav.io.settings import load_nav_config
+from model_aided_nav.offline import surge_train
+from model_aided_nav.offline.surge_data import SurgeDataError
+from model_aided_nav.offline.trials import REFERENCES
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
-from model_aided_nav.trials import REFERENCES
 
 
 def add_parser(subparsers):

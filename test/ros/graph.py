@@ -10,8 +10,8 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
 import msg_adapters as ad
-from model_aided_nav import topics
-from model_aided_nav.bagio import BagReader
+from model_aided_nav.io import topics
+from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.nodes.common import input_qos
 
 

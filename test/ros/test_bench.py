@@ -10,7 +10,8 @@ import os
 import subprocess
 import sys
 
-from model_aided_nav.bench import EXTRA_NODES, GRAPH_NODES, MODES
+from model_aided_nav.offline.bench import MODES
+from model_aided_nav.tools.graph_bench import EXTRA_NODES, GRAPH_NODES
 
 
 def test_quick_bench_writes_every_part(tmp_path):

@@ -6,8 +6,8 @@ from graph import spinning
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import topics
 from model_aided_nav.core.types import ImuSample
+from model_aided_nav.io import topics
 from model_aided_nav.nodes.common import input_qos
 from model_aided_nav.nodes.fusion_node import FusionNode
 

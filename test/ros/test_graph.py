@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagReader, BagWriter
-from model_aided_nav.bench import datum_args
 from model_aided_nav.core.switch import SwitchConfig
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.bench import datum_args
+from model_aided_nav.offline.pipeline import Outage, run_offline
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 SILENT = (60.0, 120.0)  # s from the bag start: no DVL

@@ -7,9 +7,9 @@ from graph import spinning
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import topics
 from model_aided_nav.core import frames
 from model_aided_nav.core.types import FixSample, ImuSample, NavSolution
+from model_aided_nav.io import topics
 from model_aided_nav.nodes.common import input_qos
 from model_aided_nav.nodes.ins_node import InsNode
 

@@ -10,10 +10,10 @@ from faults import faulty_bag
 from graph import odometry_positions, offline_outputs, replay_through, statuses
 import numpy as np
 
-from model_aided_nav.bench import datum_args
 from model_aided_nav.core.types import STALE
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.bench import datum_args
+from model_aided_nav.offline.pipeline import Outage, run_offline
 
 INPUTS = ['imu/data_raw', 'dvl/twist', 'fix', 'compass', 'actuators/joint_states']  # no pressure
 COUNTERS = ('received', 'applied', 'rejected_invalid', 'rejected_gate', 'rejected_stale')

@@ -8,7 +8,7 @@ import sys
 from graph import Recorder, spinning
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagReader
+from model_aided_nav.io.bagio import BagReader
 
 ROOT = Path(__file__).resolve().parents[2]
 MARKER = '<!-- the live recipe'

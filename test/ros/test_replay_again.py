@@ -14,10 +14,10 @@ from graph import last_stamp, odometry_positions, offline_outputs, replay_throug
     statuses
 import numpy as np
 
-from model_aided_nav.bagio import BagReader, BagWriter
-from model_aided_nav.bench import datum_args
-from model_aided_nav.pipeline import run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.bench import datum_args
+from model_aided_nav.offline.pipeline import run_offline
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 LENGTH_S = 30.0  # the first 30 s of the fixture: the filter is initialized after 3 s

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav import topics
-from model_aided_nav.bagio import BagReader, BagWriter
-from model_aided_nav.pipeline import run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io import topics
+from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.pipeline import run_offline
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 INPUTS = ['actuators/joint_states', 'nav/odometry', 'nav/current']

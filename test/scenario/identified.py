@@ -10,7 +10,7 @@ import json
 import pytest
 
 from model_aided_nav.core.vehicle import load_vehicle
-from model_aided_nav.resources import find
+from model_aided_nav.io.resources import find
 from model_aided_nav.tools.cli import main
 
 FIT_S, CHECK_S = 1800.0, 900.0  # speed steps 1.0, 1.5, 0.7, 1.8, 1.2, 2.0 m/s; two squares

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav import evaluation
-from model_aided_nav.bagio import BagReader
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline import evaluation
+from model_aided_nav.offline.pipeline import Outage, run_offline
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 OUTAGES = [Outage('dvl', 60.0, 120.0), Outage('fix', 40.0, 160.0)]

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from model_aided_nav.evaluation import consistency
-from model_aided_nav.pipeline import run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.evaluation import consistency
+from model_aided_nav.offline.pipeline import run_offline
 from model_aided_nav.sim.scenario import load_scenario
 from model_aided_nav.sim.simulate import simulate
 

@@ -7,9 +7,9 @@ import sys
 
 import numpy as np
 
-from model_aided_nav import evaluation
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline import evaluation
+from model_aided_nav.offline.pipeline import Outage, run_offline
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 TOOL = [sys.executable, '-m', 'model_aided_nav.tools.cli']

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model_aided_nav.bagio import BagReader
+from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.sim.scenario import load_scenario
 from model_aided_nav.sim.simulate import simulate
 

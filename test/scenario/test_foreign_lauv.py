@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from faults import rewrite, shifted_stamp
-from model_aided_nav.bagio import BagReader
-from model_aided_nav.evaluation import track
 from model_aided_nav.core.config import override
-from model_aided_nav.pipeline import run_offline
-from model_aided_nav.settings import load_nav_config
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.io.settings import load_nav_config
+from model_aided_nav.offline.evaluation import track
+from model_aided_nav.offline.pipeline import run_offline
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'examples' / 'lauv.yaml'
 BAG = 'lauv/lauv_train_5min.mcap'
@@ -81,7 +81,7 @@ def test_mountings_the_yaml_leaves_out_come_from_the_bags_tf_static(foreign, tmp
     quaternions rounded to 7 digits in the YAML); a mounting the YAML gives wins.
     """
     import yaml
-    from model_aided_nav.settings import given_keys
+    from model_aided_nav.io.settings import given_keys
     bag = foreign(BAG)
     data = yaml.safe_load(CONFIG.read_text())
     for sensor in data['fusion'].values():

@@ -13,12 +13,12 @@ import pytest
 
 from faults import FIXTURE, faulty_bag, rewrite, shifted_stamp
 import msg_adapters as ad
-from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import override
-from model_aided_nav.evaluation import track
-from model_aided_nav.pipeline import run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.evaluation import track
+from model_aided_nav.offline.pipeline import run_offline
 
 
 @pytest.fixture(scope='module')

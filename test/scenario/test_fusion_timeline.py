@@ -8,12 +8,12 @@ import sys
 import numpy as np
 import pytest
 
-from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth, strapdown
 from model_aided_nav.core.fusion import Fusion
-from model_aided_nav.ingest import Ingest, SENSOR_OF_TOPIC
-from model_aided_nav.pipeline import truth_start
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.io.fusion_inputs import Ingest, SENSOR_OF_TOPIC
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.pipeline import truth_start
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 

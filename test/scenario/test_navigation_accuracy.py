@@ -10,9 +10,9 @@ model identified from speed_steps, is reported in the issue notes.
 import numpy as np
 import pytest
 
-from model_aided_nav.evaluation import track
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline.evaluation import track
+from model_aided_nav.offline.pipeline import Outage, run_offline
 
 OUTAGE = (300.0, 900.0)
 

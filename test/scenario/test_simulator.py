@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth, frames, strapdown
+from model_aided_nav.io.bagio import BagReader
 
 ONLY_IMU = {'dvl': {'enabled': False}, 'pressure': {'enabled': False},
             'usbl': {'enabled': False}, 'gps': {'enabled': False},

@@ -13,14 +13,14 @@ from dataclasses import replace
 
 import pytest
 
-from model_aided_nav import surge_eval, surge_train
 from model_aided_nav.core import surge_net
 from model_aided_nav.core.surge_net import SurgeEstimatorConfig, SurgeNet
 from model_aided_nav.core.vehicle import load_vehicle
-from model_aided_nav.evaluation import track
-from model_aided_nav.pipeline import Outage, run_offline
-from model_aided_nav.resources import find
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.resources import find
+from model_aided_nav.io.settings import NavConfig
+from model_aided_nav.offline import surge_eval, surge_train
+from model_aided_nav.offline.evaluation import track
+from model_aided_nav.offline.pipeline import Outage, run_offline
 
 ARCHS = ('mlp', 'lstm', 'cnn', 'clstm')
 REMUS = load_vehicle(find('config/vehicles', 'remus100'))

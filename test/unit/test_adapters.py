@@ -37,7 +37,7 @@ def raw_imu(kit, omega, f, cov_omega=None, cov_f=None, q=(0.0, 0.0, 0.0, 1.0), c
 def serializes(kit, msg):
     """Check that the message is well-formed for its library: it serializes."""
     if type(msg).__module__.startswith('rosbags'):
-        from model_aided_nav.bagio import jazzy_typestore
+        from model_aided_nav.io.bagio import jazzy_typestore
         return len(jazzy_typestore().serialize_cdr(msg, msg.__msgtype__)) > 0
     from rclpy.serialization import serialize_message
     return len(serialize_message(msg)) > 0
@@ -163,7 +163,7 @@ def test_odometry_enu_values_are_rep103(kit):
 
 @pytest.mark.parametrize('frame', ['', 'imu', 'imu_link', 'a_longer_imu_frame'])
 def test_imu_cdr_reader_equals_the_message_path(frame):
-    from model_aided_nav.bagio import jazzy_typestore
+    from model_aided_nav.io.bagio import jazzy_typestore
     from rclpy.serialization import serialize_message
     typestore, R = jazzy_typestore(), frames.euler_to_rotmat(0.01, -0.02, np.pi / 2)
     for k, convention in enumerate(('flu', 'frd')):
@@ -184,7 +184,7 @@ def test_imu_cdr_reader_equals_the_message_path(frame):
 
 
 def test_imu_cdr_reader_rejects_bad_bytes_naming_the_field():
-    from model_aided_nav.bagio import jazzy_typestore
+    from model_aided_nav.io.bagio import jazzy_typestore
     serialize = jazzy_typestore().serialize_cdr
     good = bytes(serialize(raw_imu(ad.bag_kit(), [0.0] * 3, [0.0, 0.0, 9.8]),
                            'sensor_msgs/msg/Imu'))
@@ -203,7 +203,7 @@ def test_imu_cdr_reader_rejects_bad_bytes_naming_the_field():
 @pytest.mark.parametrize('convention, world, body', [
     ('enu', None, None), ('ned', None, None), ('enu', 'odom', 'b'), ('ned', 'w', 'vehicle_7')])
 def test_odometry_encoder_bytes_equal_the_serialized_message(convention, world, body):
-    from model_aided_nav.bagio import jazzy_typestore
+    from model_aided_nav.io.bagio import jazzy_typestore
     from rclpy.serialization import deserialize_message
     kit, typestore = ad.bag_kit(), jazzy_typestore()
     encode = ad.OdometryEncoder(convention, world, body)  # frame names of every padding

@@ -1,4 +1,8 @@
-"""Dependencies point inward: nodes -> msg_adapters -> core (STYLE.md point 1)."""
+"""Dependencies point inward: tools -> nodes | offline -> sim -> io -> msg_adapters -> core.
+
+STYLE.md point 1, for the whole package: each room imports only the rooms below it, and
+``nodes`` and ``offline`` (the live graph and the analysis of bags) not each other.
+"""
 
 import ast
 from pathlib import Path
@@ -6,8 +10,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-FORBIDDEN_IN_CORE = ('rclpy', 'rosbags', 'msg_adapters', 'model_aided_nav.nodes',
-                     'model_aided_nav.tools', 'model_aided_nav.bagio')
+FORBIDDEN_IN_CORE = ('rclpy', 'rosbags', 'msg_adapters', 'model_aided_nav.io',
+                     'model_aided_nav.sim', 'model_aided_nav.nodes', 'model_aided_nav.offline',
+                     'model_aided_nav.tools')
 
 
 def imported_modules(source):
@@ -60,3 +65,56 @@ def test_core_is_plain_numpy():
                            'typing', 'math', 'enum', 'functools', 'collections', 'bisect',
                            'json', 'difflib'}, \
                 f'{path.name} imports {name}'
+
+
+LAYERS = {'core': 0, 'msg_adapters': 1, 'io': 2, 'sim': 3, 'nodes': 4, 'offline': 4, 'tools': 5}
+"""The rooms, lowest first: a module imports only from rooms of a lower rank (or its own)."""
+
+
+def room(parts):
+    """Return the room of a module, by its dotted name's parts; None outside the rooms."""
+    if parts[0] == 'msg_adapters':
+        return 'msg_adapters'
+    if parts[0] == 'model_aided_nav' and len(parts) > 1 and parts[1] in LAYERS:
+        return parts[1]
+    return None
+
+
+def upward(here, source):
+    """Return the imports of ``source``, a module of room ``here``, into a room not below."""
+    return [name for name in imported_modules(source)
+            if room(name.split('.')) not in (None, here)
+            and LAYERS[room(name.split('.'))] >= LAYERS[here]]
+
+
+def test_every_room_is_in_a_layer():
+    rooms = {p.name for p in (ROOT / 'model_aided_nav').iterdir()
+             if p.is_dir() and (p / '__init__.py').exists()}
+    assert rooms | {'msg_adapters'} == set(LAYERS)
+    assert sorted(p.name for p in (ROOT / 'model_aided_nav').glob('*.py')) == ['__init__.py']
+
+
+def test_no_room_imports_one_above_or_beside_it():
+    found = []
+    for path in sorted((ROOT / 'model_aided_nav').rglob('*.py')) + sorted(
+            (ROOT / 'msg_adapters').rglob('*.py')):
+        here = room(path.relative_to(ROOT).parts)
+        if here is not None:
+            found += [f'{path.relative_to(ROOT)} imports {name}'
+                      for name in upward(here, path.read_text())]
+    assert found == []
+
+
+@pytest.mark.parametrize('here, source', [
+    ('offline', 'from model_aided_nav.nodes.common import input_qos'),
+    ('nodes', 'from model_aided_nav.offline import pipeline'),
+    ('io', 'def f():\n    from model_aided_nav.sim import simulate'),
+    ('msg_adapters', 'from model_aided_nav.io import topics'),
+    ('core', 'import msg_adapters')])
+def test_the_layer_check_catches_an_import_beside_or_up(here, source):
+    assert upward(here, source) != []
+
+
+def test_the_layer_check_lets_an_import_down_or_within_pass():
+    assert upward('tools', 'from model_aided_nav.io import topics\nimport msg_adapters\n'
+                  'from model_aided_nav.tools.errors import ToolError') == []

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagError, BagReader, BagWriter, jazzy_typestore
 from model_aided_nav.core.types import DepthSample, ImuSample
+from model_aided_nav.io.bagio import BagError, BagReader, BagWriter, jazzy_typestore
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg
 

@@ -29,7 +29,7 @@ def test_ends_and_bad_arguments():
 
 def test_the_vehicle_side_starts_without_scipy():
     # scipy.stats alone took ~1.6 s to import, in every node and offline run.
-    modules = ['model_aided_nav.tools.cli', 'model_aided_nav.pipeline'] + [
+    modules = ['model_aided_nav.tools.cli', 'model_aided_nav.offline.pipeline'] + [
         f'model_aided_nav.nodes.{n}' for n in (
             'fusion_node', 'ins_node', 'vehicle_model_node', 'surge_estimator_node',
             'aiding_switch_node', 'nav_bringup')]

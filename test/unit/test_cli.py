@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import msg_adapters as ad
-from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core.types import DepthSample, FixSample, ImuSample
+from model_aided_nav.io.bagio import BagReader, BagWriter
 
 KIT = ad.bag_kit()
 EXE = Path(sys.executable).with_name('model-aided-nav')

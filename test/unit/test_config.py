@@ -80,7 +80,7 @@ def test_files_name_themselves(tmp_path):
 
 
 def test_a_ros_parameter_file_is_a_navigation_config(tmp_path):
-    from model_aided_nav.settings import load_nav_config
+    from model_aided_nav.io.settings import load_nav_config
     plain = tmp_path / 'nav.yaml'
     plain.write_text('fusion:\n  dvl:\n    mounting: {translation_m: [1.0, 0.0, 0.5]}\n')
     ros = tmp_path / 'params.yaml'
@@ -99,7 +99,7 @@ def test_a_ros_parameter_file_is_a_navigation_config(tmp_path):
 
 
 def test_config_files_overlay_in_order_and_resolve_files_beside_them(tmp_path):
-    from model_aided_nav.settings import load_nav_config
+    from model_aided_nav.io.settings import load_nav_config
     vehicle_dir = tmp_path / 'vehicle'
     vehicle_dir.mkdir()
     (vehicle_dir / 'auv.yaml').write_text('name: auv\n')

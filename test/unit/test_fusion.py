@@ -387,8 +387,8 @@ def test_a_late_measurement_that_knows_far_more_than_the_filter_re_runs_the_hist
 def test_unusable_imu_samples_and_a_gap_warn_and_are_logged_once_per_episode():
     """100 NaN samples among good ones left ``fusion: imu`` OK and logged nothing."""
     import msg_adapters as ad
-    from model_aided_nav.ingest import Ingest
-    from model_aided_nav.settings import NavConfig
+    from model_aided_nav.io.fusion_inputs import Ingest
+    from model_aided_nav.io.settings import NavConfig
 
     kit = ad.bag_kit()
     fusion = started()

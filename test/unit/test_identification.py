@@ -9,8 +9,8 @@ import pytest
 
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.vehicle import Inputs, KineticModel, load_vehicle
-from model_aided_nav.resources import find
-from model_aided_nav.trials import current_from_headings, read_series
+from model_aided_nav.io.resources import find
+from model_aided_nav.offline.trials import current_from_headings, read_series
 
 REMUS = load_vehicle(find('config/vehicles', 'remus100'))
 SPEED_STEPS_3MIN = Path(__file__).resolve().parents[2] / 'bags' / 'speed_steps_3min'

@@ -10,7 +10,7 @@ from model_aided_nav.core import frames
 from model_aided_nav.core.model_velocity import ModelVelocity, ModelVelocityConfig
 from model_aided_nav.core.types import ActuatorSample, NavSolution, VelocitySample
 from model_aided_nav.core.vehicle import Inputs, KineticModel, load_vehicle
-from model_aided_nav.resources import find
+from model_aided_nav.io.resources import find
 
 REMUS = load_vehicle(find('config/vehicles', 'remus100'))
 KNOWN = np.diag([0.01, 0.01, 0.01])  # fused velocity known to 0.1 m/s

@@ -8,9 +8,9 @@ from model_aided_nav.core import aiding, strapdown
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, STALE, WARN, ImuSample
-from model_aided_nav.monitor import InputMonitor
-from model_aided_nav.ordering import ArrivalOrder
-from model_aided_nav.settings import NavConfig
+from model_aided_nav.io.monitor import InputMonitor
+from model_aided_nav.io.ordering import ArrivalOrder
+from model_aided_nav.io.settings import NavConfig
 
 MS = 1_000_000
 

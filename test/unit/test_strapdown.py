@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from model_aided_nav.core import earth, frames, strapdown
+from model_aided_nav.io.resources import find
 from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
-from model_aided_nav.resources import find
 from model_aided_nav.sim.vehicle6dof import STATE, Remus6Dof, imu_truth, load_vehicle, rk4_step
 
 

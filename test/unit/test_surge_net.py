@@ -11,7 +11,7 @@ from model_aided_nav.core import surge_net
 from model_aided_nav.core.surge_net import FeatureSampler, FeatureSpec, SurgeEstimator, \
     SurgeNet, SurgeNetError
 from model_aided_nav.core.types import ActuatorSample, NavSolution
-from model_aided_nav import surge_train
+from model_aided_nav.offline import surge_train
 
 SPEC = FeatureSpec(0.0264, ('rudder', 'stern_plane'), ('propeller',))
 F = len(SPEC.names)

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import torch
 
-from model_aided_nav import surge_data, surge_eval, surge_train
-from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core.surge_net import FeatureSpec, SurgeNet, SurgeNetError
 from model_aided_nav.core.vehicle import JointEntry, load_vehicle
-from model_aided_nav.resources import find
+from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.io.resources import find
+from model_aided_nav.offline import surge_data, surge_eval, surge_train
 from model_aided_nav.tools.cli import main
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'speed_steps_3min'

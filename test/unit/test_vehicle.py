@@ -9,7 +9,7 @@ from model_aided_nav.core import frames
 from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.vehicle import TRANSLATION, Inputs, KineticModel, ModelInputError, \
     actuator_inputs, load_vehicle, propeller_surge
-from model_aided_nav.resources import find
+from model_aided_nav.io.resources import find
 from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
 from model_aided_nav.sim.vehicle6dof import STATE, Remus6Dof, rk4_step
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from model_aided_nav.core import frames
-from model_aided_nav.resources import find
+from model_aided_nav.io.resources import find
 from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
 from model_aided_nav.sim.vehicle6dof import HYDRO_COEFFICIENTS, STATE, Remus6Dof, \
     load_vehicle, rk4_step

@@ -11,7 +11,7 @@ import msg_adapters as ad
 from model_aided_nav.core.initialization import Initializer
 from model_aided_nav.core.types import ActuatorSample
 from model_aided_nav.core.vehicle import effective_rudder
-from model_aided_nav.vehicle_io import joint_map, vehicle_of
+from model_aided_nav.io.vehicle_model import joint_map, vehicle_of
 
 SENSOR_OF_TOPIC = {
     'imu/data_raw': 'imu', 'dvl/twist': 'dvl', 'pressure': 'depth', 'fix': 'fix',

@@ -12,12 +12,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from model_aided_nav import evaluation, surge_data
-from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth, frames
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.surge_net import FeatureSpec, SurgeNetError
 from model_aided_nav.core.vehicle import KineticModel, TRANSLATION
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.offline import evaluation, surge_data
 
 MIN_MAPE_SURGE_M_S = 0.1  # MAPE leaves out references slower than this (it would divide by ~0)
 

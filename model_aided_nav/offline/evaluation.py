@@ -10,9 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import topics
-from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import earth, frames
+from model_aided_nav.io import topics
+from model_aided_nav.io.bagio import BagReader
 
 
 @dataclass

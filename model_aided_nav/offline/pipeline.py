@@ -11,16 +11,17 @@ import math
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import outputs, surge_io, switch_io, topics, vehicle_io
-from model_aided_nav.bagio import BagReader, BagWriter
 from model_aided_nav.core import earth, frames, strapdown
 from model_aided_nav.core.eskf import LAYOUT as L
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.mounting import Mounting
 from model_aided_nav.core.switch import MODES
 from model_aided_nav.core.types import OK
-from model_aided_nav.ingest import SENSOR_OF_TOPIC, Ingest
-from model_aided_nav.tf_mountings import with_tf_mountings
+from model_aided_nav.io import (aiding_switch, fusion_outputs, surge_estimator, topics,
+                                vehicle_model)
+from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.io.fusion_inputs import SENSOR_OF_TOPIC, Ingest
+from model_aided_nav.io.tf_mountings import with_tf_mountings
 
 ALWAYS = {'imu', 'depth', 'fix', 'heading', 'actuators'}  # whatever the aiding mode
 OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
@@ -137,7 +138,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     switch_config = replace(config.switch, mode=aiding)
     source = switch_config.model_topic_source()
     # The graph runs vehicle_model_node's or surge_estimator_node's core for the model source.
-    model_io = {'kinetic': vehicle_io, 'dl': surge_io}.get(source)
+    model_io = {'kinetic': vehicle_model, 'dl': surge_estimator}.get(source)
     used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
         {'model'} if model_io else set())
     inputs, wanted = bag_topics()  # records() checks every type
@@ -146,7 +147,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             with_tf_mountings(bag, config, given)
         fusion = Fusion(config.fusion)
         # The graph runs its own model source; model outputs recorded in the bag are not read.
-        produced = {vehicle_io.OUTPUT, surge_io.OUTPUT} if model_io else set()
+        produced = {vehicle_model.OUTPUT, surge_estimator.OUTPUT} if model_io else set()
         required = {'imu/data_raw'} | ({'actuators/joint_states'} if model_io else set())
         missing = [t for t in bag.check(inputs, required=required)
                    if SENSOR_OF_TOPIC[t] in used and t not in produced]
@@ -184,22 +185,22 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         total = sum(bag.topics[topics.resolve(t)].count for t in wanted
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
-            written = (*outputs.TOPICS, switch_io.SOURCE) + ((model_io.OUTPUT,) if model_io
-                                                             else ())
+            written = (*fusion_outputs.TOPICS, aiding_switch.SOURCE) + (
+                (model_io.OUTPUT,) if model_io else ())
             for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
             out.add_topic(*topics.TF)
             kit = ad.bag_kit(out.typestore)
-            nav_outputs = outputs.NavOutputs(kit, fusion, config.interfaces, datum, tf=True)
+            nav_outputs = fusion_outputs.NavOutputs(kit, fusion, config.interfaces, datum, tf=True)
             model = None
-            if model_io is vehicle_io:
-                model = vehicle_io.VehicleModelIO(
-                    kit, vehicle_io.vehicle_of(config.interfaces), config.vehicle_model,
+            if model_io is vehicle_model:
+                model = vehicle_model.VehicleModelIO(
+                    kit, vehicle_model.vehicle_of(config.interfaces), config.vehicle_model,
                     config.interfaces)
-            elif model_io is surge_io:
-                model = surge_io.SurgeIO(kit, vehicle_io.vehicle_of(config.interfaces),
+            elif model_io is surge_estimator:
+                model = surge_estimator.SurgeIO(kit, vehicle_model.vehicle_of(config.interfaces),
                                          config.surge_estimator, config.interfaces)
-            switch = switch_io.SwitchIO(kit, switch_config, config.interfaces)
+            switch = aiding_switch.SwitchIO(kit, switch_config, config.interfaces)
 
             def dropped(sensor, stamp_ns):
                 stamp_s = (stamp_ns - start_ns) * 1e-9
@@ -209,12 +210,12 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             def to_switch(topic, msg, now=None):
                 """aiding_switch_node's part of the graph: what it selects goes to the filter."""
                 for name, selected in switch.handle(topic, msg, now):
-                    if name == switch_io.SOURCE:
+                    if name == aiding_switch.SOURCE:
                         t_ns = ad.sec_to_ns(fusion.t) if fusion.initialized else \
                             ad.stamp_to_ns(msg.header.stamp)
                         out.write(name, t_ns, selected)
                     else:
-                        ingest.handle('dvl' if name == switch_io.GROUND else 'model', selected)
+                        ingest.handle('dvl' if name == aiding_switch.GROUND else 'model', selected)
 
             def to_model(topic, msg):
                 """Run the model node's part of the graph: its outputs go to the switch."""
@@ -234,7 +235,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     continue
                 if dropped(sensor, record.t_stamp_ns or record.t_recv_ns):
                     continue
-                if topic in switch_io.INPUTS:
+                if topic in aiding_switch.INPUTS:
                     to_switch(topic, record.msg, record.t_recv_ns * 1e-9)
                 else:
                     ingest.handle(sensor, record.msg)
@@ -259,8 +260,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             events = [{'t_s': t - start_s, 'sensor': sensor, 'level': level, 'message': text}
                       for t, sensor, level, text in fusion.events]
     return {'counts': counts, 'missing_inputs': missing, 'health': health, 'events': events,
-            'vehicle_model': model.health() if model_io is vehicle_io else None,
-            'surge_estimator': model.health() if model_io is surge_io else None,
+            'vehicle_model': model.health() if model_io is vehicle_model else None,
+            'surge_estimator': model.health() if model_io is surge_estimator else None,
             'switch': {**switch.core.counts, 'invalid': sum(switch.invalid.values())},
             'seeded_from_truth': bool(init_from_truth), 'mountings_from_tf': from_tf,
             'stats': {k: v.counts() for k, v in fusion.stats.items() if v.received}}

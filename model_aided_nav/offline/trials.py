@@ -24,14 +24,14 @@ import tempfile
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav import topics
-from model_aided_nav.bagio import BagReader
 from model_aided_nav.core import frames
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.identification import IdentificationError, Series
 from model_aided_nav.core.vehicle import ModelInputError, actuator_inputs
-from model_aided_nav.evaluation import read_twists
-from model_aided_nav.vehicle_io import joint_map
+from model_aided_nav.io import topics
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.io.vehicle_model import joint_map
+from model_aided_nav.offline.evaluation import read_twists
 
 REFERENCES = ('auto', 'truth', 'nav', 'dvl')
 MAX_GAP_S = {'state': 0.5, 'current': 5.0, 'water': 0.5}  # interpolate across at most this,
@@ -217,8 +217,8 @@ def current_from_headings(runs):
 
 def _navigate(bag_path, config, progress):
     """Run the DVL-aided pipeline; return the fused states of its output."""
-    from model_aided_nav.pipeline import run_offline
-    from model_aided_nav.settings import load_nav_config
+    from model_aided_nav.offline.pipeline import run_offline
+    from model_aided_nav.io.settings import load_nav_config
 
     config = load_nav_config(None) if config is None else config
     with tempfile.TemporaryDirectory(prefix='identify-') as tmp:

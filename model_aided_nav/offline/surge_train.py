@@ -18,9 +18,9 @@ import math
 
 import numpy as np
 
-from model_aided_nav import surge_data
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.surge_net import ARCHITECTURES, FeatureSpec, weight_shapes
+from model_aided_nav.offline import surge_data
 
 
 class TrainingError(ValueError):

@@ -16,9 +16,9 @@ import heapq
 
 import numpy as np
 
-from model_aided_nav import trials
 from model_aided_nav.core.identification import IdentificationError
 from model_aided_nav.core.surge_net import FeatureSampler, SamplerConfig
+from model_aided_nav.offline import trials
 
 MIN_VALID_FRACTION = 0.5
 DEFAULT_SAMPLER = SamplerConfig()

@@ -14,7 +14,7 @@ PACKAGE = 'model_aided_nav'
 def data_roots():
     """Folders that may hold ``config/``, ``bags/``, ``models/``, most specific first."""
     here = Path(__file__).resolve()
-    roots = [here.parents[1]]  # the source tree (also an editable install)
+    roots = [here.parents[2]]  # the source tree (also an editable install)
     # Installed by setup.py data_files: <prefix>/share/model_aided_nav.
     roots += [p / 'share' / PACKAGE for p in here.parents if (p / 'share' / PACKAGE).is_dir()]
     return roots

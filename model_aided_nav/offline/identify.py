@@ -13,10 +13,10 @@ import os
 import numpy as np
 import yaml
 
-from model_aided_nav import trials
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.config import to_mapping
 from model_aided_nav.core.identification import IdentificationError
+from model_aided_nav.offline import trials
 
 
 def _ranges(series):

@@ -9,7 +9,7 @@ invalid for its input and nothing raises.
 import msg_adapters as ad
 from model_aided_nav.core.model_velocity import ModelVelocity
 from model_aided_nav.core.vehicle import load_vehicle
-from model_aided_nav.resources import find
+from model_aided_nav.io.resources import find
 
 INPUTS = ('actuators/joint_states', 'nav/odometry', 'nav/current')
 OUTPUT = 'model/velocity'

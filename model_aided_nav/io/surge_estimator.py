@@ -10,8 +10,8 @@ message that cannot be converted is counted as invalid for its input and nothing
 
 import msg_adapters as ad
 from model_aided_nav.core.surge_net import FeatureSpec, SurgeEstimator, SurgeNet
-from model_aided_nav.resources import find
-from model_aided_nav.vehicle_io import joint_map
+from model_aided_nav.io.resources import find
+from model_aided_nav.io.vehicle_model import joint_map
 
 INPUTS = ('actuators/joint_states', 'nav/odometry')
 OUTPUT = 'dl/velocity'

@@ -10,9 +10,9 @@ to base_link keeps the configured mounting.
 
 import numpy as np
 
-from model_aided_nav import topics
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import override
+from model_aided_nav.io import topics
 
 SENSOR_TOPICS = {'imu': 'imu/data_raw', 'dvl': 'dvl/twist', 'depth': 'pressure', 'fix': 'fix',
                  'heading': 'compass'}

@@ -22,7 +22,7 @@ import tempfile
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from model_aided_nav.topics import resolve
+from model_aided_nav.io.topics import resolve
 from msg_adapters import cdr
 
 WRITE_VERSION = 8
@@ -189,7 +189,7 @@ class BagReader:
             Receive-time window [start, stop).
         raw : iterable of topics
             Of these (types that begin with a ``std_msgs/Header``) the record's ``msg`` is the
-            CDR bytes, for a consumer that decodes them itself (``ingest.imu_reader``).
+            CDR bytes, for a consumer that decodes them itself (``fusion_inputs.imu_reader``).
         """
         conns = self._wanted_connections(topics)
         if not conns:

@@ -7,9 +7,9 @@ publishes the pairs; ``run`` writes them to a bag, so both produce the same stre
 """
 
 import msg_adapters as ad
-from model_aided_nav import topics
 from model_aided_nav.core import earth, frames
 from model_aided_nav.core.types import FixSample, VelocitySample
+from model_aided_nav.io import topics
 
 FAST_TOPICS = ('nav/odometry', 'nav/fix')
 SLOW_TOPICS = ('nav/current', 'nav/imu_bias/gyro', 'nav/imu_bias/accel', 'diagnostics')
