@@ -34,269 +34,22 @@ gap bridge are sized by it: a 200-Hz IMU under the 100-Hz default kept 10 s of h
 """
 
 from collections import Counter, deque
-from dataclasses import dataclass, field
 from functools import partial
 import math
-from typing import Callable, Literal, Optional
 
 import numpy as np
 
 from model_aided_nav.core import aiding, chi_square, earth, eskf, frames, strapdown
-from model_aided_nav.core.config import param
 from model_aided_nav.core.consistency import SensorConsistency
-from model_aided_nav.core.mounting import Mounting
+from model_aided_nav.core.fusion_config import DEG
 from model_aided_nav.core.noise_level import NoiseLevel
+from model_aided_nav.core.sensor_stats import ALL_REJECTED, SensorStats
 from model_aided_nav.core.stamps import ForwardJumps
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 
 L = eskf.LAYOUT
-DEG = math.pi / 180.0
 RATE_TOLERANCE = 0.1  # relative: the IMU's rate by its stamps against imu.rate_hz
-UG = 9.80665e-6  # µg in m/s²
-Axes = tuple[float, float, float]
-Policy = Literal['message', 'config', 'max']
-POLICY_DOC = ("noise of a measurement: the message's covariance (message), the configured "
-              "sigma (config), or the message's with each axis at least the floor (max: drivers "
-              'report their own noise, not lever-arm, time-sync or misalignment errors); a '
-              'message without one, or with a malformed one, gets the configured sigma')
-
-
-@dataclass(frozen=True, kw_only=True)
-class ImuNoise:
-    """The IMU: where it is (the navigation point), its error model (navigation-grade FOG)."""
-
-    mounting: Mounting = param(Mounting(), doc='imu_link in base_link; the filter navigates '
-                               'this point and reports base_link')
-    gyro_arw_deg_rt_h: Axes = param((0.003,) * 3, unit='deg/sqrt(h)', lo=0.0, per_axis=True,
-                                    doc='angle random walk, x y z of the body (FRD)')
-    accel_vrw_m_s_rt_h: Axes = param((0.001,) * 3, unit='m/s/sqrt(h)', lo=0.0, per_axis=True,
-                                     doc='velocity random walk, x y z')
-    gyro_bias_deg_h: Axes = param((0.005,) * 3, unit='deg/h', lo=0.0, per_axis=True,
-                                  doc='Gauss-Markov σ of the gyro biases (their drift)')
-    gyro_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
-    gyro_bias_initial_deg_h: Optional[Axes] = param(
-        None, unit='deg/h', lo=0.0, per_axis=True,
-        doc='initial 1σ of the gyro biases (turn-on bias); default: gyro_bias_deg_h')
-    accel_bias_ug: Axes = param((30.0,) * 3, unit='ug', lo=0.0, per_axis=True,
-                                doc='Gauss-Markov σ of the accelerometer biases')
-    accel_bias_tau_s: float = param(3600.0, unit='s', lo=1.0)
-    accel_bias_initial_ug: Optional[Axes] = param(
-        None, unit='ug', lo=0.0, per_axis=True,
-        doc='initial 1σ of the accelerometer biases; default: accel_bias_ug')
-    rate_hz: float = param(100.0, unit='Hz', lo=1.0, doc='nominal sample rate')
-    earth_rate: bool = param(True, doc="the gyros sense the earth's rotation (ω_ib); false "
-                             'for rates derived from an AHRS attitude, as low-cost vehicles '
-                             'log them: the rate w.r.t. n over the interval to the stamp (the '
-                             'earth and transport rates are added, the rate held over it)')
-    gap_s: float = param(0.5, unit='s', lo=0.001,
-                         doc='longer gaps are bridged and reported; a lone sample stamped '
-                             'this far ahead is a wild stamp')
-    gap_attitude_rw_deg_rt_s: float = param(
-        1.0, unit='deg/sqrt(s)', lo=0.0,
-        doc='while a gap is bridged: attitude random walk of the motion the held sample misses')
-    gap_velocity_rw_m_s_rt_s: float = param(
-        0.1, unit='m/s/sqrt(s)', lo=0.0, doc='the same, of velocity')
-    max_bridge_s: float = param(
-        120.0, unit='s', lo=0.001, doc='a longer gap is not bridged: the filter starts again '
-        'as at start-up (a clock step, a stall the INS cannot carry)')
-
-
-@dataclass(frozen=True, kw_only=True)
-class Gate:
-    """χ² innovation gate of one sensor."""
-
-    probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0, live=True,
-                               doc='probability that a good sample passes')
-    reacquire_after: int = param(
-        10, lo=1, doc='this many rejections in a row, and the filter has lost the sensor: '
-        'the DVL, depth and fixes re-initialize what they observe, the others are taken '
-        'with their noise inflated to the gate')
-    window: int = param(20, lo=2, doc='samples of the windowed NIS (and, for fixes, '
-                        'innovation mean); a DVL, depth or fix window above its band (a fix '
-                        'window biased) also re-initializes')
-    window_probability: float = param(0.9999, unit='-', lo=0.5, hi=1.0 - 1e-12,
-                                      doc='two-sided band of the windowed NIS')
-
-
-@dataclass(frozen=True, kw_only=True)
-class DvlAiding:
-    """DVL mounting and noise."""
-
-    mounting: Mounting = param(Mounting(translation_m=(-0.3, 0.0, -0.08)),
-                               doc='dvl_link (the frame of its velocities) in base_link')
-    covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_m_s: float = param(0.01, unit='m/s', lo=1e-4, live=True,
-                             doc='1σ per axis (see covariance)')
-    floor_m_s: float = param(0.005, unit='m/s', lo=0.0, live=True,
-                             doc='least 1σ per axis with max')
-    max_speed_m_s: float = param(5.0, unit='m/s', lo=0.1, doc='faster samples are rejected')
-    scale_sigma: float = param(0.005, unit='-', lo=0.0, doc='initial 1σ of the scale error')
-    misalignment_sigma_deg: float = param(0.5, unit='deg', lo=0.0, doc='initial 1σ per axis')
-    gate: Gate = param(Gate())
-
-
-@dataclass(frozen=True, kw_only=True)
-class DepthAiding:
-    """Pressure-derived depth."""
-
-    mounting: Mounting = param(Mounting(translation_m=(0.1, 0.0, 0.05)),
-                               doc='the pressure port in base_link (its rotation is not used)')
-    surface_height_m: float = param(0.0, unit='m', doc='height of the water surface above the '
-                                    'WGS-84 ellipsoid, which depths are below: the geoid '
-                                    'height at sea, the altitude of a lake')
-    covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_m: float = param(0.05, unit='m', lo=1e-4, live=True, doc='1σ (see covariance)')
-    floor_m: float = param(0.01, unit='m', lo=0.0, live=True, doc='least 1σ with max')
-    gate: Gate = param(Gate())
-
-
-@dataclass(frozen=True, kw_only=True)
-class FixAiding:
-    """Position fixes (USBL transponder or GNSS antenna)."""
-
-    mounting: Mounting = param(Mounting(translation_m=(0.3, 0.0, 0.1)),
-                               doc='the USBL transponder or GNSS antenna in base_link (its '
-                               'rotation is not used)')
-    covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_m: float = param(2.0, unit='m', lo=1e-3, live=True,
-                           doc='1σ per axis (see covariance)')
-    floor_m: float = param(0.1, unit='m', lo=0.0, live=True, doc='least 1σ per axis with max')
-    gate: Gate = param(Gate(probability=0.999, reacquire_after=5, window=10))
-
-
-@dataclass(frozen=True, kw_only=True)
-class HeadingAiding:
-    """Compass heading."""
-
-    enabled: bool = param(True)
-    mounting: Mounting = param(Mounting(), doc='compass_link (the frame whose orientation it '
-                               'reports) in base_link (its translation is not used)')
-    covariance: Policy = param('max', doc=POLICY_DOC)
-    sigma_deg: float = param(2.0, unit='deg', lo=1e-3, live=True, doc='1σ (see covariance)')
-    floor_deg: float = param(0.3, unit='deg', lo=0.0, live=True, doc='least 1σ with max')
-    offset_deg: float = param(0.0, unit='deg', doc='declination / mounting yaw to add')
-    offset_sigma_deg: float = param(
-        1.0, unit='deg', lo=0.0, doc='initial 1σ of an unknown constant compass offset, '
-        'estimated (fixes and DVL make heading observable in motion); 0: none')
-    offset_drift_deg_h: float = param(0.05, unit='deg', lo=0.0,
-                                      doc='1σ growth of that offset per hour')
-    gate: Gate = param(Gate())
-
-
-@dataclass(frozen=True, kw_only=True)
-class ColoredStates:
-    """Markov models of the model output error (body) and the current (NED), paper eqs. 15-18."""
-
-    # Without a DVL, the model's water velocity measures v - c - R m: only the INS and these
-    # priors keep velocity, current and model error apart. Loose ones let the INS's velocity
-    # error leak into them: with (0.05 m/s, 600 s) and (0.2 m/s, 3 h), hugin_dropout's 30-min
-    # outage ended 243 m off; with these, 6 m (the identified REMUS model, compass offset on).
-    model_sigma_m_s: tuple[float, float, float] = param((0.02, 0.02, 0.1), unit='m/s', lo=0.0)
-    model_tau_s: tuple[float, float, float] = param((1800.0, 1800.0, 600.0), unit='s', lo=1.0)
-    current_sigma_m_s: tuple[float, float, float] = param((0.05, 0.05, 0.005), unit='m/s',
-                                                          lo=0.0)
-    current_tau_s: tuple[float, float, float] = param((21600.0, 21600.0, 3600.0), unit='s',
-                                                      lo=1.0)
-
-
-@dataclass(frozen=True, kw_only=True)
-class ModelAiding:
-    """Water-relative velocity from the vehicle model or the network, and Algorithm 1."""
-
-    covariance: Policy = param('message', doc=POLICY_DOC + ' (the model nodes publish the '
-                               "identified model's error)")
-    sigma_m_s: tuple[float, float, float] = param((0.03, 0.03, 0.1), unit='m/s', lo=1e-4,
-                                                  live=True,
-                                                  doc='white noise ξ (see covariance)')
-    floor_m_s: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m/s', lo=0.0,
-                                                  live=True, doc='least ξ with max')
-    gate: Gate = param(Gate())
-    switching: bool = param(True, doc='noise-level switching on rudder (Algorithm 1)')
-    rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0)
-    settle_s: float = param(30.0, unit='s', lo=0.0, doc='inflated this long after a turn')
-    inflated_model_sigma_m_s: tuple[float, float, float] = param(
-        (0.1, 0.1, 0.1), unit='m/s', lo=0.0, doc='Markov σ of Δv_wb^b in a turn')
-    inflated_model_tau_s: tuple[float, float, float] = param(
-        (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a turn')
-    inflated_sigma_m_s: tuple[float, float, float] = param(
-        (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a turn')
-
-
-@dataclass(frozen=True, kw_only=True)
-class InitialSigma:
-    """Initial 1σ uncertainty."""
-
-    position_m: float = param(5.0, unit='m', lo=1e-3)
-    velocity_m_s: float = param(0.5, unit='m/s', lo=1e-4)
-    tilt_deg: float = param(0.5, unit='deg', lo=1e-4)
-    heading_deg: float = param(2.0, unit='deg', lo=1e-4)
-
-
-@dataclass(frozen=True, kw_only=True)
-class FusionConfig:
-    """Everything the fusion core needs (one YAML section)."""
-
-    imu: ImuNoise = param(ImuNoise())
-    dvl: DvlAiding = param(DvlAiding())
-    depth: DepthAiding = param(DepthAiding())
-    fix: FixAiding = param(FixAiding())
-    heading: HeadingAiding = param(HeadingAiding())
-    model: ModelAiding = param(ModelAiding())
-    colored: ColoredStates = param(ColoredStates())
-    initial: InitialSigma = param(InitialSigma())
-    history_s: float = param(20.0, unit='s', lo=0.1, doc='oldest measurement that is applied')
-    max_ahead_s: float = param(5.0, unit='s', lo=0.0, doc='a measurement stamped further '
-                               'ahead of the IMU, once the IMU has moved on, is rejected')
-    covariance_period_s: float = param(
-        0.1, unit='s', lo=0.0, hi=1.0, doc='P is propagated over up to this long with one '
-        'transition matrix (and at every measurement); 0: at every IMU step')
-    delayed: Literal['replay', 'transport'] = param(
-        'replay', doc='a measurement that arrives after later IMU samples: its correction '
-        'computed at its stamp and carried to the present by the error-state transition '
-        '(transport, Larsen et al. 1998), or the history re-run from its stamp (replay, exact '
-        'and costlier)')
-
-    def process_noise(self, inflated=False, bridged=False):
-        """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn.
-
-        ``bridged``: over the steps that bridge an IMU gap, holding the last sample, the
-        motion it misses adds the ``imu.gap_*`` random walks to the IMU's own noise.
-        """
-        i, c, m = self.imu, self.colored, self.model
-        vrw = np.asarray(i.accel_vrw_m_s_rt_h) / 60.0
-        arw = np.asarray(i.gyro_arw_deg_rt_h) * DEG / 60.0
-        if bridged:
-            vrw, arw = np.hypot(vrw, i.gap_velocity_rw_m_s_rt_s), \
-                np.hypot(arw, i.gap_attitude_rw_deg_rt_s * DEG)
-        return eskf.ProcessNoise(
-            accel_vrw=vrw, gyro_arw=arw,
-            gyro_bias_sigma=np.asarray(i.gyro_bias_deg_h) * DEG / 3600.0,
-            gyro_bias_tau_s=i.gyro_bias_tau_s,
-            accel_bias_sigma=np.asarray(i.accel_bias_ug) * UG, accel_bias_tau_s=i.accel_bias_tau_s,
-            model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma_m_s,
-            model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
-            current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
-            compass_drift=self.heading.offset_drift_deg_h * DEG)
-
-
-    def initial_covariance(self):
-        """Diagonal initial P of the error state."""
-        s, i, c = self.initial, self.imu, self.colored
-        gyro = i.gyro_bias_deg_h if i.gyro_bias_initial_deg_h is None else \
-            i.gyro_bias_initial_deg_h
-        accel = i.accel_bias_ug if i.accel_bias_initial_ug is None else i.accel_bias_initial_ug
-        sigma = np.r_[[s.position_m] * 3, [s.velocity_m_s] * 3,
-                      [s.tilt_deg * DEG] * 2, [s.heading_deg * DEG],
-                      np.asarray(gyro) * DEG / 3600.0, np.asarray(accel) * UG,
-                      c.model_sigma_m_s, c.current_sigma_m_s, [self.dvl.scale_sigma],
-                      [self.dvl.misalignment_sigma_deg * DEG] * 3,
-                      [self.heading.offset_sigma_deg * DEG]]
-        return np.diag(sigma ** 2)
-
-
 EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
-ALL_REJECTED = 5  # a sensor with this many messages, every one rejected, is an ERROR
-EPISODE_S = 10.0  # unusable messages (NaN, unreadable) or an IMU gap: WARN this long after
 TRANSPORT_INFORMATION = 10.0
 """A delayed measurement whose predicted variance (trace of H P Hᵀ + R) is more than this
 many times its own noise's re-runs the history instead of being transported (measured on a
@@ -305,88 +58,6 @@ OBSERVES = {'dvl': L.v, 'depth': slice(L.p.start + 2, L.p.stop), 'fix': L.p}
 """What a primary aiding sensor re-initializes when the filter has lost it."""
 NAVIGATION = slice(L.p.start, L.ba.stop)
 """The states a re-initialization scales, and a restart returns to their initial covariance."""
-
-
-@dataclass
-class SensorStats:
-    """Counters of one input, for diagnostics.
-
-    ``reason`` is why the last rejected message was rejected; ``covariance_invalid`` counts
-    the messages whose covariance was malformed (``covariance_error`` the last reason), which
-    were taken with the configured noise.
-    """
-
-    received: int = 0
-    applied: int = 0
-    rejected_invalid: int = 0
-    rejected_gate: int = 0
-    rejected_stale: int = 0
-    rejected_ahead: int = 0  # stamped ahead of the IMU by more than max_ahead_s
-    consecutive_rejections: int = 0  # outside the gate, since the last one applied
-    unusable_in_a_row: int = 0  # rejected otherwise (invalid, stale, ahead), the same
-    last_stamp: Optional[float] = None
-    last_nis: float = float('nan')
-    reason: str = ''
-    covariance_invalid: int = 0
-    covariance_error: str = ''
-    notes: dict = field(default_factory=dict)
-    log: Optional[Callable] = None  # (level, text): the filter's event log
-    clock: Optional[Callable] = None  # the filter's time (s; None before it starts)
-    trouble_t: Optional[float] = None  # the latest trouble (``trouble``), filter time
-    trouble: str = ''
-    troubles: int = 0  # in the episode under way
-
-    @property
-    def rejected(self):
-        """Every rejection, whatever its kind."""
-        return self.rejected_invalid + self.rejected_gate + self.rejected_stale + \
-            self.rejected_ahead
-
-    def counts(self):
-        """Return the counters as a plain dict (for summaries), without the callbacks."""
-        return {k: v for k, v in vars(self).items() if k not in ('log', 'clock')}
-
-    def note_trouble(self, what, t=None):
-        """Note an unusable message or an IMU gap at filter time ``t`` (default: now).
-
-        The sensor is WARN until ``EPISODE_S`` after the latest; the first of an episode (none
-        in the ``EPISODE_S`` before it) is logged, the others only counted. Before the filter
-        has a time, a rejection is only counted.
-        """
-        t = self.clock() if t is None and self.clock is not None else t
-        if t is None:
-            return
-        if self.trouble_t is None or t - self.trouble_t > EPISODE_S:
-            self.troubles = 0
-            if self.log is not None:
-                self.log(WARN, what)
-        self.troubles += 1
-        self.trouble, self.trouble_t = what, t
-
-    def troubled(self, now):
-        """Say whether the latest trouble is less than ``EPISODE_S`` before ``now``."""
-        return self.trouble_t is not None and now is not None and \
-            now - self.trouble_t <= EPISODE_S
-
-    def reject(self, kind, reason):
-        """Count one rejection of ``kind`` (``invalid``, ``gate``, ``stale``, ``ahead``)."""
-        setattr(self, f'rejected_{kind}', getattr(self, f'rejected_{kind}') + 1)
-        if kind == 'invalid':
-            self.note_trouble(f'unusable message: {reason}')
-        if kind == 'gate':
-            self.consecutive_rejections += 1
-        else:
-            self.unusable_in_a_row += 1
-            if self.unusable_in_a_row == ALL_REJECTED and self.log is not None:
-                self.log(ERROR, f'{ALL_REJECTED} rejected in a row: {reason}')
-        self.reason = reason
-
-    def accept(self):
-        """Count one message applied."""
-        if self.unusable_in_a_row >= ALL_REJECTED and self.log is not None:
-            self.log(OK, f'applied again after {self.unusable_in_a_row} rejected')
-        self.applied += 1
-        self.consecutive_rejections = self.unusable_in_a_row = 0
 
 
 class TimelineEntry:
@@ -687,15 +358,15 @@ class Fusion:
             stats.note_trouble(f'a {dt:.1f}-s gap, bridged', t)
             self.gap_bridges += 1
             n = int(math.ceil(dt * self.config.imu.rate_hz))
-        for i in range(1, n + 1):
-            end = values if i == n else last
+        steps = strapdown.held_samples(self._previous_imu, last, values, n)
+        for i, (previous, a, b) in enumerate(steps, 1):
             t_step = t_last + dt * i / n
             inflated = self._inflated(t_step)
-            self._advance(self._previous_imu, last, end, dt / n, inflated, n > 1)
-            self._previous_imu = last
+            self._advance(previous, a, b, dt / n, inflated, n > 1)
             self.t = t_step
-            self.history.append(_Step(self.t, end, self.nominal, self._anchor, self._elapsed,
+            self.history.append(_Step(self.t, b, self.nominal, self._anchor, self._elapsed,
                                       inflated, n > 1))
+        self._previous_imu = last
         self._forget()
         self._last_imu = (t, values)
         self.t = t
@@ -761,12 +432,8 @@ class Fusion:
 
     def _corrected(self, values, nominal=None):
         """Return an IMU sample less the biases of ``nominal`` (the state's when None)."""
-        # Floats, not numpy scalars: the strapdown's scalar arithmetic costs twice as much in
-        # numpy scalars (each operation checks the floating-point flags), same results.
         nominal = self.nominal if nominal is None else nominal
-        b_g, b_a = nominal.b_g.tolist(), nominal.b_a.tolist()
-        return (values[0] - b_g[0], values[1] - b_g[1], values[2] - b_g[2],
-                values[3] - b_a[0], values[4] - b_a[1], values[5] - b_a[2])
+        return strapdown.less_biases(values, nominal.b_g.tolist() + nominal.b_a.tolist())
 
     def _inflated(self, t):
         return self.config.model.switching and self.noise_level.inflated(t)

@@ -9,10 +9,9 @@ agree to rounding. Between fused states (or when they stop coming) it is a free-
 and says so through ``free_inertial_s``.
 
 A gap (longer than ``jump_s``) is crossed as the filter bridges it, in steps of the IMU's
-nominal period (``rate_hz``) holding the last sample; one step across it was 9 m off the
-filter after 60 s (on a slow turn) and NaN after a day. A gap longer than ``max_gap_s`` is not
-crossed: the state is dropped until the next fused one, as the filter drops its own beyond
-``imu.max_bridge_s``.
+nominal period (``rate_hz``) holding the last sample (``strapdown.held_samples``). A gap
+longer than ``max_gap_s`` is not crossed: the state is dropped until the next fused one, as
+the filter drops its own beyond ``imu.max_bridge_s``.
 
 Position is carried as the fused map position plus the INS displacement since the fused state
 (local NED about the fused point), so the predictor needs no map datum of its own.
@@ -110,8 +109,7 @@ class OutputPredictor:
         return strapdown.inertial_rate(self.nav, values)
 
     def _corrected(self, values):
-        return None if values is None else tuple(v - b for v, b in zip(values, self.b,
-                                                                     strict=True))
+        return None if values is None else strapdown.less_biases(values, self.b)
 
     def _integrate(self, t, values):
         previous, last = self._last
@@ -121,11 +119,9 @@ class OutputPredictor:
         previous = self._corrected(self._inertial(previous))
         dt = t - self.t
         n = 1 if dt <= self._jumps.jump_s else math.ceil(dt * self.rate_hz)
-        for i in range(1, n + 1):  # as Fusion bridges a gap
-            end = b if i == n else a
+        for held in strapdown.held_samples(previous, a, b, n):
             self.nav = strapdown.step(self.nav, *strapdown.interval(
-                previous, a, end, held=not self.earth_rate), dt / n)
-            previous = a
+                *held, held=not self.earth_rate), dt / n)
         self.t = t
         self._last = (last, values)
 

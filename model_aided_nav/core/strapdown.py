@@ -16,6 +16,10 @@ errors in every turn that the Schuler loop grows to 6 m.
 
 The hot path is scalar Python (one step is ~4 small derivative evaluations at IMU rate);
 ``NavState`` is a named tuple of floats.
+
+An IMU gap is crossed in steps of the nominal period holding the last sample
+(``held_samples``), the filter's and the predictor's alike: one step across it was 9 m off
+after 60 s on a slow turn, and NaN after a day.
 """
 
 import math
@@ -152,6 +156,27 @@ def midpoint(previous, a, b):
     if previous is None:
         return [0.5 * (x + y) for x, y in zip(a, b, strict=True)]
     return [-0.125 * p + 0.75 * x + 0.375 * y for p, x, y in zip(previous, a, b, strict=True)]
+
+
+def less_biases(values, b):
+    """Return an IMU sample (ω_ib^b then f_ib^b) less the biases ``b`` (6 floats), as floats.
+
+    Floats, not numpy scalars: the strapdown's scalar arithmetic costs twice as much in numpy
+    scalars (each operation checks the floating-point flags), for the same results.
+    """
+    return (values[0] - b[0], values[1] - b[1], values[2] - b[2],
+            values[3] - b[3], values[4] - b[4], values[5] - b[5])
+
+
+def held_samples(previous, last, new, n):
+    """Yield ``(previous, a, b)`` of each of ``n`` steps from sample ``last`` to ``new``.
+
+    One step (``n`` 1) is the interval between the two; across a gap, the first ``n - 1``
+    steps hold ``last`` and the last one ends at ``new`` (``interval``'s arguments).
+    """
+    for i in range(1, n + 1):
+        yield previous, last, new if i == n else last
+        previous = last
 
 
 def interval(previous, a, b, held=False):

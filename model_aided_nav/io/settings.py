@@ -3,7 +3,7 @@
 The same YAML feeds the nodes (``--ros-args --params-file``, wrapped in ``/**:
 ros__parameters:``) and every bag tool (``--config``, either form; several overlay in
 order). Sections: ``interfaces`` (message conventions, water properties, map datum, vehicle
-file, where a log's truth is), ``init``, ``fusion`` (``core.fusion.FusionConfig``),
+file, where a log's truth is), ``init``, ``fusion`` (``core.fusion_config.FusionConfig``),
 ``vehicle_model`` (how the vehicle model runs as a velocity sensor), ``surge_estimator`` (the
 surge network as one) and ``switch``.
 
@@ -28,7 +28,7 @@ from typing import Literal, Optional
 import msg_adapters as ad
 from model_aided_nav.core import earth
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
-from model_aided_nav.core.fusion import FusionConfig
+from model_aided_nav.core.fusion_config import FusionConfig
 from model_aided_nav.core.initialization import InitConfig
 from model_aided_nav.core.model_velocity import ModelVelocityConfig
 from model_aided_nav.core.surge_net import SurgeEstimatorConfig

@@ -23,7 +23,7 @@ from rclpy.node import Node
 import msg_adapters as ad
 from model_aided_nav.core import frames, strapdown
 from model_aided_nav.core.config import param
-from model_aided_nav.core.fusion import ImuNoise
+from model_aided_nav.core.fusion_config import ImuNoise
 from model_aided_nav.core.odom import OdomFrame
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus

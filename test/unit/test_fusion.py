@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from model_aided_nav.core import eskf, frames, strapdown
-from model_aided_nav.core.fusion import Fusion, FusionConfig
+from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.fusion_config import FusionConfig
 from model_aided_nav.core.types import OK, WARN, DepthSample, ImuSample, VelocitySample
 
 LAT = math.radians(59.5)
@@ -217,7 +218,7 @@ def test_late_measurements_use_the_noise_level_each_step_had(delayed):
     A re-run gives it exactly; the transported correction within what the linearization
     over 0.5 s misses (measured 7e-4 of a σ in P, 3e-8 m/s in velocity).
     """
-    from model_aided_nav.core.fusion import ModelAiding
+    from model_aided_nav.core.fusion_config import ModelAiding
     from model_aided_nav.core.types import ActuatorSample
     config = FusionConfig(model=ModelAiding(settle_s=0.2), delayed=delayed)
     on_time, late = started(config=config), started(config=config)
@@ -363,7 +364,7 @@ def test_a_late_measurement_that_knows_far_more_than_the_filter_re_runs_the_hist
     Too far for one linearization: ``transport`` re-runs the history as ``replay`` does, the
     depth samples between taken again from the corrected state, and gives the same estimate.
     """
-    from model_aided_nav.core.fusion import InitialSigma
+    from model_aided_nav.core.fusion_config import InitialSigma
     from model_aided_nav.core.types import FixSample
     runs = {}
     for delayed in ('replay', 'transport'):

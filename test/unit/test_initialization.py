@@ -9,7 +9,8 @@ import pytest
 from model_aided_nav.core import earth, frames
 from model_aided_nav.core.config import ConfigError, from_mapping
 from model_aided_nav.core.eskf import LAYOUT as L
-from model_aided_nav.core.fusion import Fusion, FusionConfig
+from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.fusion_config import FusionConfig
 from model_aided_nav.core.initialization import InitConfig, Initializer
 from model_aided_nav.core.types import FixSample, ImuSample, OrientationSample
 

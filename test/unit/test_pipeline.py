@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from model_aided_nav.core.eskf import LAYOUT as L
-from model_aided_nav.core.fusion import FusionConfig
+from model_aided_nav.core.fusion_config import FusionConfig
 from model_aided_nav.offline.pipeline import draw_initial_error, widened
 
 A_KIT = {'vel': 0.1, 'att_deg': 2.5, 'ba_mg': 15.0, 'bg_deg_h': 15.0}  # the A-KIT paper's
