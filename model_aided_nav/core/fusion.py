@@ -265,6 +265,14 @@ class Fusion:
             self._P_cache = (anchor, elapsed, P, Phi)
         return P, Phi
 
+    def snapshot(self):
+        """Return the state and its covariance, to come back to with ``restore``."""
+        return self.nominal, self.P
+
+    def restore(self, snapshot):
+        """Return to a ``snapshot()``: the state, and its covariance as a new anchor."""
+        self.nominal, self.P = snapshot
+
     def _set_P(self, value, gain=None, link=True):
         """Anchor ``value`` at the state's time.
 
@@ -1000,7 +1008,7 @@ class Fusion:
             finite = bool(np.all(np.isfinite(self.P)))
             level, message = worst if finite and eig > 0.0 else \
                 (ERROR, 'covariance not positive definite')
-            sigma_h = math.sqrt(self.P[0, 0] + self.P[1, 1])
+            sigma_h = math.sqrt(float(np.trace(self.P[L.p, L.p][:2, :2])))
             out.append(HealthStatus('fusion: filter', level, message,
                                     {'min_eigenvalue': eig, 'horizontal_sigma_m': sigma_h,
                                      **gaps, 'reinitializations': sum(

@@ -19,11 +19,15 @@ node, as with rclpy's single-threaded executor.
 
 No wait lasts longer than ``SLOW_S``, and that is how a Ctrl-C is noticed: the interrupt is
 raised on this thread when the wait returns, a context shut down ends ``spin``. rclpy's own
-executors register a SIGINT guard condition instead; its signal thread walks the list of those
-without a lock, and a process that destroys its guard condition right after being woken by it
-can pull the list from under that walk. nav_bringup, which wakes and tears down fast, died of
-SIGSEGV in ``rcl_trigger_guard_condition`` on about one Ctrl-C in five that way (core dump,
-2026-12-15).
+executors register a SIGINT guard condition instead, which rclpy's signal thread walks without
+a lock: a process that destroys its guard condition right after being woken by it (as
+nav_bringup does on Ctrl-C) can crash in ``rcl_trigger_guard_condition``.
+
+rclpy has no public API for a wait set that outlives one wait: the executor builds it with
+rclpy's C extension (``rclpy.impl.implementation_singleton``: ``WaitSet`` and the entities'
+``handle`` methods), as rclpy's own executors do. ``test/ros/test_executor.py`` pins what it
+uses of them, so an rclpy that changes them fails there, not on a vehicle. Whether a callback
+takes the message info is decided as rclpy decides it, from its signature.
 """
 
 import inspect
@@ -60,7 +64,7 @@ class LeanExecutor:
         events = sum(w.get_num_entities().num_events for w in waitables)
         self._wait_set = _rclpy.WaitSet(len(subs), len(guards), len(timers), 0,
                                         len(services), events, self.context.handle)
-        self._subs = {s.handle.pointer: (s.handle, s) for s in subs}
+        self._subs = {s.handle.pointer: (s.handle, s, _with_info(s.callback)) for s in subs}
         self._timers = {t.handle.pointer: (t.handle, t) for t in timers}
         self._services = {s.handle.pointer: (s.handle, s) for s in services}
         self._guards = {g.handle.pointer: (g.handle, g) for g in guards}
@@ -78,7 +82,7 @@ class LeanExecutor:
         timeout_ns = until_slow if timeout_ns is None else min(timeout_ns, until_slow)
         ws = self._wait_set
         ws.clear_entities()
-        for handle, _ in self._subs.values():
+        for handle, _, _ in self._subs.values():
             ws.add_subscription(handle)
         for handle, _ in self._timers.values():
             ws.add_timer(handle)
@@ -99,13 +103,13 @@ class LeanExecutor:
                 handle.call_timer()
                 timer.callback()
         for pointer in ws.get_ready_entities('subscription'):
-            handle, sub = self._subs[pointer]
+            handle, sub, with_info = self._subs[pointer]
             taken = handle.take_message(sub.msg_type, sub.raw)
             if taken is not None:
-                if sub._callback_type is sub.CallbackType.MessageOnly:
-                    sub.callback(taken[0])
-                else:
+                if with_info:
                     sub.callback(*taken)
+                else:
+                    sub.callback(taken[0])
         for pointer in ws.get_ready_entities('service') if slow else ():
             handle, service = self._services[pointer]
             request, header = handle.service_take_request(service.srv_type.Request)
@@ -134,6 +138,15 @@ class LeanExecutor:
             self._wait_set.clear_entities()
             self._wait_set.destroy_when_not_in_use()
             self._shape = None
+
+
+def _with_info(callback):
+    """Say whether a subscription's callback takes (message, info): rclpy's rule, by signature."""
+    try:
+        inspect.signature(callback).bind(object())
+        return False
+    except TypeError:
+        return True
 
 
 def _run(coroutine):

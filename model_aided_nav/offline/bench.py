@@ -300,16 +300,16 @@ def per_call(n=2000, bag=None):
                                  omega=np.zeros(3), cov_omega=np.eye(3)), c.model.gate),
     }
     for name, (sample, gate) in samples.items():
-        state = (fusion.nominal, fusion.P)
+        state = fusion.snapshot()
 
         def update(name=name, sample=sample, gate=gate, state=state):
-            fusion.nominal, fusion.P = state  # the same prior every call
+            fusion.restore(state)  # the same prior every call
             fusion._apply(TimelineEntry(name, sample, gate), count=False)
         result[f'update: {name}'] = _stats(_time_calls(update, n))
-    prior = (fusion.nominal, fusion.P)
+    prior = fusion.snapshot()
 
     def imu_step():
-        fusion.nominal, fusion.P = prior  # P just computed: this step does not propagate it
+        fusion.restore(prior)  # P just computed: this step does not propagate it
         fusion._advance(imu, imu, imu, 0.01)
     result['filter IMU step (strapdown + decay, no P)'] = _stats(_time_calls(imu_step, n))
     params = vehicle_model.vehicle_of(config.interfaces)

@@ -99,3 +99,31 @@ def test_ctrl_c_ends_an_idle_node():
         if process.poll() is None:
             process.kill()
             process.wait()
+
+
+def test_what_it_uses_of_rclpy_internals_is_there(ros_context):
+    # rclpy has no public persistent wait set: these are the C extension's names the executor
+    # calls. An rclpy that renames one fails here.
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    from rclpy.subscription import Subscription
+
+    from model_aided_nav.nodes.executor import _with_info
+
+    for name in ('clear_entities', 'add_subscription', 'add_timer', 'add_guard_condition',
+                 'add_service', 'wait', 'get_ready_entities', 'destroy_when_not_in_use'):
+        assert hasattr(rclpy_implementation.WaitSet, name), name
+    node = Node('pinned', context=ros_context)
+    try:
+        plain = node.create_subscription(String, 'a', lambda m: None, 10)
+        informed = node.create_subscription(String, 'b', lambda m, info: None, 10)
+        timer = node.create_timer(1.0, lambda: None)
+        service = node.create_service(SetParameters, 'pin', lambda q, r: r)
+        assert hasattr(plain.handle, 'take_message') and hasattr(plain.handle, 'pointer')
+        assert hasattr(timer.handle, 'is_timer_ready') and hasattr(timer.handle, 'call_timer')
+        assert hasattr(service.handle, 'service_take_request')
+        # The callback kind is decided as rclpy decides it.
+        for sub in (plain, informed):
+            assert _with_info(sub.callback) == (
+                sub._callback_type is Subscription.CallbackType.WithMessageInfo)
+    finally:
+        node.destroy_node()
