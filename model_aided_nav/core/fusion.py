@@ -44,6 +44,7 @@ from model_aided_nav.core.consistency import SensorConsistency
 from model_aided_nav.core.fusion_config import DEG
 from model_aided_nav.core.noise_level import NoiseLevel
 from model_aided_nav.core.sensor_stats import ALL_REJECTED, SensorStats
+from model_aided_nav.core.sensors import AIDING, OBSERVES, SENSORS, Mount
 from model_aided_nav.core.stamps import ForwardJumps
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 
@@ -54,8 +55,6 @@ TRANSPORT_INFORMATION = 10.0
 """A delayed measurement whose predicted variance (trace of H P Hᵀ + R) is more than this
 many times its own noise's re-runs the history instead of being transported (measured on a
 survey: 1.05-1.4 in steady state, 47 to 10⁷ after an IMU stall)."""
-OBSERVES = {'dvl': L.v, 'depth': slice(L.p.start + 2, L.p.stop), 'fix': L.p}
-"""What a primary aiding sensor re-initializes when the filter has lost it."""
 NAVIGATION = slice(L.p.start, L.ba.stop)
 """The states a re-initialization scales, and a restart returns to their initial covariance."""
 
@@ -135,8 +134,6 @@ class Fusion:
     read ``solution()``, ``current()``, ``biases()``, ``health()``.
     """
 
-    SENSORS = ('imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators')
-
     def __init__(self, config):
         self.config = config
         self.noise = config.process_noise()
@@ -151,15 +148,13 @@ class Fusion:
         self.events = deque(maxlen=1000)  # (t, sensor, level, text), as they happen
         self.event_count = 0
         self.stats = {name: SensorStats(log=partial(self._log, name), clock=lambda: self.t)
-                      for name in self.SENSORS}
-        gates = {'dvl': config.dvl.gate, 'depth': config.depth.gate, 'fix': config.fix.gate,
-                 'heading': config.heading.gate, 'model': config.model.gate,
-                 'dl': config.model.gate}
-        self.consistency = {name: SensorConsistency(g.reacquire_after, g.window,
-                                                    g.window_probability, name in OBSERVES,
-                                                    partial(self._log, name),
-                                                    bias_test=name == 'fix')
-                            for name, g in gates.items()}
+                      for name in SENSORS}
+        self.consistency = {}
+        for name, sensor in AIDING.items():
+            g = getattr(config, sensor.section).gate
+            self.consistency[name] = SensorConsistency(
+                g.reacquire_after, g.window, g.window_probability, name in OBSERVES,
+                partial(self._log, name), bias_test=name == 'fix')
         self.history = deque(maxlen=max(2, int(config.history_s * config.imu.rate_hz)))
         self.nominal = None
         self.t = None
@@ -180,13 +175,14 @@ class Fusion:
         self.gap_bridges = 0
         self.gap_restarts = 0  # gaps longer than imu.max_bridge_s: the state was dropped
         self.pending = []
-        # Lever arms from the navigation point (the IMU), body FRD; the DVL's axes.
+        # Lever arms from the navigation point (the IMU), body FRD; the sensors' axes.
         imu = config.imu.mounting
-        self.r_b_dvl = config.dvl.mounting.r_b_m(imu)
-        self.r_b_depth = config.depth.mounting.r_b_m(imu)
-        self.r_b_fix = config.fix.mounting.r_b_m(imu)
+        self.mounts = {}
+        for name, sensor in AIDING.items():
+            mounting = getattr(getattr(config, sensor.section), 'mounting', None)
+            if mounting is not None:
+                self.mounts[name] = Mount(mounting.r_b_m(imu), mounting.R_b_s().T)
         self.r_b_base = -imu.r_b_m()  # where base_link's origin is, for the outputs
-        self.R_dvl_b = config.dvl.mounting.R_b_s().T
         self._measurement_noise()
         self._thresholds = {}
         self._decays = {}
@@ -194,15 +190,9 @@ class Fusion:
 
     def _measurement_noise(self):
         """Build the measurement noise models, and the model's in a turn, from ``config``."""
-        c, m = self.config, self.config.model
-        model_noise = aiding.Noise(m.sigma_m_s, m.covariance, m.floor_m_s)
-        self.noise_models = {
-            'dvl': aiding.Noise(c.dvl.sigma_m_s, c.dvl.covariance, c.dvl.floor_m_s),
-            'depth': aiding.Noise(c.depth.sigma_m, c.depth.covariance, c.depth.floor_m),
-            'fix': aiding.Noise(c.fix.sigma_m, c.fix.covariance, c.fix.floor_m),
-            'heading': aiding.Noise(c.heading.sigma_deg * DEG, c.heading.covariance,
-                                    c.heading.floor_deg * DEG),
-            'model': model_noise, 'dl': model_noise}
+        m = self.config.model
+        self.noise_models = {name: getattr(self.config, sensor.section).noise()
+                             for name, sensor in AIDING.items()}
         self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
 
     def reconfigure(self, config):
@@ -493,24 +483,24 @@ class Fusion:
             self.stats['dvl'].received += 1
             self.stats['dvl'].reject('invalid', 'faster than dvl.max_speed_m_s')
             return
-        self._measure('dvl', sample, c.gate)
+        self._measure('dvl', sample)
 
     def depth(self, sample):
         """Depth of the pressure port (``DepthSample``)."""
-        self._measure('depth', sample, self.config.depth.gate)
+        self._measure('depth', sample)
 
     def fix(self, sample):
         """Position fix (``FixSample``)."""
-        self._measure('fix', sample, self.config.fix.gate)
+        self._measure('fix', sample)
 
     def heading(self, sample):
         """Compass attitude (``OrientationSample``); its heading is used."""
         if self.config.heading.enabled:
-            self._measure('heading', sample, self.config.heading.gate)
+            self._measure('heading', sample)
 
     def water_velocity(self, sample, source='model'):
         """Model or network water-relative body velocity (``VelocitySample``)."""
-        self._measure(source, sample, self.config.model.gate)
+        self._measure(source, sample)
 
     def actuators(self, sample):
         """Actuator positions (``ActuatorSample``); the rudder drives Algorithm 1."""
@@ -527,18 +517,13 @@ class Fusion:
             stats.reject('invalid', 'a non-finite rudder or a stamp before the previous')
 
     def _model(self, name, nominal, sample):
-        c, noise = self.config, self.noise_models[name]
-        if name == 'dvl':
-            omega = np.array(self._corrected(self._imu_at(sample.t), nominal)[:3], dtype=float)
-            return aiding.dvl(nominal, sample, omega, self.R_dvl_b, self.r_b_dvl, noise)
-        if name == 'depth':
-            return aiding.depth(nominal, sample, self.r_b_depth, noise,
-                                c.depth.surface_height_m)
-        if name == 'fix':
-            return aiding.position(nominal, sample, self.r_b_fix, noise)
-        if name == 'heading':
-            return aiding.heading(nominal, sample, noise, c.heading.offset_deg * DEG)
-        return aiding.water_velocity(nominal, sample, noise, name)
+        """Return the ``aiding.Measurement`` of ``sample`` at ``nominal`` (``core.sensors``)."""
+        sensor = AIDING[name]
+
+        def rate():
+            return np.array(self._corrected(self._imu_at(sample.t), nominal)[:3], dtype=float)
+        return sensor.measure(nominal, sample, self.noise_models[name],
+                              getattr(self.config, sensor.section), self.mounts.get(name), rate)
 
     def _imu_at(self, t):
         for step in reversed(self.history):
@@ -553,14 +538,14 @@ class Fusion:
                 return False
         return math.isfinite(sample.t)
 
-    def _measure(self, name, sample, gate):
+    def _measure(self, name, sample):
         stats = self.stats[name]
         stats.received += 1
         if not self.initialized:
             stats.reject('stale', 'before the filter initialized')
             return
         # NaN velocity is a DVL's "no bottom lock", but a stamp must always be a number.
-        if not math.isfinite(sample.t) or (name not in ('dvl', 'model', 'dl')
+        if not math.isfinite(sample.t) or (not SENSORS[name].velocity
                                            and not self._finite(sample)):
             stats.reject('invalid', 'non-finite value or stamp')
             return
@@ -570,7 +555,8 @@ class Fusion:
                 self._log(name, WARN, f'malformed covariance, taken with the configured noise: '
                                       f'{sample.cov_error}')
             stats.covariance_error = sample.cov_error
-        measurement = TimelineEntry(name, sample, gate)
+        measurement = TimelineEntry(name, sample,
+                                    getattr(self.config, AIDING[name].section).gate)
         if sample.t > self.t + 1e-9:  # ahead of the IMU: wait until it gets there
             if len(self.pending) >= self.history.maxlen:
                 stats.reject('stale', 'the IMU stopped: too many waiting for it')
@@ -796,7 +782,7 @@ class Fusion:
             if count:  # NaN velocity (no bottom lock) or a fix without a fix: nothing to use
                 stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
             return None
-        if step is not None and step.inflated and name in ('model', 'dl'):  # Algorithm 1
+        if step is not None and step.inflated and AIDING[name].section == 'model':  # Alg. 1
             m = m._replace(R=m.R * np.outer(self._white_scale, self._white_scale))
         S = eskf.innovation_covariance(P, m.H, m.R)
         nis = float(m.y @ np.linalg.solve(S, m.y))

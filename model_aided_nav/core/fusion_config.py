@@ -13,7 +13,7 @@ from typing import Literal, Optional
 
 import numpy as np
 
-from model_aided_nav.core import eskf
+from model_aided_nav.core import aiding, eskf
 from model_aided_nav.core.config import param
 from model_aided_nav.core.mounting import Mounting
 
@@ -100,6 +100,10 @@ class DvlAiding:
     misalignment_sigma_deg: float = param(0.5, unit='deg', lo=0.0, doc='initial 1σ per axis')
     gate: Gate = param(Gate())
 
+    def noise(self):
+        """Return the ``aiding.Noise`` of its velocities (m/s)."""
+        return aiding.Noise(self.sigma_m_s, self.covariance, self.floor_m_s)
+
 
 @dataclass(frozen=True, kw_only=True)
 class DepthAiding:
@@ -115,6 +119,10 @@ class DepthAiding:
     floor_m: float = param(0.01, unit='m', lo=0.0, live=True, doc='least 1σ with max')
     gate: Gate = param(Gate())
 
+    def noise(self):
+        """Return the ``aiding.Noise`` of its depths (m)."""
+        return aiding.Noise(self.sigma_m, self.covariance, self.floor_m)
+
 
 @dataclass(frozen=True, kw_only=True)
 class FixAiding:
@@ -128,6 +136,10 @@ class FixAiding:
                            doc='1σ per axis (see covariance)')
     floor_m: float = param(0.1, unit='m', lo=0.0, live=True, doc='least 1σ per axis with max')
     gate: Gate = param(Gate(probability=0.999, reacquire_after=5, window=10))
+
+    def noise(self):
+        """Return the ``aiding.Noise`` of its positions (m per axis)."""
+        return aiding.Noise(self.sigma_m, self.covariance, self.floor_m)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -147,6 +159,10 @@ class HeadingAiding:
     offset_drift_deg_h: float = param(0.05, unit='deg', lo=0.0,
                                       doc='1σ growth of that offset per hour')
     gate: Gate = param(Gate())
+
+    def noise(self):
+        """Return the ``aiding.Noise`` of its headings (rad)."""
+        return aiding.Noise(self.sigma_deg * DEG, self.covariance, self.floor_deg * DEG)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -186,6 +202,10 @@ class ModelAiding:
         (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a turn')
     inflated_sigma_m_s: tuple[float, float, float] = param(
         (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a turn')
+
+    def noise(self):
+        """Return the ``aiding.Noise`` ξ of the water velocities (m/s), out of a turn."""
+        return aiding.Noise(self.sigma_m_s, self.covariance, self.floor_m_s)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -159,7 +159,7 @@ class Initializer:
             v_n = np.zeros(3)  # at rest, by the stationarity test
             P[L.v, L.v] = np.eye(3) * 0.01 ** 2
         elif self.dvl_v is not None:
-            v_n = R_n_b @ (self.fusion.R_dvl_b.T @ self.dvl_v)
+            v_n = R_n_b @ (self.fusion.mounts['dvl'].R_s_b.T @ self.dvl_v)
         else:
             v_n = np.zeros(3)
             P[L.v, L.v] = np.eye(3) * c.velocity_sigma_m_s ** 2
@@ -167,7 +167,7 @@ class Initializer:
             p = (datum.lat, datum.lon, datum.h)
             P[L.p, L.p] = np.eye(3) * c.position_sigma_m ** 2
         else:
-            lever_n = R_n_b @ self.fusion.r_b_fix
+            lever_n = R_n_b @ self.fusion.mounts['fix'].r_b
             p = earth.ned_to_geodetic(-lever_n, datum)
             # The fix is older than now (acoustic delay): carry it forward with the velocity.
             age = sample.t - self.fix.t

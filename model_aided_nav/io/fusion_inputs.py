@@ -6,19 +6,68 @@ A message that cannot be converted is counted as invalid for its sensor; nothing
 """
 
 from functools import partial
+from typing import Callable, NamedTuple, Optional
 
 import msg_adapters as ad
 from model_aided_nav.core.initialization import Initializer
+from model_aided_nav.core.sensors import AIDING
 from model_aided_nav.core.types import ActuatorSample
 from model_aided_nav.core.vehicle import effective_rudder
 from model_aided_nav.io.vehicle_model import joint_map, vehicle_of
 
-SENSOR_OF_TOPIC = {
-    'imu/data_raw': 'imu', 'dvl/twist': 'dvl', 'pressure': 'depth', 'fix': 'fix',
-    'compass': 'heading', 'model/velocity': 'model', 'dl/velocity': 'dl',
-    'actuators/joint_states': 'actuators',
-}
-ALL_SENSORS = frozenset(SENSOR_OF_TOPIC.values())
+class Input(NamedTuple):
+    """How one input of the fusion core (``core.sensors.SENSORS``) arrives.
+
+    ``topic``: in a bag, from a driver; ``node_topic``: what fusion_node subscribes (the
+    velocities come through the aiding switch; None: through another input's); ``always``:
+    used whatever the aiding mode; ``mounted``: its messages' ``frame_id`` names its mounting
+    (``tf_mountings``); ``reader(interfaces, fusion_config, ingest)``: the converter of one of
+    its messages to a core sample.
+    """
+
+    sensor: str
+    topic: str
+    node_topic: Optional[str]
+    always: bool
+    mounted: bool
+    reader: Callable
+
+
+def _twist_reader(convention_of):
+    def reader(interfaces, fusion_config, ingest):
+        convention = convention_of(interfaces)
+        return lambda m: ad.velocity_from_twist(m, convention)
+    return reader
+
+
+def _depth_reader(interfaces, fusion_config, ingest):
+    i = interfaces
+    return lambda m: ad.depth_from_pressure(m, i.water_density_kg_m3, i.atmosphere_pa,
+                                            i.gravity_m_s2)
+
+
+def _heading_reader(interfaces, fusion_config, ingest):
+    R_b_compass = fusion_config.heading.mounting.R_b_s()
+    return lambda m: ad.orientation_from_msg(m, interfaces.compass_convention, R_b_compass)
+
+
+_output_twist = _twist_reader(lambda i: i.output_convention)
+INPUTS = {i.sensor: i for i in (
+    Input('imu', 'imu/data_raw', 'imu/data_raw', True, True,
+          lambda interfaces, fusion_config, ingest: imu_reader(interfaces, fusion_config.imu)),
+    Input('dvl', 'dvl/twist', 'aiding/ground_velocity', False, True,
+          _twist_reader(lambda i: i.dvl_convention)),
+    Input('depth', 'pressure', 'pressure', True, True, _depth_reader),
+    Input('fix', 'fix', 'fix', True, True, lambda *_: ad.fix_from_navsat),
+    Input('heading', 'compass', 'compass', True, True, _heading_reader),
+    Input('model', 'model/velocity', 'aiding/water_velocity', False, False, _output_twist),
+    Input('dl', 'dl/velocity', None, False, False, _output_twist),
+    Input('actuators', 'actuators/joint_states', 'actuators/joint_states', True, False,
+          lambda interfaces, fusion_config, ingest: ingest.actuators),
+)}
+"""Every input of the fusion core, by its name there; the lists below are derived from it."""
+SENSOR_OF_TOPIC = {i.topic: i.sensor for i in INPUTS.values()}
+ALL_SENSORS = frozenset(INPUTS)
 
 
 def imu_reader(interfaces, imu):
@@ -49,26 +98,14 @@ class Ingest:
         self.use = set(use)
         self.init_config = config.init
         self.initializer = None if fusion.initialized else Initializer(fusion, config.init)
-        R_b_compass = config.fusion.heading.mounting.R_b_s()
-        self.convert = {
-            'imu': imu_reader(i, config.fusion.imu),
-            'dvl': lambda m: ad.velocity_from_twist(m, i.dvl_convention),
-            'depth': lambda m: ad.depth_from_pressure(m, i.water_density_kg_m3,
-                                                      i.atmosphere_pa, i.gravity_m_s2),
-            'fix': ad.fix_from_navsat,
-            'heading': lambda m: ad.orientation_from_msg(m, i.compass_convention, R_b_compass),
-            'model': lambda m: ad.velocity_from_twist(m, i.output_convention),
-            'dl': lambda m: ad.velocity_from_twist(m, i.output_convention),
-            'actuators': self._actuators,
-        }
-        f = fusion
-        self.apply = {'imu': f.imu, 'dvl': f.dvl, 'depth': f.depth, 'fix': f.fix,
-                      'heading': f.heading, 'model': partial(f.water_velocity, source='model'),
-                      'dl': partial(f.water_velocity, source='dl'), 'actuators': f.actuators}
         self.vehicle = vehicle_of(i)
         self.joints = joint_map(self.vehicle)
+        self.convert = {name: put.reader(i, config.fusion, self) for name, put in INPUTS.items()}
+        self.apply = {name: partial(fusion.water_velocity, source=name)
+                      if name in AIDING and AIDING[name].section == 'model'
+                      else getattr(fusion, name) for name in INPUTS}
 
-    def _actuators(self, msg):
+    def actuators(self, msg):
         """Actuators through the vehicle's joint map, with the effective rudder (Algorithm 1)."""
         sample = ad.actuators_from_joint_state(msg, self.joints)
         rudder = effective_rudder(self.vehicle.model, sample.values)

@@ -13,9 +13,9 @@ import numpy as np
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import override
 from model_aided_nav.io import topics
+from model_aided_nav.io.fusion_inputs import INPUTS
 
-SENSOR_TOPICS = {'imu': 'imu/data_raw', 'dvl': 'dvl/twist', 'depth': 'pressure', 'fix': 'fix',
-                 'heading': 'compass'}
+SENSOR_TOPICS = {i.sensor: i.topic for i in INPUTS.values() if i.mounted}
 
 
 def static_transforms(bag):

@@ -23,7 +23,7 @@ from model_aided_nav.core.config import param
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.types import ERROR, HealthStatus
 from model_aided_nav.io import fusion_outputs, topics
-from model_aided_nav.io.fusion_inputs import Ingest
+from model_aided_nav.io.fusion_inputs import INPUTS, Ingest
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.io.ordering import ArrivalOrder
 from model_aided_nav.io.settings import NavConfig
@@ -31,11 +31,7 @@ from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 
-INPUT_SENSORS = {
-    'imu/data_raw': 'imu', 'aiding/ground_velocity': 'dvl', 'aiding/water_velocity': 'model',
-    'pressure': 'depth', 'fix': 'fix', 'compass': 'heading',
-    'actuators/joint_states': 'actuators',
-}
+INPUT_SENSORS = {i.node_topic: i.sensor for i in INPUTS.values() if i.node_topic}
 INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'],
                'aiding/water_velocity': topics.OUTPUTS['aiding/water_velocity']}
 

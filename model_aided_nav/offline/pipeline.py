@@ -20,11 +20,10 @@ from model_aided_nav.core.types import OK
 from model_aided_nav.io import (aiding_switch, fusion_outputs, surge_estimator, topics,
                                 vehicle_model)
 from model_aided_nav.io.bagio import BagReader, BagWriter
-from model_aided_nav.io.fusion_inputs import SENSOR_OF_TOPIC, Ingest
+from model_aided_nav.io.fusion_inputs import ALL_SENSORS, INPUTS, SENSOR_OF_TOPIC, Ingest
 from model_aided_nav.io.tf_mountings import with_tf_mountings
 
-ALWAYS = {'imu', 'depth', 'fix', 'heading', 'actuators'}  # whatever the aiding mode
-OUTAGE_SENSORS = {'imu', 'dvl', 'depth', 'fix', 'heading', 'model', 'dl', 'actuators'}
+ALWAYS = {i.sensor for i in INPUTS.values() if i.always}  # whatever the aiding mode
 RAW = ('imu/data_raw',)  # read as bytes: ``ingest.imu_reader`` decodes them as the nodes do
 
 
@@ -49,9 +48,9 @@ class Outage:
         if len(parts) != 3:
             raise ValueError(f'--outage {text!r}: expected SENSOR:T0:T1')
         sensor, start, end = parts[0], float(parts[1]), float(parts[2])
-        if sensor not in OUTAGE_SENSORS:
+        if sensor not in ALL_SENSORS:
             raise ValueError(f'--outage {text!r}: sensor must be one of '
-                             f'{sorted(OUTAGE_SENSORS)}')
+                             f'{sorted(ALL_SENSORS)}')
         if not end > start:
             raise ValueError(f'--outage {text!r}: T1 must be after T0')
         return cls(sensor, start, end)

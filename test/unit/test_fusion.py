@@ -352,7 +352,7 @@ def test_a_measurement_between_slow_imu_samples_is_predicted_at_its_stamp():
         LAT, 0.2, -30.0, [1.5, 0.0, 0.1], frames.euler_to_quat(0.0, 0.0, 0.0)), P)
     for k in range(0, 5):
         fusion.imu(level_imu(0.5 * k))
-    depth = 30.0 + 0.1 * 1.9 - fusion.r_b_depth[2]  # the port's depth at 1.9 s
+    depth = 30.0 + 0.1 * 1.9 - fusion.mounts['depth'].r_b[2]  # the port's depth at 1.9 s
     fusion.depth(DepthSample(t=1.9, depth=depth, var=1e-6))
     assert fusion.stats['depth'].applied == 1
     assert abs(fusion.stats['depth'].last_nis) < 0.1
