@@ -1,4 +1,4 @@
-"""The node graph of DESIGN §5 as separate processes (full ROS install: ``ros2 launch``).
+"""The node graph (``model_aided_nav.io.graph``) as separate processes (``ros2 launch``).
 
 ``ros2 launch model_aided_nav nav.launch.py params_file:=nav.yaml [use_sim_time:=true]
 [surge_estimator:=true]`` starts the same nodes as ``nav_bringup`` (one process), each with the
@@ -15,7 +15,7 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-NODES = ('fusion_node', 'ins_node', 'aiding_switch_node', 'vehicle_model_node')
+from model_aided_nav.io.graph import GRAPH
 
 
 def generate_launch_description():
@@ -31,7 +31,7 @@ def generate_launch_description():
         DeclareLaunchArgument('use_sim_time', default_value='false'),
         DeclareLaunchArgument('surge_estimator', default_value='false',
                               description='start surge_estimator_node (the surge network)'),
-        *[node(name) for name in NODES],
-        node('surge_estimator_node', condition=IfCondition(LaunchConfiguration(
-            'surge_estimator'))),
+        *[node(n.name) for n in GRAPH.values() if n.source != 'dl'],
+        *[node(n.name, condition=IfCondition(LaunchConfiguration('surge_estimator')))
+          for n in GRAPH.values() if n.source == 'dl'],
     ])

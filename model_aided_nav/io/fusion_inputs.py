@@ -67,6 +67,7 @@ INPUTS = {i.sensor: i for i in (
 )}
 """Every input of the fusion core, by its name there; the lists below are derived from it."""
 SENSOR_OF_TOPIC = {i.topic: i.sensor for i in INPUTS.values()}
+SENSOR_OF_NODE_TOPIC = {i.node_topic: i.sensor for i in INPUTS.values() if i.node_topic}
 ALL_SENSORS = frozenset(INPUTS)
 
 

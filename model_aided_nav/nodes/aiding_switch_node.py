@@ -9,46 +9,20 @@ time the choice changes. The decisions are ``aiding_switch.SwitchIO``'s, the sam
 trusted, forwarded and dropped counts, and the inputs' arrival.
 """
 
-from dataclasses import dataclass
-
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from model_aided_nav.core.config import ConfigError, param
-from model_aided_nav.core.switch import SwitchConfig
+from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.io import aiding_switch, topics
 from model_aided_nav.io.monitor import InputMonitor
-from model_aided_nav.io.settings import Interfaces
-from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
+from model_aided_nav.io.graph import SwitchNodeConfig, model_topic_of
+from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, \
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 
 NAME = 'aiding_switch_node'
-SOURCE_TOPIC = {'kinetic': 'model/velocity', 'dl': 'dl/velocity'}
-
-
-def model_topic_of(switch):
-    """Return the model topic a ``SwitchConfig`` reads (``model_source``'s in dvl and none)."""
-    return SOURCE_TOPIC[switch.model_topic_source() or switch.model_source]
-
-
-@dataclass(frozen=True, kw_only=True)
-class SwitchRos(NodeRos):
-    """aiding_switch_node's own parameters."""
-
-    dvl_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='diagnostics only')
-    model_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='diagnostics only')
-
-
-@dataclass(frozen=True, kw_only=True)
-class SwitchNodeConfig:
-    """The navigation YAML's ``interfaces`` (DVL convention) and ``switch``."""
-
-    interfaces: Interfaces = param(Interfaces())
-    switch: SwitchConfig = param(SwitchConfig())
-    ros: SwitchRos = param(SwitchRos())
 
 
 class AidingSwitchNode(Node):
@@ -134,6 +108,10 @@ class AidingSwitchNode(Node):
         statuses = [HealthStatus(f'{NAME}: switch', level, message, values)]
         self.diagnostics_pub.publish(ad.diagnostic_array(
             self.kit, now, statuses + self.monitor.health(now) + self.jumps.health(), NAME))
+
+
+NODE = AidingSwitchNode
+"""The node this executable runs (``nav_bringup`` builds the graph from them)."""
 
 
 def main(args=None):

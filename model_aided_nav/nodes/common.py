@@ -4,11 +4,9 @@ The parameters themselves (config dataclasses as ROS parameters, the graph's par
 are ``nodes.parameters``.
 """
 
-from dataclasses import dataclass
 import faulthandler
 import os
 import sys
-from typing import Literal
 
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -20,17 +18,17 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from model_aided_nav.core.config import ConfigError, param
+from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.stamps import BackSteps
 from model_aided_nav.core.types import OK, HealthStatus
 from model_aided_nav.io import topics, vehicle_model
+from model_aided_nav.io.graph import JUMP_BACK_S
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.nodes.executor import LeanExecutor
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options, \
     rcl_arguments
 from msg_adapters import cdr
 
-JUMP_BACK_S = 1.0  # sim time or a main input's stamps stepping back by more restarts a node
 STEP_CONFIRM_S = 5.0  # ... the stamps, once they ran on behind for this long (``TimeJumps``)
 
 
@@ -51,29 +49,6 @@ def input_events(node, topic, monitor):
     def message_lost(status):
         monitor.loss(topic, status.total_count_change)
     return SubscriptionEventCallbacks(incompatible_qos=incompatible, message_lost=message_lost)
-
-
-@dataclass(frozen=True, kw_only=True)
-class NodeRos:
-    """The ``ros`` parameters every node has; each node's own ``ros`` class extends it."""
-
-    input_reliability: Literal['reliable', 'best_effort'] = param(
-        'reliable', doc='QoS of every input subscription')
-    input_depth: int = param(1000, lo=1, doc='queue depth of every input subscription')
-    output_depth: int = param(100, lo=1, doc='queue of every (reliable) output; deepen it '
-                              'for a recorder that may fall behind')
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0, doc='diagnostics')
-    restart_on_time_jump: bool = param(True, doc='start afresh when sim time, or the stamps '
-                                       f'of the main input, step back by more than '
-                                       f'{JUMP_BACK_S:g} s (a replay restarted)')
-
-
-@dataclass(frozen=True, kw_only=True)
-class VelocitySourceRos(NodeRos):
-    """The ``ros`` parameters of a model-source node (a subclass may add timeouts)."""
-
-    actuator_timeout_s: float = param(1.0, unit='s', lo=0.01)
-    state_timeout_s: float = param(1.0, unit='s', lo=0.01, doc='nav/odometry')
 
 
 class TimeJumps:

@@ -9,29 +9,25 @@ and hands the message to the same objects ``model-aided-nav run`` uses (``Ingest
 ``--ros-args -r aiding/ground_velocity:=dvl/twist``.
 """
 
-from dataclasses import dataclass
 from functools import partial
 import time
-from typing import Optional
 
 from rclpy.clock import Clock
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import msg_adapters as ad
-from model_aided_nav.core.config import param
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.types import ERROR, HealthStatus
 from model_aided_nav.io import fusion_outputs, topics
-from model_aided_nav.io.fusion_inputs import INPUTS, Ingest
+from model_aided_nav.io.fusion_inputs import SENSOR_OF_NODE_TOPIC, Ingest
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.io.ordering import ArrivalOrder
-from model_aided_nav.io.settings import NavConfig
-from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
+from model_aided_nav.io.graph import FusionNodeConfig
+from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, \
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 
-INPUT_SENSORS = {i.node_topic: i.sensor for i in INPUTS.values() if i.node_topic}
 INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'],
                'aiding/water_velocity': topics.OUTPUTS['aiding/water_velocity']}
 
@@ -46,30 +42,6 @@ def velocity_timeouts(source, timeout_s):
     parts = {'dvl'} if source is None else set(source.split('+'))
     return {'aiding/ground_velocity': timeout_s if 'dvl' in parts else None,
             'aiding/water_velocity': timeout_s if parts & {'kinetic', 'dl'} else None}
-
-
-@dataclass(frozen=True, kw_only=True)
-class FusionRos(NodeRos):
-    """The node's own parameters (the estimator's are the navigation YAML's)."""
-
-    odometry_rate_hz: float = param(10.0, unit='Hz', lo=0.1, hi=1000.0,
-                                    doc='nav/odometry and nav/fix')
-    status_rate_hz: float = param(1.0, unit='Hz', lo=0.01, hi=100.0,
-                                  doc='nav/current, nav/imu_bias/*, diagnostics')
-    reorder_window_s: float = param(0.02, unit='s', lo=0.001, hi=1.0,
-                                    doc='inputs are applied in publication order this late')
-    imu_timeout_s: float = param(0.5, unit='s', lo=0.01)
-    velocity_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='aiding velocities')
-    depth_timeout_s: float = param(5.0, unit='s', lo=0.01)
-    fix_timeout_s: Optional[float] = param(None, unit='s', lo=0.01,
-                                           doc='fixes are occasional: none by default')
-
-
-@dataclass(frozen=True, kw_only=True)
-class FusionNodeConfig(NavConfig):
-    """fusion_node's parameters: the navigation YAML plus ``ros``."""
-
-    ros: FusionRos = param(FusionRos())
 
 
 class FusionNode(Node):
@@ -98,7 +70,7 @@ class FusionNode(Node):
                                                          topic, ros.output_depth)
                             for topic in fusion_outputs.TOPICS}
         qos = input_qos(ros.input_reliability == 'reliable', ros.input_depth)
-        for topic, sensor in INPUT_SENSORS.items():
+        for topic, sensor in SENSOR_OF_NODE_TOPIC.items():
             msgtype = INPUT_TYPES.get(topic) or topics.INPUTS[topic]
             self.create_subscription(self.kit.cls(msgtype), topic,
                                      partial(self.on_message, topic, sensor), qos,
@@ -220,6 +192,10 @@ class FusionNode(Node):
             t = self.fusion.t if self.fusion.initialized else seconds(self)
             self.publishers_['diagnostics'].publish(ad.diagnostic_array(
                 self.kit, t, self.fusion.health(t) + self.input_health(), 'fusion_node'))
+
+
+NODE = FusionNode
+"""The node this executable runs (``nav_bringup`` builds the graph from them)."""
 
 
 def main(args=None):

@@ -15,64 +15,23 @@ robot_localization's two filters publish them. ``nav/odometry`` stays the fused 
 ``odom -> base_link`` go on ``/tf`` at every IMU sample (``ros.publish_tf``).
 """
 
-from dataclasses import dataclass
 
 import numpy as np
 from rclpy.node import Node
 
 import msg_adapters as ad
 from model_aided_nav.core import frames, strapdown
-from model_aided_nav.core.config import param
-from model_aided_nav.core.fusion_config import ImuNoise
 from model_aided_nav.core.odom import OdomFrame
 from model_aided_nav.core.predictor import OutputPredictor
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.io import topics
 from model_aided_nav.io.fusion_inputs import imu_reader
 from model_aided_nav.io.monitor import InputMonitor
-from model_aided_nav.io.settings import Interfaces
-from model_aided_nav.nodes.common import NodeRos, TimeJumps, input_events, input_qos, \
+from model_aided_nav.io.graph import FUSED, InsNodeConfig
+from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, \
     seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 from msg_adapters.common import rotated
-
-FUSED = ('nav/odometry', 'nav/fix', 'nav/imu_bias/gyro', 'nav/imu_bias/accel')
-
-
-@dataclass(frozen=True, kw_only=True)
-class InsRos(NodeRos):
-    """ins_node's own parameters."""
-
-    buffer_s: float = param(2.0, unit='s', lo=0.05, doc='IMU kept for re-integration')
-    fused_timeout_s: float = param(1.0, unit='s', lo=0.01,
-                                   doc='older fused state: free-inertial is reported')
-    imu_timeout_s: float = param(0.5, unit='s', lo=0.01,
-                                 doc='no IMU for longer: reported; a lone sample stamped '
-                                     'this far ahead is a wild stamp')
-    imu_rate_hz: float = param(100.0, unit='Hz', lo=1.0, doc='a gap is crossed in steps of '
-                               'its period, as fusion_node does (fusion.imu.rate_hz)')
-    max_gap_s: float = param(120.0, unit='s', lo=0.01,
-                             doc='a longer IMU gap drops the state until the next fused one '
-                                 '(fusion_node drops its own beyond imu.max_bridge_s)')
-    publish_tf: bool = param(True, doc='map -> odom and odom -> base_link on /tf at every IMU '
-                             'sample (needs tf2_msgs: a full ROS install)')
-
-
-@dataclass(frozen=True, kw_only=True)
-class InsFusion:
-    """The part of the navigation YAML's ``fusion`` that ins_node reads: the IMU's."""
-
-    imu: ImuNoise = param(ImuNoise())
-
-
-@dataclass(frozen=True, kw_only=True)
-class InsNodeConfig:
-    """ins_node's parameters: the navigation YAML's ``interfaces`` and ``fusion.imu``, ``ros``."""
-
-    interfaces: Interfaces = param(Interfaces())
-    fusion: InsFusion = param(InsFusion())
-    ros: InsRos = param(InsRos())
-
 
 class InsNode(Node):
     """Publishes ``ins/odometry`` at IMU rate from the latest fused state."""
@@ -242,6 +201,10 @@ class InsNode(Node):
         if self.monitor.timed_out('imu/data_raw', now):
             statuses[0] = HealthStatus('ins_node: predictor', ERROR, 'no IMU', status.values)
         self.diagnostics_pub.publish(ad.diagnostic_array(self.kit, now, statuses, 'ins_node'))
+
+
+NODE = InsNode
+"""The node this executable runs (``nav_bringup`` builds the graph from them)."""
 
 
 def main(args=None):

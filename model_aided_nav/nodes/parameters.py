@@ -45,6 +45,7 @@ import yaml
 
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, optional_inner, \
     override, param, read_yaml, to_mapping
+from model_aided_nav.io.graph import GRAPH
 from model_aided_nav.io.settings import NavConfig
 
 INT_MAX = 2 ** 63 - 1
@@ -131,18 +132,6 @@ def _plain(value):
 
 
 @functools.cache
-def _graph_nodes():
-    """Return {executable: config class} of every node of the graph."""
-    # The nodes import this module: their configs are looked up when first needed.
-    from model_aided_nav.nodes import aiding_switch_node, fusion_node, ins_node, \
-        surge_estimator_node, vehicle_model_node
-    return {'fusion_node': fusion_node.FusionNodeConfig, 'ins_node': ins_node.InsNodeConfig,
-            'aiding_switch_node': aiding_switch_node.SwitchNodeConfig,
-            'vehicle_model_node': vehicle_model_node.VehicleModelNodeConfig,
-            'surge_estimator_node': surge_estimator_node.SurgeEstimatorNodeConfig}
-
-
-@functools.cache
 def graph_config():
     """Return the config class of every parameter some node of the graph declares.
 
@@ -151,7 +140,7 @@ def graph_config():
     read it in its metadata.
     """
     ros, readers = {}, {}
-    for node, config in _graph_nodes().items():
+    for node, config in ((n.name, n.config) for n in GRAPH.values()):
         cls = typing.get_type_hints(config)['ros']
         hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
@@ -334,7 +323,7 @@ def _comment(hint, metadata, indent):
         parts.append('live')
     nodes = metadata.get('nodes')
     if nodes:
-        parts.append('every node' if len(nodes) == len(_graph_nodes()) else ', '.join(nodes))
+        parts.append('every node' if len(nodes) == len(GRAPH) else ', '.join(nodes))
     text = '; '.join(p for p in parts if p)
     return [indent + '# ' + line for line in textwrap.wrap(text, 96 - len(indent),
                                                           break_on_hyphens=False)]

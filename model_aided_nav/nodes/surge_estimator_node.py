@@ -11,25 +11,12 @@ paper's Assumption 1). The computation is ``surge_estimator.SurgeIO``, the same 
 grid rows that could not be formed (and why), and features outside the training range.
 """
 
-from dataclasses import dataclass
-
-from model_aided_nav.core.config import param
-from model_aided_nav.core.surge_net import SurgeEstimatorConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.io import surge_estimator
-from model_aided_nav.io.settings import Interfaces
-from model_aided_nav.nodes.common import VelocitySourceNode, VelocitySourceRos, seconds, spin
+from model_aided_nav.io.graph import SurgeEstimatorNodeConfig
+from model_aided_nav.nodes.common import VelocitySourceNode, seconds, spin
 
 NAME = 'surge_estimator_node'
-
-
-@dataclass(frozen=True, kw_only=True)
-class SurgeEstimatorNodeConfig:
-    """The navigation YAML's ``interfaces`` (vehicle file, conventions) and ``surge_estimator``."""
-
-    interfaces: Interfaces = param(Interfaces())
-    surge_estimator: SurgeEstimatorConfig = param(SurgeEstimatorConfig())
-    ros: VelocitySourceRos = param(VelocitySourceRos())
 
 
 class SurgeEstimatorNode(VelocitySourceNode):
@@ -68,6 +55,10 @@ class SurgeEstimatorNode(VelocitySourceNode):
             if self.monitor.timed_out(topic, now):
                 level, message = ERROR, f'no {topic}'
         self.publish_status(HealthStatus(f'{NAME}: network', level, message, health), now)
+
+
+NODE = SurgeEstimatorNode
+"""The node this executable runs (``nav_bringup`` builds the graph from them)."""
 
 
 def main(args=None):

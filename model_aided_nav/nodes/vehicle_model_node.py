@@ -10,32 +10,12 @@ hand it messages. Diagnostics: the inputs' rates and timeouts, rejected messages
 and actuator values outside the range the model was identified over.
 """
 
-from dataclasses import dataclass
-
-from model_aided_nav.core.config import param
-from model_aided_nav.core.model_velocity import ModelVelocityConfig
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.io import vehicle_model
-from model_aided_nav.io.settings import Interfaces
-from model_aided_nav.nodes.common import VelocitySourceNode, VelocitySourceRos, seconds, spin
+from model_aided_nav.io.graph import VehicleModelNodeConfig
+from model_aided_nav.nodes.common import VelocitySourceNode, seconds, spin
 
 NAME = 'vehicle_model_node'
-
-
-@dataclass(frozen=True, kw_only=True)
-class VehicleModelRos(VelocitySourceRos):
-    """vehicle_model_node's own parameters."""
-
-    current_timeout_s: float = param(5.0, unit='s', lo=0.01, doc='nav/current')
-
-
-@dataclass(frozen=True, kw_only=True)
-class VehicleModelNodeConfig:
-    """The navigation YAML's ``interfaces`` (vehicle file, conventions) and ``vehicle_model``."""
-
-    interfaces: Interfaces = param(Interfaces())
-    vehicle_model: ModelVelocityConfig = param(ModelVelocityConfig())
-    ros: VehicleModelRos = param(VehicleModelRos())
 
 
 class VehicleModelNode(VelocitySourceNode):
@@ -78,6 +58,10 @@ class VehicleModelNode(VelocitySourceNode):
             if self.monitor.timed_out(topic, now):
                 level, message = ERROR, f'no {topic}'
         self.publish_status(HealthStatus(f'{NAME}: model', level, message, health), now)
+
+
+NODE = VehicleModelNode
+"""The node this executable runs (``nav_bringup`` builds the graph from them)."""
 
 
 def main(args=None):

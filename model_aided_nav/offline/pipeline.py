@@ -1,8 +1,10 @@
 """The offline pipeline: a bag's inputs through the same core objects the nodes use.
 
-Messages are fed in receive order (as a vehicle would have seen them) to ``Ingest`` and the
-fusion core; the outputs of the node graph are written at their rates, stamped with the IMU
-time that produced them. Deterministic: the same bag, config and options give the same bag.
+Messages are fed in receive order (as a vehicle would have seen them) to the nodes' core
+objects, wired as ``io.graph`` describes the graph: each message goes to the nodes that
+subscribe its topic, and what they publish on to theirs. The outputs of the node graph are
+written at their rates, stamped with the IMU time that produced them. Deterministic: the
+same bag, config and options give the same bag.
 """
 
 from dataclasses import dataclass, replace
@@ -20,7 +22,9 @@ from model_aided_nav.core.types import OK
 from model_aided_nav.io import (aiding_switch, fusion_outputs, surge_estimator, topics,
                                 vehicle_model)
 from model_aided_nav.io.bagio import BagReader, BagWriter
-from model_aided_nav.io.fusion_inputs import ALL_SENSORS, INPUTS, SENSOR_OF_TOPIC, Ingest
+from model_aided_nav.io.fusion_inputs import ALL_SENSORS, INPUTS, SENSOR_OF_NODE_TOPIC, \
+    SENSOR_OF_TOPIC, Ingest
+from model_aided_nav.io.graph import started
 from model_aided_nav.io.tf_mountings import with_tf_mountings
 
 ALWAYS = {i.sensor for i in INPUTS.values() if i.always}  # whatever the aiding mode
@@ -189,16 +193,16 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
             out.add_topic(*topics.TF)
+            written = {*written, topics.TF[0]}
             kit = ad.bag_kit(out.typestore)
             nav_outputs = fusion_outputs.NavOutputs(kit, fusion, config.interfaces, datum, tf=True)
             model = None
-            if model_io is vehicle_model:
-                model = vehicle_model.VehicleModelIO(
-                    kit, vehicle_model.vehicle_of(config.interfaces), config.vehicle_model,
-                    config.interfaces)
-            elif model_io is surge_estimator:
-                model = surge_estimator.SurgeIO(kit, vehicle_model.vehicle_of(config.interfaces),
-                                         config.surge_estimator, config.interfaces)
+            if source == 'kinetic':
+                model = vehicle_model.VehicleModelIO(kit, ingest.vehicle, config.vehicle_model,
+                                                     config.interfaces)
+            elif source == 'dl':
+                model = surge_estimator.SurgeIO(kit, ingest.vehicle, config.surge_estimator,
+                                                config.interfaces)
             switch = aiding_switch.SwitchIO(kit, switch_config, config.interfaces)
 
             def dropped(sensor, stamp_ns):
@@ -206,46 +210,59 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                 return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s
                            for o in outages)
 
-            def to_switch(topic, msg, now=None):
-                """aiding_switch_node's part of the graph: what it selects goes to the filter."""
+            def fusion_part(topic, msg, now):
+                """fusion_node's part of the graph: its outputs after each IMU step."""
+                sensor = SENSOR_OF_NODE_TOPIC.get(topic)
+                if sensor is None:  # aiding/source: the node's diagnostics only
+                    return
+                ingest.handle(sensor, msg)
+                if sensor == 'imu' and fusion.initialized:
+                    t_ns = ad.sec_to_ns(fusion.t)
+                    for name, out_msg in nav_outputs.due(fusion.t):
+                        yield name, t_ns, out_msg
+
+            def switch_part(topic, msg, now):
+                """aiding_switch_node's part: what it selects, and the source when it changes."""
                 for name, selected in switch.handle(topic, msg, now):
+                    t_ns = None
                     if name == aiding_switch.SOURCE:
                         t_ns = ad.sec_to_ns(fusion.t) if fusion.initialized else \
                             ad.stamp_to_ns(msg.header.stamp)
-                        out.write(name, t_ns, selected)
-                    else:
-                        ingest.handle('dvl' if name == aiding_switch.GROUND else 'model', selected)
+                    yield name, t_ns, selected
 
-            def to_model(topic, msg):
-                """Run the model node's part of the graph: its outputs go to the switch."""
+            def model_part(topic, msg, now):
+                """Run the model source node's part: its velocities."""
                 for velocity in model.handle(topic, msg):
-                    stamp_ns = ad.stamp_to_ns(velocity.header.stamp)
-                    out.write(model_io.OUTPUT, stamp_ns, velocity)
-                    if not dropped(SENSOR_OF_TOPIC[model_io.OUTPUT], stamp_ns):
-                        to_switch(model_io.OUTPUT, velocity)
+                    yield model_io.OUTPUT, ad.stamp_to_ns(velocity.header.stamp), velocity
+
+            parts = {'fusion_node': fusion_part, 'aiding_switch_node': switch_part,
+                     'vehicle_model_node': model_part, 'surge_estimator_node': model_part}
+            subscribers = {}
+            for node in started(switch_config):
+                if node.name in parts:  # ins_node's prediction is not part of run's outputs
+                    for topic in node.inputs:
+                        subscribers.setdefault(topic, []).append(parts[node.name])
+
+            def deliver(topic, msg, now=None):
+                """Hand a message to each node that subscribes it, then route their outputs."""
+                for part in subscribers.get(topic, ()):
+                    for name, t_ns, out_msg in part(topic, msg, now):
+                        if name in written:
+                            out.write(name, t_ns, out_msg)
+                        sensor = SENSOR_OF_TOPIC.get(name)  # a model source's, in an outage
+                        if sensor is None or not dropped(sensor, t_ns):
+                            deliver(name, out_msg)
 
             for i, record in enumerate(bag.records(wanted, raw=RAW)):
                 topic = record.topic.lstrip('/')
                 if topic in topics.TRUTH:
                     out.write(topic, record.t_recv_ns, record.msg)
                     continue
-                sensor = SENSOR_OF_TOPIC[topic]
                 if topic in produced:
                     continue
-                if dropped(sensor, record.t_stamp_ns or record.t_recv_ns):
+                if dropped(SENSOR_OF_TOPIC[topic], record.t_stamp_ns or record.t_recv_ns):
                     continue
-                if topic in aiding_switch.INPUTS:
-                    to_switch(topic, record.msg, record.t_recv_ns * 1e-9)
-                else:
-                    ingest.handle(sensor, record.msg)
-                if model is not None and sensor == 'actuators':
-                    to_model(topic, record.msg)
-                if sensor == 'imu' and fusion.initialized:
-                    t_ns = ad.sec_to_ns(fusion.t)
-                    for name, msg in nav_outputs.due(fusion.t):
-                        out.write(name, t_ns, msg)
-                        if model is not None and name in model_io.INPUTS:
-                            to_model(name, msg)
+                deliver(topic, record.msg, record.t_recv_ns * 1e-9)
                 if progress is not None and i % 2000 == 0:
                     progress(i / max(total, 1))
             if not fusion.initialized:

@@ -19,8 +19,8 @@ import msg_adapters as ad
 from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.io.bagio import BagReader, BagWriter
 from model_aided_nav.io.settings import NavConfig
-from model_aided_nav.offline.bench import datum_args
 from model_aided_nav.offline.pipeline import Outage, run_offline
+from model_aided_nav.tools.graph_bench import datum_args
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 SILENT = (60.0, 120.0)  # s from the bag start: no DVL

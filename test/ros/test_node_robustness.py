@@ -12,8 +12,8 @@ import numpy as np
 
 from model_aided_nav.core.types import STALE
 from model_aided_nav.io.settings import NavConfig
-from model_aided_nav.offline.bench import datum_args
 from model_aided_nav.offline.pipeline import Outage, run_offline
+from model_aided_nav.tools.graph_bench import datum_args
 
 INPUTS = ['imu/data_raw', 'dvl/twist', 'fix', 'compass', 'actuators/joint_states']  # no pressure
 COUNTERS = ('received', 'applied', 'rejected_invalid', 'rejected_gate', 'rejected_stale')

@@ -14,8 +14,8 @@ import pytest
 import msg_adapters as ad
 from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.io.settings import NavConfig
-from model_aided_nav.offline.bench import datum_args
 from model_aided_nav.offline.pipeline import run_offline
+from model_aided_nav.tools.graph_bench import datum_args
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 RATE = 2.0  # at 4x two cores saturate and the recorder of IMU-rate ins/odometry falls behind

@@ -13,8 +13,9 @@ from rclpy.parameter import Parameter
 import msg_adapters as ad
 from model_aided_nav.core.config import ConfigError
 from model_aided_nav.core.types import VelocitySample
+from model_aided_nav.io.graph import FusionNodeConfig
 from model_aided_nav.nodes.aiding_switch_node import AidingSwitchNode
-from model_aided_nav.nodes.fusion_node import FusionNode, FusionNodeConfig
+from model_aided_nav.nodes.fusion_node import FusionNode
 from model_aided_nav.nodes.ins_node import InsNode
 from model_aided_nav.nodes.parameters import declare_config, node_options, rcl_arguments
 from model_aided_nav.nodes.surge_estimator_node import SurgeEstimatorNode

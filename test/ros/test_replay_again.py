@@ -16,8 +16,8 @@ import numpy as np
 
 from model_aided_nav.io.bagio import BagReader, BagWriter
 from model_aided_nav.io.settings import NavConfig
-from model_aided_nav.offline.bench import datum_args
 from model_aided_nav.offline.pipeline import run_offline
+from model_aided_nav.tools.graph_bench import datum_args
 
 FIXTURE = Path(__file__).resolve().parents[2] / 'bags' / 'hugin_3min'
 LENGTH_S = 30.0  # the first 30 s of the fixture: the filter is initialized after 3 s

@@ -1,11 +1,12 @@
 """The package builds with colcon as on a full ROS install, laid out as ``ros2 run`` expects."""
 
-import ast
 import configparser
+import importlib.util
 from pathlib import Path
 import shutil
 import subprocess
 import sys
+import types
 
 import pytest
 
@@ -61,17 +62,34 @@ def test_installed_tool_runs_from_the_install_space(workspace):
     assert str(workspace / 'install') in result.stdout.splitlines()[-1]
 
 
-def test_launch_file_starts_registered_executables(workspace):
-    """launch/ cannot run here (no launch_ros); it must parse and name real executables."""
+def test_launch_file_starts_registered_executables(workspace, monkeypatch):
+    """launch/ cannot run here (no launch_ros): run it on stand-ins that record each Node."""
+    launched = []
+
+    def node(**kwargs):
+        launched.append((kwargs['executable'], 'condition' in kwargs))
+        return kwargs
+
+    def module(name, **names):
+        stand_in = types.ModuleType(name)
+        stand_in.__dict__.update(names)
+        monkeypatch.setitem(sys.modules, name, stand_in)
+    anything = lambda *args, **kwargs: (args, kwargs)  # noqa: E731
+    module('launch', LaunchDescription=anything)
+    module('launch.actions', DeclareLaunchArgument=anything)
+    module('launch.conditions', IfCondition=anything)
+    module('launch.substitutions', LaunchConfiguration=anything)
+    module('launch_ros')
+    module('launch_ros.actions', Node=node)
     launch = workspace / 'install/model_aided_nav/share/model_aided_nav/launch/nav.launch.py'
-    tree = ast.parse(launch.read_text())
-    nodes = next(n.value for n in tree.body if isinstance(n, ast.Assign)
-                 and n.targets[0].id == 'NODES')
-    names = ast.literal_eval(nodes)
+    spec = importlib.util.spec_from_file_location('nav_launch', launch)
+    description = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(description)
+    description.generate_launch_description()
+    names = [name for name, conditional in launched if not conditional]
+    optional = {name for name, conditional in launched if conditional}
     assert set(names) <= set(registered_scripts(workspace))
     assert {'fusion_node', 'ins_node', 'aiding_switch_node'} <= set(names)
-    optional = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
-                and isinstance(n.value, str) and n.value.endswith('_node')} - set(names)
     assert optional == {'surge_estimator_node'}
     assert optional <= set(registered_scripts(workspace))
 

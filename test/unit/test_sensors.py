@@ -7,9 +7,8 @@ from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.fusion_config import FusionConfig
 from model_aided_nav.core.sensors import AIDING, OBSERVES, SENSORS
 from model_aided_nav.io import topics
-from model_aided_nav.io.fusion_inputs import INPUTS, SENSOR_OF_TOPIC
+from model_aided_nav.io.fusion_inputs import INPUTS, SENSOR_OF_NODE_TOPIC, SENSOR_OF_TOPIC
 from model_aided_nav.io.tf_mountings import SENSOR_TOPICS
-from model_aided_nav.nodes.fusion_node import INPUT_SENSORS
 
 
 def test_every_core_sensor_arrives_by_one_input_and_no_other():
@@ -39,6 +38,6 @@ def test_the_topics_of_the_table_are_in_the_contract():
     for put in INPUTS.values():
         assert put.topic in topics.CONTRACT, put
         assert put.node_topic is None or put.node_topic in topics.CONTRACT, put
-    assert INPUT_SENSORS['aiding/water_velocity'] == 'model'  # dl too, through the switch
+    assert SENSOR_OF_NODE_TOPIC['aiding/water_velocity'] == 'model'  # dl too, through the switch
     assert SENSOR_TOPICS == {'imu': 'imu/data_raw', 'dvl': 'dvl/twist', 'depth': 'pressure',
                              'fix': 'fix', 'heading': 'compass'}
