@@ -234,17 +234,25 @@ def predict(P, Phi, Qd):
 
 
 class Update(NamedTuple):
-    """A correction: error-state estimate, new covariance, normalized innovation squared, gain."""
+    """A correction: error-state estimate, new covariance, gain."""
 
     dx: np.ndarray
     P: np.ndarray
-    nis: float
     K: np.ndarray
 
 
 def innovation_covariance(P, H, R):
     """``S = H P Hᵀ + R``."""
     return H @ P @ H.T + R
+
+
+def innovation(P, y, H, R):
+    """Return ``(S, yᵀ S⁻¹ y)``: the innovation's covariance and its normalized square (NIS).
+
+    The χ² gate and the consistency tests read the NIS; ``correct`` takes the same ``S``.
+    """
+    S = innovation_covariance(P, H, R)
+    return S, float(y @ np.linalg.solve(S, y))
 
 
 def correct(P, y, H, R, S=None):
@@ -258,21 +266,19 @@ def correct(P, y, H, R, S=None):
     H : ndarray (k, n)
     R : ndarray (k, k)
     S : ndarray (k, k), optional
-        ``H P Hᵀ + R`` when the caller has it already (it gated the innovation with it).
+        ``H P Hᵀ + R`` when the caller has it already (``innovation``: it gated with it).
 
     Returns
     -------
     Update
-        ``dx = K y``, ``P = (I - K H) P (I - K H)ᵀ + K R Kᵀ`` (symmetrized), ``yᵀ S⁻¹ y`` and
-        ``K``.
+        ``dx = K y``, ``P = (I - K H) P (I - K H)ᵀ + K R Kᵀ`` (symmetrized) and ``K``.
     """
     if S is None:
         S = innovation_covariance(P, H, R)
-    S_inv_y = np.linalg.solve(S, y)
     K = np.linalg.solve(S, H @ P).T  # P Hᵀ S⁻¹, S symmetric
     I_KH = np.eye(P.shape[0]) - K @ H
     P = I_KH @ P @ I_KH.T + K @ R @ K.T
-    return Update(K @ y, 0.5 * (P + P.T), float(y @ S_inv_y), K)
+    return Update(K @ y, 0.5 * (P + P.T), K)
 
 
 def inject(nominal, dx):

@@ -26,7 +26,8 @@ import time
 import numpy as np
 
 from model_aided_nav.core import eskf, strapdown, surge_net
-from model_aided_nav.core.fusion import Fusion, TimelineEntry
+from model_aided_nav.core.fusion import Fusion
+from model_aided_nav.core.timeline import TimelineEntry
 from model_aided_nav.core.types import DepthSample, FixSample, ImuSample, OrientationSample, \
     VelocitySample
 from model_aided_nav.core.vehicle import Inputs, KineticModel

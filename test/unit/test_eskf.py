@@ -199,7 +199,9 @@ def test_joseph_correction_matches_the_textbook_form_and_stays_pd():
     K = P @ H.T @ np.linalg.inv(S)
     np.testing.assert_allclose(update.dx, K @ y, rtol=1e-10)
     np.testing.assert_allclose(update.P, (np.eye(L.size) - K @ H) @ P, rtol=1e-8, atol=1e-10)
-    assert update.nis == pytest.approx(y @ np.linalg.solve(S, y))
+    S_gated, nis = eskf.innovation(P, y, H, R)
+    np.testing.assert_allclose(S_gated, S, rtol=1e-12)
+    assert nis == pytest.approx(y @ np.linalg.solve(S, y))
     for _ in range(200):  # many very precise measurements: Joseph form keeps P PD
         update = eskf.correct(update.P, np.zeros(3), H, R * 1e-6)
     np.testing.assert_allclose(update.P, update.P.T, atol=0.0)
