@@ -345,8 +345,8 @@
         # how long (stamp time) a grid time waits for the slower input [s]; range [0.0, 60.0]
         wait_s: 2.0
     switch:
-      # which velocity aiding the filter gets (DESIGN §8); one of ['dvl', 'model', 'dl', 'auto',
-      # 'both', 'none']; live
+      # which velocity aiding the filter gets; one of ['dvl', 'model', 'dl', 'auto', 'both',
+      # 'none']; live
       mode: "auto"
       # model source in auto and both: the vehicle model or the surge network; one of ['kinetic',
       # 'dl']

@@ -39,7 +39,7 @@ DEFAULT_JOINTS = {
     'rudder': JointSpec('rudder', 'position'),
     'stern_plane': JointSpec('stern_plane', 'position'),
 }
-"""DESIGN §4 default joint names: propeller velocity (rad/s, + ahead), fin positions (rad)."""
+"""The default joint names: propeller velocity (rad/s, + ahead), fin positions (rad)."""
 
 
 def actuators_from_joint_state(msg, joint_map=None):

@@ -1,4 +1,4 @@
-"""The aiding switch (DESIGN §8): which velocity the filter is given, DVL or a model, or both.
+"""The aiding switch: which velocity the filter is given, DVL or a model, or both.
 
 Modes:
 
@@ -42,7 +42,7 @@ class SwitchConfig:
     """Parameters of the aiding switch."""
 
     mode: Literal['dvl', 'model', 'dl', 'auto', 'both', 'none'] = param(
-        'auto', live=True, doc='which velocity aiding the filter gets (DESIGN §8)')
+        'auto', live=True, doc='which velocity aiding the filter gets')
     model_source: Literal['kinetic', 'dl'] = param(
         'kinetic', doc='model source in auto and both: the vehicle model or the surge network')
     timeout_s: float = param(3.0, unit='s', lo=0.01, live=True,

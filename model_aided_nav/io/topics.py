@@ -1,4 +1,4 @@
-"""The topic contract (DESIGN §4): every topic the package reads or writes, with its type.
+"""The topic contract: every topic the package reads or writes, with its type.
 
 Names are relative, as the nodes declare them (remappable); bags store them fully qualified
 (``/imu/data_raw``) and ``resolve`` turns one into the other.

@@ -1,4 +1,4 @@
-"""aiding_switch_node: which velocity fusion_node is given, DVL or a model (DESIGN §8).
+"""aiding_switch_node: which velocity fusion_node is given, DVL or a model (``core.switch``).
 
 Subscribes ``dvl/twist`` and the model source's topic (``model/velocity`` for
 ``switch.model_source: kinetic``, ``dl/velocity`` for ``dl``); republishes the selected

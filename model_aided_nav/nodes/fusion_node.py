@@ -1,4 +1,4 @@
-"""fusion_node: the owner of the navigation estimate (DESIGN §5).
+"""fusion_node: the owner of the navigation estimate (``core.fusion.Fusion`` behind ROS).
 
 Subscribes the IMU, pressure, fixes, compass, actuators (the rudder drives the model-noise
 switching) and the aiding switch's velocities; publishes ``nav/odometry`` and ``nav/fix``

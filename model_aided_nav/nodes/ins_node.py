@@ -1,4 +1,4 @@
-"""ins_node: the IMU-rate output predictor (DESIGN §5, as PX4 EKF2's), in REP-105's odom frame.
+"""ins_node: the IMU-rate output predictor (as PX4 EKF2's), in REP-105's odom frame.
 
 Subscribes ``imu/data_raw`` and fusion_node's ``nav/odometry``, ``nav/fix`` and
 ``nav/imu_bias/*``; publishes ``ins/odometry`` at every IMU sample. A fused state is the pair

@@ -1,4 +1,4 @@
-"""surge_estimator_node: the learned surge network as a water-relative velocity sensor (DESIGN §7).
+"""surge_estimator_node: the learned surge network as a water-relative velocity sensor.
 
 Subscribes ``actuators/joint_states`` (through the vehicle file's joint map: every fin angle and
 shaft speed the network was trained on) and fusion_node's ``nav/odometry`` (pitch and the

@@ -1,4 +1,4 @@
-"""vehicle_model_node: the 3-DOF vehicle model as a water-relative velocity sensor (DESIGN §7).
+"""vehicle_model_node: the 3-DOF vehicle model as a water-relative velocity sensor.
 
 Subscribes ``actuators/joint_states`` (through the vehicle file's joint map), fusion_node's
 ``nav/odometry`` (roll and pitch for the restoring terms, the yaw rate it follows, the velocity

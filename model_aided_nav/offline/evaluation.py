@@ -146,7 +146,7 @@ def consistency(estimate_bag, truth_bag=None):
 
 
 def summary(track):
-    """DESIGN §9 keys of a (part of a) ``Track``: max/RMS/final error, distance, 1σ/2σ share.
+    """Error figures of a (part of a) ``Track``: max/RMS/final error, distance, 1σ/2σ share.
 
     ``within_Nsigma`` is the share of stamps whose horizontal error is inside N times the
     horizontal bound ``sqrt(σ_N² + σ_E²)``.
@@ -246,7 +246,7 @@ def windows(bag_path, extra=()):
 
 
 def report(estimate_bag, truth_bag=None, extra_windows=()):
-    """Return the ``evaluate --json`` mapping of one output bag (DESIGN §9 keys and more)."""
+    """Return the ``evaluate --json`` mapping of one output bag (the error figures and more)."""
     errors = track(estimate_bag, truth_bag)
     with BagReader(estimate_bag) as bag:
         custom = bag.custom_data

@@ -1,4 +1,4 @@
-"""The surge network's dataset: trial bags → feature rows, targets and windows (DESIGN §7).
+"""The surge network's dataset: trial bags → feature rows, targets and windows (DL paper).
 
 ``read_mission(bag, vehicle, spec, rate_hz, reference)`` reads a bag through ``trials`` (the
 same reading identification does; ``read_missions`` the bags of one trial together) and puts
