@@ -8,6 +8,7 @@ same bag, config and options give the same bag.
 """
 
 from dataclasses import dataclass, replace
+from functools import partial
 import math
 
 import numpy as np
@@ -127,6 +128,70 @@ def truth_at_imu(odometry, fix, config):
     return strapdown.NavState.from_arrays(lat, lon, h, v_n, odometry.q_n_b)
 
 
+def dropped(outages, start_ns, sensor, stamp_ns):
+    """Say whether ``sensor``'s message stamped ``stamp_ns`` falls in one of its ``outages``."""
+    stamp_s = (stamp_ns - start_ns) * 1e-9
+    return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s for o in outages)
+
+
+class OfflineGraph:
+    """The nodes of ``io.graph`` offline: their core objects, wired as the graph wires them.
+
+    ``deliver(topic, msg)`` hands a message to each node that subscribes its topic; what
+    they publish is written (the topics in ``written``) and delivered on in turn, a model
+    source's velocities only outside its sensor's outages (``dropped``). ins_node's
+    prediction is not part of ``run``'s outputs.
+    """
+
+    def __init__(self, nodes, fusion, ingest, nav_outputs, switch, model, written, write,
+                 dropped):
+        self.fusion, self.ingest, self.nav_outputs = fusion, ingest, nav_outputs
+        self.switch, self.model = switch, model
+        self.written, self.write, self.dropped = written, write, dropped
+        parts = {'fusion_node': self._fusion, 'aiding_switch_node': self._switch}
+        self.subscribers = {}
+        for node in nodes:
+            part = partial(self._model, *node.outputs) if node.source else parts.get(node.name)
+            for topic in node.inputs if part else ():
+                self.subscribers.setdefault(topic, []).append(part)
+
+    def deliver(self, topic, msg, now=None):
+        """Hand a message to each node that subscribes it, then route their outputs."""
+        for part in self.subscribers.get(topic, ()):
+            for name, t_ns, out_msg in part(topic, msg, now):
+                if name in self.written:
+                    self.write(name, t_ns, out_msg)
+                sensor = SENSOR_OF_TOPIC.get(name)  # a model source's, in an outage
+                if sensor is None or not self.dropped(sensor, t_ns):
+                    self.deliver(name, out_msg)
+
+    def _fusion(self, topic, msg, now):
+        """Run fusion_node's part: its outputs after each IMU step."""
+        sensor = SENSOR_OF_NODE_TOPIC.get(topic)
+        if sensor is None:  # aiding/source: the node's diagnostics only
+            return
+        self.ingest.handle(sensor, msg)
+        fusion = self.fusion
+        if sensor == 'imu' and fusion.initialized:
+            t_ns = ad.sec_to_ns(fusion.t)
+            for name, out_msg in self.nav_outputs.due(fusion.t):
+                yield name, t_ns, out_msg
+
+    def _switch(self, topic, msg, now):
+        """Run aiding_switch_node's part: what it selects, and the source when it changes."""
+        for name, selected in self.switch.handle(topic, msg, now):
+            t_ns = None
+            if name == aiding_switch.SOURCE:
+                t_ns = ad.sec_to_ns(self.fusion.t) if self.fusion.initialized else \
+                    ad.stamp_to_ns(msg.header.stamp)
+            yield name, t_ns, selected
+
+    def _model(self, output, topic, msg, now):
+        """Run the model source node's part: its velocities on ``output``."""
+        for velocity in self.model.handle(topic, msg):
+            yield output, ad.stamp_to_ns(velocity.header.stamp), velocity
+
+
 def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_truth=False,
                 init_error=None, seed=0, progress=None, given=None):
     """Run the fusion on a bag; write the node graph's outputs (and the bag's truth) to a bag.
@@ -205,54 +270,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                                                 config.interfaces)
             switch = aiding_switch.SwitchIO(kit, switch_config, config.interfaces)
 
-            def dropped(sensor, stamp_ns):
-                stamp_s = (stamp_ns - start_ns) * 1e-9
-                return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s
-                           for o in outages)
-
-            def fusion_part(topic, msg, now):
-                """fusion_node's part of the graph: its outputs after each IMU step."""
-                sensor = SENSOR_OF_NODE_TOPIC.get(topic)
-                if sensor is None:  # aiding/source: the node's diagnostics only
-                    return
-                ingest.handle(sensor, msg)
-                if sensor == 'imu' and fusion.initialized:
-                    t_ns = ad.sec_to_ns(fusion.t)
-                    for name, out_msg in nav_outputs.due(fusion.t):
-                        yield name, t_ns, out_msg
-
-            def switch_part(topic, msg, now):
-                """aiding_switch_node's part: what it selects, and the source when it changes."""
-                for name, selected in switch.handle(topic, msg, now):
-                    t_ns = None
-                    if name == aiding_switch.SOURCE:
-                        t_ns = ad.sec_to_ns(fusion.t) if fusion.initialized else \
-                            ad.stamp_to_ns(msg.header.stamp)
-                    yield name, t_ns, selected
-
-            def model_part(topic, msg, now):
-                """Run the model source node's part: its velocities."""
-                for velocity in model.handle(topic, msg):
-                    yield model_io.OUTPUT, ad.stamp_to_ns(velocity.header.stamp), velocity
-
-            parts = {'fusion_node': fusion_part, 'aiding_switch_node': switch_part,
-                     'vehicle_model_node': model_part, 'surge_estimator_node': model_part}
-            subscribers = {}
-            for node in started(switch_config):
-                if node.name in parts:  # ins_node's prediction is not part of run's outputs
-                    for topic in node.inputs:
-                        subscribers.setdefault(topic, []).append(parts[node.name])
-
-            def deliver(topic, msg, now=None):
-                """Hand a message to each node that subscribes it, then route their outputs."""
-                for part in subscribers.get(topic, ()):
-                    for name, t_ns, out_msg in part(topic, msg, now):
-                        if name in written:
-                            out.write(name, t_ns, out_msg)
-                        sensor = SENSOR_OF_TOPIC.get(name)  # a model source's, in an outage
-                        if sensor is None or not dropped(sensor, t_ns):
-                            deliver(name, out_msg)
-
+            graph = OfflineGraph(started(switch_config), fusion, ingest, nav_outputs, switch,
+                                 model, written, out.write, partial(dropped, outages, start_ns))
             for i, record in enumerate(bag.records(wanted, raw=RAW)):
                 topic = record.topic.lstrip('/')
                 if topic in topics.TRUTH:
@@ -260,9 +279,9 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     continue
                 if topic in produced:
                     continue
-                if dropped(SENSOR_OF_TOPIC[topic], record.t_stamp_ns or record.t_recv_ns):
+                if graph.dropped(SENSOR_OF_TOPIC[topic], record.t_stamp_ns or record.t_recv_ns):
                     continue
-                deliver(topic, record.msg, record.t_recv_ns * 1e-9)
+                graph.deliver(topic, record.msg, record.t_recv_ns * 1e-9)
                 if progress is not None and i % 2000 == 0:
                     progress(i / max(total, 1))
             if not fusion.initialized:
