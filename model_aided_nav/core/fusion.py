@@ -1,7 +1,7 @@
 """The fusion core: strapdown + ESKF + aiding, with a timeline for late and bad measurements.
 
-One object owns the estimate. It is fed samples in core types in the order they
-arrive; it never raises on bad data: it rejects, counts, and reports in ``health()``.
+One object owns the estimate. It is fed samples in core types in the order they arrive; it
+never raises on bad data: it rejects, counts, and reports in ``health()``.
 
 Timeline (``core.timeline``). Every IMU step stores its state in a bounded history; a
 measurement is applied at the step of its stamp, a late one carried to the present by the

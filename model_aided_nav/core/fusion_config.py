@@ -264,7 +264,6 @@ class FusionConfig:
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
             compass_drift=self.heading.offset_drift_deg_h * DEG)
 
-
     def initial_covariance(self):
         """Diagonal initial P of the error state."""
         s, i, c = self.initial, self.imu, self.colored

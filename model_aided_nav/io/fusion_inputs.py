@@ -3,6 +3,9 @@
 ``Ingest.handle(sensor, msg)`` converts a message with ``msg_adapters`` and hands it to the
 fusion core (or, before start-up and after the core dropped its state, to the initializer).
 A message that cannot be converted is counted as invalid for its sensor; nothing raises.
+
+``INPUTS`` is the shell's half of the sensor table (``core.sensors`` is the core's): how each
+input arrives, by topic, and how its messages are read.
 """
 
 from functools import partial
@@ -14,6 +17,7 @@ from model_aided_nav.core.sensors import AIDING
 from model_aided_nav.core.types import ActuatorSample
 from model_aided_nav.core.vehicle import effective_rudder
 from model_aided_nav.io.vehicle_model import joint_map, vehicle_of
+
 
 class Input(NamedTuple):
     """How one input of the fusion core (``core.sensors.SENSORS``) arrives.

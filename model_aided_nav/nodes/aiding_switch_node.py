@@ -18,8 +18,7 @@ from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus
 from model_aided_nav.io import aiding_switch, topics
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.io.graph import SwitchNodeConfig, model_topic_of
-from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, \
-    seconds, spin
+from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 
 NAME = 'aiding_switch_node'

@@ -24,8 +24,7 @@ from model_aided_nav.io.fusion_inputs import SENSOR_OF_NODE_TOPIC, Ingest
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.io.ordering import ArrivalOrder
 from model_aided_nav.io.graph import FusionNodeConfig
-from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, \
-    seconds, spin
+from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 
 INPUT_TYPES = {'aiding/ground_velocity': topics.OUTPUTS['aiding/ground_velocity'],

@@ -28,10 +28,10 @@ from model_aided_nav.io import topics
 from model_aided_nav.io.fusion_inputs import imu_reader
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.io.graph import FUSED, InsNodeConfig
-from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, \
-    seconds, spin
+from model_aided_nav.nodes.common import TimeJumps, input_events, input_qos, seconds, spin
 from model_aided_nav.nodes.parameters import declare_config, log_config, node_options
 from msg_adapters.common import rotated
+
 
 class InsNode(Node):
     """Publishes ``ins/odometry`` at IMU rate from the latest fused state."""
