@@ -77,7 +77,7 @@ class Fusion(Timeline):
                       for name in SENSORS}
         self.consistency = {}
         for name, sensor in AIDING.items():
-            g = getattr(config, sensor.section).gate
+            g = sensor.config(config).gate
             self.consistency[name] = SensorConsistency(
                 g.reacquire_after, g.window, g.window_probability, name in OBSERVES,
                 partial(self._log, name), bias_test=name == 'fix')
@@ -102,7 +102,7 @@ class Fusion(Timeline):
         imu = config.imu.mounting
         self.mounts = {}
         for name, sensor in AIDING.items():
-            mounting = getattr(getattr(config, sensor.section), 'mounting', None)
+            mounting = getattr(sensor.config(config), 'mounting', None)
             if mounting is not None:
                 self.mounts[name] = Mount(mounting.r_b_m(imu), mounting.R_b_s().T)
         self.r_b_base = -imu.r_b_m()  # where base_link's origin is, for the outputs
@@ -114,7 +114,7 @@ class Fusion(Timeline):
     def _measurement_noise(self):
         """Build the measurement noise models, and the model's in a turn, from ``config``."""
         m = self.config.model
-        self.noise_models = {name: getattr(self.config, sensor.section).noise()
+        self.noise_models = {name: sensor.config(self.config).noise()
                              for name, sensor in AIDING.items()}
         self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
 
@@ -403,7 +403,7 @@ class Fusion(Timeline):
         def rate():
             return np.array(self._corrected(self._imu_at(sample.t), nominal)[:3], dtype=float)
         return sensor.measure(nominal, sample, self.noise_models[name],
-                              getattr(self.config, sensor.section), self.mounts.get(name), rate)
+                              sensor.config(self.config), self.mounts.get(name), rate)
 
     def _imu_at(self, t):
         for step in reversed(self.history):
@@ -435,8 +435,7 @@ class Fusion(Timeline):
                 self._log(name, WARN, f'malformed covariance, taken with the configured noise: '
                                       f'{sample.cov_error}')
             stats.covariance_error = sample.cov_error
-        measurement = TimelineEntry(name, sample,
-                                    getattr(self.config, AIDING[name].section).gate)
+        measurement = TimelineEntry(name, sample, AIDING[name].config(self.config).gate)
         if sample.t > self.t + 1e-9:  # ahead of the IMU: wait until it gets there
             if len(self.pending) >= self.history.maxlen:
                 stats.reject('stale', 'the IMU stopped: too many waiting for it')
@@ -475,7 +474,7 @@ class Fusion(Timeline):
             if count:  # NaN velocity (no bottom lock) or a fix without a fix: nothing to use
                 stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
             return None
-        if step is not None and step.inflated and AIDING[name].section == 'model':  # Alg. 1
+        if step is not None and step.inflated and AIDING[name].water:  # Algorithm 1
             m = m._replace(R=m.R * np.outer(self._white_scale, self._white_scale))
         S, nis = eskf.innovation(P, m.y, m.H, m.R)
         threshold = self._threshold(gate, len(m.y))

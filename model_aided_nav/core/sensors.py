@@ -7,15 +7,13 @@ function in ``core.aiding`` (returning ``(y, H, R)`` or None), a config section 
 ``core.fusion_config``, and one entry in ``INPUTS``.
 """
 
-import math
 from typing import Callable, NamedTuple, Optional
 
 import numpy as np
 
 from model_aided_nav.core import aiding
 from model_aided_nav.core.eskf import LAYOUT as L
-
-DEG = math.pi / 180.0
+from model_aided_nav.core.fusion_config import DEG
 
 
 class Mount(NamedTuple):
@@ -46,6 +44,15 @@ class Sensor(NamedTuple):
     measure: Optional[Callable] = None
     observes: Optional[slice] = None
     velocity: bool = False
+
+    def config(self, fusion_config):
+        """Return this sensor's section of a ``FusionConfig``."""
+        return getattr(fusion_config, self.section)
+
+    @property
+    def water(self):
+        """True for a water-relative velocity (the model's or the network's: Algorithm 1)."""
+        return self.section == 'model'
 
 
 def _dvl(nominal, sample, noise, section, mount, rate):

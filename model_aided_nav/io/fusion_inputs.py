@@ -107,7 +107,7 @@ class Ingest:
         self.joints = joint_map(self.vehicle)
         self.convert = {name: put.reader(i, config.fusion, self) for name, put in INPUTS.items()}
         self.apply = {name: partial(fusion.water_velocity, source=name)
-                      if name in AIDING and AIDING[name].section == 'model'
+                      if name in AIDING and AIDING[name].water
                       else getattr(fusion, name) for name in INPUTS}
 
     def actuators(self, msg):

@@ -25,7 +25,7 @@ from model_aided_nav.io import (aiding_switch, fusion_outputs, surge_estimator, 
 from model_aided_nav.io.bagio import BagReader, BagWriter
 from model_aided_nav.io.fusion_inputs import ALL_SENSORS, INPUTS, SENSOR_OF_NODE_TOPIC, \
     SENSOR_OF_TOPIC, Ingest
-from model_aided_nav.io.graph import started
+from model_aided_nav.io.graph import SOURCE_TOPIC, started
 from model_aided_nav.io.tf_mountings import with_tf_mountings
 
 ALWAYS = {i.sensor for i in INPUTS.values() if i.always}  # whatever the aiding mode
@@ -205,18 +205,16 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         raise ValueError(f'--aiding must be one of {", ".join(MODES)}, got {aiding!r}')
     switch_config = replace(config.switch, mode=aiding)
     source = switch_config.model_topic_source()
-    # The graph runs vehicle_model_node's or surge_estimator_node's core for the model source.
-    model_io = {'kinetic': vehicle_model, 'dl': surge_estimator}.get(source)
     used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
-        {'model'} if model_io else set())
+        {'model'} if source else set())
     inputs, wanted = bag_topics()  # records() checks every type
     with BagReader(bag_path) as bag:
         config, from_tf = (config, {}) if given is None else \
             with_tf_mountings(bag, config, given)
         fusion = Fusion(config.fusion)
         # The graph runs its own model source; model outputs recorded in the bag are not read.
-        produced = {vehicle_model.OUTPUT, surge_estimator.OUTPUT} if model_io else set()
-        required = {'imu/data_raw'} | ({'actuators/joint_states'} if model_io else set())
+        produced = set(SOURCE_TOPIC.values()) if source else set()
+        required = {'imu/data_raw'} | ({'actuators/joint_states'} if source else set())
         missing = [t for t in bag.check(inputs, required=required)
                    if SENSOR_OF_TOPIC[t] in used and t not in produced]
         start_ns = bag.start_ns
@@ -254,7 +252,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
             written = (*fusion_outputs.TOPICS, aiding_switch.SOURCE) + (
-                (model_io.OUTPUT,) if model_io else ())
+                (SOURCE_TOPIC[source],) if source else ())
             for topic in written:
                 out.add_topic(topic, topics.OUTPUTS[topic])
             out.add_topic(*topics.TF)
@@ -295,8 +293,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             events = [{'t_s': t - start_s, 'sensor': sensor, 'level': level, 'message': text}
                       for t, sensor, level, text in fusion.events]
     return {'counts': counts, 'missing_inputs': missing, 'health': health, 'events': events,
-            'vehicle_model': model.health() if model_io is vehicle_model else None,
-            'surge_estimator': model.health() if model_io is surge_estimator else None,
+            'vehicle_model': model.health() if source == 'kinetic' else None,
+            'surge_estimator': model.health() if source == 'dl' else None,
             'switch': {**switch.core.counts, 'invalid': sum(switch.invalid.values())},
             'seeded_from_truth': bool(init_from_truth), 'mountings_from_tf': from_tf,
             'stats': {k: v.counts() for k, v in fusion.stats.items() if v.received}}
