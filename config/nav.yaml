@@ -313,7 +313,7 @@
       # and carried to the present by the error-state transition (transport, Larsen et al. 1998),
       # or the history re-run from its stamp (replay, exact and costlier); one of ['replay',
       # 'transport']
-      delayed: "replay"
+      delayed: "transport"
     vehicle_model:
       # model/velocity output rate (the model runs at the actuator rate) [Hz]; range [0.01, 100.0]
       rate_hz: 1.0

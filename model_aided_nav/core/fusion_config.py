@@ -237,7 +237,7 @@ class FusionConfig:
         0.1, unit='s', lo=0.0, hi=1.0, doc='P is propagated over up to this long with one '
         'transition matrix (and at every measurement); 0: at every IMU step')
     delayed: Literal['replay', 'transport'] = param(
-        'replay', doc='a measurement that arrives after later IMU samples: its correction '
+        'transport', doc='a measurement that arrives after later IMU samples: its correction '
         'computed at its stamp and carried to the present by the error-state transition '
         '(transport, Larsen et al. 1998), or the history re-run from its stamp (replay, exact '
         'and costlier)')

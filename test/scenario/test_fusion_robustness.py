@@ -278,12 +278,17 @@ def recovered(errors, normal, consistent_s, within_s=60.0):
     return True
 
 
-def test_a_filter_thrown_off_by_a_2_m_lever_arm_notices_and_comes_back(tmp_path,
-                                                                      seeded_baseline):
-    """From 40 to 100 s the fixes are of a point 2 m ahead: then the filter must come back.
+@pytest.mark.parametrize('metres, start_s, noticed', [
+    (2.0, 40.0, False), (3.0, 30.0, True), (3.0, 40.0, True), (3.0, 50.0, True)])
+def test_a_filter_thrown_off_by_a_lever_arm_comes_back(tmp_path, seeded_baseline, metres,
+                                                       start_s, noticed):
+    """For 60 s the fixes are of a point ``metres`` ahead: then the filter must come back.
 
     A transponder lever arm set wrong topside, then put right: the filter follows the fixes
-    while they are all it has for its position, says so, and then returns.
+    while they are all it has for its position, and then returns. At 1.5σ of the fixes (3 m)
+    it also says so, wherever the fault starts. At 1σ (2 m) the window's bias test fires on
+    some starts and not others (the filter absorbs the offset within the window), so only
+    the return is asserted.
     """
     with BagReader(FIXTURE) as bag:
         truth = [ad.nav_solution_from_odometry(r.msg)
@@ -291,19 +296,20 @@ def test_a_filter_thrown_off_by_a_2_m_lever_arm_notices_and_comes_back(tmp_path,
     stamps = np.array([s.t for s in truth])
 
     def lever(topic, t, msg):
-        if topic == '/fix' and 40.0 <= t < 100.0:
+        if topic == '/fix' and start_s <= t < start_s + 60.0:
             msg = copy.deepcopy(msg)
             attitude = truth[min(np.searchsorted(stamps, ad.stamp_to_sec(msg.header.stamp)),
                                  len(truth) - 1)].q_n_b
-            north, east, _ = frames.quat_to_rotmat(attitude) @ np.array([2.0, 0.0, 0.0])
+            north, east, _ = frames.quat_to_rotmat(attitude) @ np.array([metres, 0.0, 0.0])
             msg.latitude += math.degrees(north / 6.36e6)
             msg.longitude += math.degrees(east / 6.39e6 / math.cos(math.radians(msg.latitude)))
         return msg
     rewrite(tmp_path / 'in', lever)
     summary = run_offline(tmp_path / 'in', tmp_path / 'out', NavConfig(), init_from_truth=True)
-    warnings = [e for e in summary['events'] if e['sensor'] == 'fix' and e['level'] >= 1]
-    assert warnings and 40.0 < warnings[0]['t_s'] < 160.0, summary['events']
-    assert recovered(track(tmp_path / 'out'), seeded_baseline[1], 100.0)
+    if noticed:
+        warnings = [e for e in summary['events'] if e['sensor'] == 'fix' and e['level'] >= 1]
+        assert warnings and start_s < warnings[0]['t_s'] < start_s + 60.0, summary['events']
+    assert recovered(track(tmp_path / 'out'), seeded_baseline[1], start_s + 60.0)
 
 
 def test_imu_samples_before_the_first_truth_sample_are_not_integrated(tmp_path):
