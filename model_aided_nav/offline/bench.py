@@ -206,8 +206,8 @@ def profile(bag, work, mode='auto'):
 def io_only(bag, written):
     """Time a run's bag I/O without the estimation: what no faster filter can take off.
 
-    Reads ``bag`` as ``run`` does (the IMU decoded from its bytes, the other inputs and the
-    truth deserialized, the inputs converted to core samples), then writes the messages of
+    Reads ``bag`` as ``run`` does (the IMU decoded from its bytes, the other inputs
+    deserialized, and all converted to core samples), then writes the messages of
     ``written`` (that ``run``'s output bag) to a new bag, deleted after.
     """
     seconds = bag_seconds(bag)
@@ -215,7 +215,7 @@ def io_only(bag, written):
     convert = Ingest(Fusion(config.fusion), config).convert
     start, read = time.perf_counter(), 0
     with BagReader(bag) as reader:
-        for record in reader.records(pipeline.bag_topics()[1], raw=pipeline.RAW):
+        for record in reader.records(pipeline.bag_topics(), raw=pipeline.RAW):
             read += 1
             sensor = SENSOR_OF_TOPIC.get(record.topic.lstrip('/'))
             if sensor is not None:

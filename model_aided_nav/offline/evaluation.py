@@ -1,11 +1,13 @@
 """Navigation error against a reference: the numbers behind ``evaluate`` and the tests.
 
 The estimate is ``nav/fix`` (geodetic, with its NED covariance); the reference is
-``sim/ground_truth_fix`` in the same or another bag, interpolated to the estimate's stamps.
-No map origin has to be shared: both are geodetic, and errors are NED metres at the truth.
+``sim/ground_truth_fix`` of a simulated bag, interpolated to the estimate's stamps: by default
+the bag ``run`` read (its output names it; ``truth_of``). No map origin has to be shared:
+both are geodetic, and errors are NED metres at the truth.
 """
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -40,6 +42,25 @@ class Track:
                      None if self.truth_ned is None else self.truth_ned[keep])
 
 
+def truth_of(estimate_bag, truth_bag=None):
+    """Return the bag to read the simulator's truth from.
+
+    ``truth_bag`` if given, else ``estimate_bag`` if it holds the truth (a simulated bag,
+    another tool's output), else the input bag ``run`` recorded as its source: ``run`` does
+    not copy the truth into its output. ValueError when none of them is there.
+    """
+    if truth_bag is not None:
+        return truth_bag
+    with BagReader(estimate_bag) as bag:
+        if topics.resolve('sim/ground_truth_fix') in bag.topics:
+            return estimate_bag
+        source = bag.custom_data.get('model_aided_nav.source_bag')
+    if not source or not Path(source).exists():
+        raise ValueError(f'{estimate_bag}: no sim/ground_truth_fix in it, and its source bag '
+                         f'{source or "(not recorded)"} is not there: give the truth bag')
+    return Path(source)
+
+
 def read_fixes(path, topic):
     """Stamps (s), (lat, lon, h) and NED covariances (N, 3, 3; NaN if none) of a NavSatFix."""
     t, position, cov = [], [], []
@@ -53,7 +74,7 @@ def read_fixes(path, topic):
 
 
 def track(estimate_bag, truth_bag=None):
-    """``Track`` of ``nav/fix`` in ``estimate_bag`` against the truth (default: same bag)."""
+    """``Track`` of ``nav/fix`` in ``estimate_bag`` against the truth (``truth_of``)."""
     return _track(estimate_bag, truth_bag)[0]
 
 
@@ -70,10 +91,12 @@ def _track(estimate_bag, truth_bag):
     ``nav/fix`` is base_link's position; a truth of another point (``truth_translation``) is
     moved to base_link with its own attitude first.
     """
+    truth_bag = truth_of(estimate_bag, truth_bag)
     t, est, cov = read_fixes(estimate_bag, 'nav/fix')
-    t_ref, ref, _ = read_fixes(truth_bag or estimate_bag, 'sim/ground_truth_fix')
+    t_ref, ref, _ = read_fixes(truth_bag, 'sim/ground_truth_fix')
     if len(t) == 0 or len(t_ref) < 2:
-        raise ValueError(f'{estimate_bag}: needs nav/fix and sim/ground_truth_fix')
+        raise ValueError(f'{estimate_bag}: needs nav/fix, and sim/ground_truth_fix in '
+                         f'{truth_bag}')
     keep = (t >= t_ref[0]) & (t <= t_ref[-1])
     t, est, cov = t[keep], est[keep], cov[keep]
     truth = np.column_stack([np.interp(t, t_ref, ref[:, i]) for i in range(3)])
@@ -81,7 +104,7 @@ def _track(estimate_bag, truth_bag):
     truth_ned = earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
     offset = truth_translation(estimate_bag)
     if offset.any():
-        t_q, q = _attitudes(truth_bag or estimate_bag, 'sim/ground_truth')
+        t_q, q = _attitudes(truth_bag, 'sim/ground_truth')
         R_n_b = frames.quat_to_rotmat(q[np.clip(np.searchsorted(t_q, t), 0, len(t_q) - 1)])
         truth_ned = truth_ned - R_n_b @ (frames.R_FLU_FRD @ offset)
     error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - truth_ned
@@ -126,7 +149,7 @@ class Consistency:
 
 def consistency(estimate_bag, truth_bag=None):
     """``Consistency`` of ``nav/fix`` and ``nav/odometry`` against the simulator's truth."""
-    truth_bag = truth_bag or estimate_bag
+    truth_bag = truth_of(estimate_bag, truth_bag)
     errors, P = _track(estimate_bag, truth_bag)
     e = errors.error_ned
     nees_p = np.einsum('ki,kij,kj->k', e, np.linalg.inv(P), e)
@@ -200,7 +223,7 @@ def current_errors(estimate_bag, truth_bag=None):
     states are not observed, and the filter publishes its prior).
     """
     t, c = read_currents(estimate_bag, 'nav/current')
-    t_ref, c_ref = read_currents(truth_bag or estimate_bag, 'sim/current')
+    t_ref, c_ref = read_currents(truth_of(estimate_bag, truth_bag), 'sim/current')
     if len(t) == 0 or len(t_ref) < 2 or not np.any(c[:, :2] != c[0, :2]):
         return None
     keep = (t >= t_ref[0]) & (t <= t_ref[-1])

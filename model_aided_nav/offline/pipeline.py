@@ -10,6 +10,7 @@ same bag, config and options give the same bag.
 from dataclasses import dataclass, replace
 from functools import partial
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -33,9 +34,8 @@ RAW = ('imu/data_raw',)  # read as bytes: ``ingest.imu_reader`` decodes them as 
 
 
 def bag_topics():
-    """Return the topics ``run`` reads, with their types: ``(inputs, inputs and truth)``."""
-    inputs = {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
-    return inputs, {**inputs, **topics.TRUTH}
+    """Return the topics ``run`` reads, with their types."""
+    return {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
 
 
 @dataclass(frozen=True)
@@ -194,7 +194,10 @@ class OfflineGraph:
 
 def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_truth=False,
                 init_error=None, seed=0, progress=None, given=None):
-    """Run the fusion on a bag; write the node graph's outputs (and the bag's truth) to a bag.
+    """Run the fusion on a bag; write the node graph's outputs to a bag.
+
+    A simulated bag's truth is not copied: the output names its source bag, where
+    ``evaluation`` finds it.
 
     ``given``: the keys the navigation YAML set (``settings.given_keys``): the mountings it
     does not give are taken from the bag's ``/tf_static`` (``tf_mountings``); None: the
@@ -207,7 +210,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     source = switch_config.model_topic_source()
     used = ALWAYS | ({'dvl'} if switch_config.uses_dvl() else set()) | (
         {'model'} if source else set())
-    inputs, wanted = bag_topics()  # records() checks every type
+    inputs = bag_topics()  # records() checks every type
     with BagReader(bag_path) as bag:
         config, from_tf = (config, {}) if given is None else \
             with_tf_mountings(bag, config, given)
@@ -236,7 +239,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             fusion.seeded_from_truth = True
         ingest = Ingest(fusion, config, use=used)
         label = f'{aiding}:dl' if aiding in ('auto', 'both') and source == 'dl' else aiding
-        custom = {'model_aided_nav.source_bag': str(bag_path), 'model_aided_nav.aiding': label,
+        custom = {'model_aided_nav.source_bag': str(Path(bag_path).resolve()),
+                  'model_aided_nav.aiding': label,
                   'model_aided_nav.start_ns': str(start_ns),
                   'model_aided_nav.seeded_from_truth': str(bool(init_from_truth)).lower(),
                   'model_aided_nav.truth_translation_m': ','.join(
@@ -248,7 +252,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
         for key in ('model_aided_nav.datum', 'model_aided_nav.scenario'):
             if key in bag.custom_data:
                 custom[key] = bag.custom_data[key]
-        total = sum(bag.topics[topics.resolve(t)].count for t in wanted
+        total = sum(bag.topics[topics.resolve(t)].count for t in inputs
                     if topics.resolve(t) in bag.topics)
         with BagWriter(out_path, custom_data=custom) as out:
             written = (*fusion_outputs.TOPICS, aiding_switch.SOURCE) + (
@@ -270,11 +274,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
 
             graph = OfflineGraph(started(switch_config), fusion, ingest, nav_outputs, switch,
                                  model, written, out.write, partial(dropped, outages, start_ns))
-            for i, record in enumerate(bag.records(wanted, raw=RAW)):
+            for i, record in enumerate(bag.records(inputs, raw=RAW)):
                 topic = record.topic.lstrip('/')
-                if topic in topics.TRUTH:
-                    out.write(topic, record.t_recv_ns, record.msg)
-                    continue
                 if topic in produced:
                     continue
                 if graph.dropped(SENSOR_OF_TOPIC[topic], record.t_stamp_ns or record.t_recv_ns):

@@ -99,7 +99,8 @@ def plot(bags, results, truth, out_dir, extra=()):
         bound = np.hypot(tr.sigma_ned[:, 0], tr.sigma_ned[:, 1])
         ax_err.fill_between(minutes, 0.0, bound, color=color, alpha=0.12, lw=0)
     if fixes is not None and len(fixes):
-        _, truth_fix, _ = evaluation.read_fixes(truth or bags[0], 'sim/ground_truth_fix')
+        _, truth_fix, _ = evaluation.read_fixes(evaluation.truth_of(bags[0], truth),
+                                                'sim/ground_truth_fix')
         datum = earth.Datum(float(truth_fix[0, 0]), float(truth_fix[0, 1]), 0.0)
         f = earth.geodetic_to_ned(fixes[:, 0], fixes[:, 1], fixes[:, 2], datum)
         ax_map.plot(f[:, 1], f[:, 0], '.', color='0.5', ms=2.5, label='position fixes')
@@ -197,7 +198,8 @@ def add_parser(subparsers):
                         help='output bag(s) of run; several share one table and figure')
     parser.add_argument('--compare', nargs='+', default=[], metavar='BAG',
                         help='more output bags for the same table and figure')
-    parser.add_argument('--truth', help='bag with sim/ground_truth_fix (default: each bag)')
+    parser.add_argument('--truth', help='bag with sim/ground_truth_fix (default: the input '
+                        'bag each run read)')
     parser.add_argument('--label', action='append', default=[], metavar='NAME',
                         help="a run's name in the table and figures, one per bag in order "
                              "(default: the bag's name)")

@@ -78,3 +78,26 @@ def test_evaluate_without_truth_names_the_topic(tmp_path):
                             capture_output=True, text=True)
     assert result.returncode != 0
     assert 'nav/fix' in result.stderr and not (tmp_path / 'x').exists()
+
+
+def test_the_truth_is_read_from_the_bag_the_run_read(tmp_path):
+    """``run`` does not copy the truth; ``evaluate`` finds it in the source bag, or says so."""
+    source = tmp_path / 'in'
+    subprocess.run(['cp', '-r', str(FIXTURE), str(source)], check=True)
+    summary = run_offline(source, tmp_path / 'out', NavConfig(), aiding='dvl')
+    assert not any(topic.startswith('sim/') for topic in summary['counts'])
+    assert evaluation.truth_of(tmp_path / 'out') == source.resolve()
+    assert evaluation.truth_of(FIXTURE) == FIXTURE  # a bag that holds the truth is its own
+    track = evaluation.track(tmp_path / 'out')
+    assert track.horizontal[-1] < 1.0  # from the first fix (2.4 m off) to DVL-aided
+    np.testing.assert_array_equal(evaluation.track(tmp_path / 'out', FIXTURE).error_ned,
+                                  track.error_ned)
+
+    subprocess.run(['rm', '-r', str(source)], check=True)
+    result = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'out')], capture_output=True,
+                            text=True)
+    assert result.returncode == 1 and str(source.resolve()) in result.stderr
+    assert 'give the truth bag' in result.stderr
+    given = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'out'), '--truth', str(FIXTURE)],
+                           capture_output=True, text=True)
+    assert given.returncode == 0, given.stderr
