@@ -33,13 +33,14 @@ surge-model: $(STAMP)
 # fixtures are built once), in the order given: the scenario files, the longest, first, and
 # the short unit files fill in after. (xdist's default reorder puts the files with most tests
 # first, so the scenario files, of a few long tests each, started last.) The tests over DDS
-# run after them, one at a time, since they replay at real time and two replays on one DDS
-# domain would mix. Both parts always run.
+# run after them, two files at a time: they replay at real time, mostly waiting, and each
+# worker's nodes are on a DDS domain of their own (test/ros/conftest.py), so two replays do
+# not mix. Both parts always run.
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -n auto --dist loadfile --no-loadscope-reorder \
 		test/scenario test/unit; \
-	numpy=$$?; $(BIN)/python -m pytest test/ros; dds=$$?; \
+	numpy=$$?; $(BIN)/python -m pytest -n 2 --dist loadfile test/ros; dds=$$?; \
 	test $$numpy = 0 && test $$dds = 0
 
 lint: $(STAMP)

@@ -1,7 +1,9 @@
 """ROS tests: real nodes over Fast DDS, isolated from any other graph on the machine.
 
 Every participant of this pytest (its own nodes and the node processes it starts) uses a
-domain derived from the process id and localhost-only discovery, set before rclpy starts.
+domain of its own and localhost-only discovery, set before rclpy starts: derived from the
+process id, and under pytest-xdist offset by the worker's number, so that the workers'
+replays run side by side without mixing.
 """
 
 import os
@@ -11,7 +13,8 @@ import time
 
 import pytest
 
-DOMAIN = str(1 + os.getpid() % 100)
+WORKER = int(os.environ.get('PYTEST_XDIST_WORKER', 'gw0')[2:])
+DOMAIN = str(1 + (os.getpid() % 20) * 5 + WORKER % 5)  # 1-100
 os.environ['ROS_DOMAIN_ID'] = DOMAIN
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
