@@ -595,12 +595,15 @@ class Fusion(Timeline):
             pose = J @ pose @ J.T
         return float(lat), float(lon), float(h), v_n, pose
 
-    def solution(self, datum):
-        """``NavSolution`` of base_link in the map frame of ``datum`` (position relative to it)."""
+    def solution(self, datum, base=None):
+        """``NavSolution`` of base_link in the map frame of ``datum`` (position relative to it).
+
+        ``base``: what ``base_link()`` returned now, if the caller has it.
+        """
         nav = self.nominal.nav
         if self._map is None or self._map[0] != datum:
             self._map = (datum, earth.NedFrame(datum))
-        lat, lon, h, v_n, pose = self.base_link()
+        lat, lon, h, v_n, pose = base or self.base_link()
         p_n = self._map[1](lat, lon, h)
         return NavSolution(t=self.t, p_n=p_n, v_eb_n=v_n, q_n_b=nav.q_n_b,
                            omega_eb_b=self._omega_eb_b(), P_pose=pose,

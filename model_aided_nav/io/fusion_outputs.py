@@ -59,8 +59,8 @@ class NavOutputs:
     def fast(self, t):
         """Build the odometry and geodetic fix messages of the estimate."""
         kit, f, conv = self.kit, self.fusion, self.convention
-        lat, lon, h, _, pose = f.base_link()
-        solution = f.solution(self.datum)
+        base = lat, lon, h, _, pose = f.base_link()
+        solution = f.solution(self.datum, base)
         out = [
             ('nav/odometry', ad.nav_solution_to_odometry(kit, solution, conv)),
             ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=lat, lon=lon, h=h,
