@@ -71,9 +71,10 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_co
     nodes = {name: args for name in NODES} if graph == 'processes' else {'nav_bringup': args}
     recorder, played, _ = replay_through(
         ros_context, launch, nodes, bag, INPUTS,
-        # In nav_bringup ins_node takes the IMU from fusion_node's subscription.
-        [f'imu/data_raw:{2 if graph == "processes" else 1}', 'dvl/twist',
-         'actuators/joint_states'], OUTPUTS, 2.0,
+        # In nav_bringup ins_node takes the IMU from fusion_node's subscription. Every input
+        # is waited for: a first fix or compass sample published before fusion_node matched
+        # its subscription would start the filter later than offline.
+        [f'imu/data_raw:{2 if graph == "processes" else 1}', *INPUTS[1:]], OUTPUTS, 2.0,
         done=last_stamp('nav/odometry', max(offline['nav'])))
 
     assert [m.data for m in recorder.messages('aiding/source')] == sources
@@ -89,5 +90,7 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_co
             if any(s.name == 'fusion: imu' for s in m.status)][-1]
     node, off = statuses(last), offline['diagnostics'][ad.stamp_to_ns(last.header.stamp)]
     assert node['fusion: imu']['applied'] == off['fusion: imu']['applied']
+    for sensor in ('depth', 'fix', 'heading'):  # none lost at the start
+        assert node[f'fusion: {sensor}']['received'] == off[f'fusion: {sensor}']['received']
     assert node['fusion_node: imu/data_raw']['lost'] == '0'
     assert int(node['fusion: model']['applied']) > 0

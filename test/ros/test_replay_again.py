@@ -56,7 +56,7 @@ def test_a_second_replay_restarts_every_node(tmp_path, ros_context, launch):
     recorder, _, _ = replay_through(
         ros_context, launch,
         {'nav_bringup': [*datum_args(bag), '-p', 'ros.output_depth:=20000']}, bag, INPUTS,
-        ['imu/data_raw', 'dvl/twist', 'actuators/joint_states'], OUTPUTS, 2.0,
+        INPUTS, OUTPUTS, 2.0,  # waits for every input: no first fix lost
         done=last_stamp('nav/odometry', max(offline)), times=2)
 
     for replay in (0, 1):
