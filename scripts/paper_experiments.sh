@@ -5,7 +5,7 @@
 #   2. the DVL failing when the fixes stop on hugin_dropout: aiding switch `auto` vs `both`;
 #   3. the same outage on mems_survey (MEMS IMU): model-aided vs traditional.
 # Usage: scripts/paper_experiments.sh [OUT_DIR]   (default /tmp/paper_experiments; bags already
-# there are reused: the simulator is deterministic). About 45 min on 2 cores.
+# there are reused: the simulator is deterministic). About 20 min on 2 cores.
 set -euo pipefail
 out=${1:-/tmp/paper_experiments}
 mkdir -p "$out/bags"
