@@ -42,6 +42,12 @@ class Track:
                      None if self.truth_ned is None else self.truth_ned[keep])
 
 
+def source_of(bag):
+    """Return the input bag ``run`` recorded in an open output ``BagReader``, or None."""
+    text = bag.custom_data.get('model_aided_nav.source_bag')
+    return Path(text) if text else None
+
+
 def truth_of(estimate_bag, truth_bag=None):
     """Return the bag to read the simulator's truth from.
 
@@ -54,11 +60,11 @@ def truth_of(estimate_bag, truth_bag=None):
     with BagReader(estimate_bag) as bag:
         if topics.resolve('sim/ground_truth_fix') in bag.topics:
             return estimate_bag
-        source = bag.custom_data.get('model_aided_nav.source_bag')
-    if not source or not Path(source).exists():
+        source = source_of(bag)
+    if source is None or not source.exists():
         raise ValueError(f'{estimate_bag}: no sim/ground_truth_fix in it, and its source bag '
                          f'{source or "(not recorded)"} is not there: give the truth bag')
-    return Path(source)
+    return source
 
 
 def read_fixes(path, topic):
@@ -270,6 +276,7 @@ def windows(bag_path, extra=()):
 
 def report(estimate_bag, truth_bag=None, extra_windows=()):
     """Return the ``evaluate --json`` mapping of one output bag (the error figures and more)."""
+    truth_bag = truth_of(estimate_bag, truth_bag)
     errors = track(estimate_bag, truth_bag)
     with BagReader(estimate_bag) as bag:
         custom = bag.custom_data

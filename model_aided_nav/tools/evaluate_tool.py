@@ -64,8 +64,8 @@ def table(results):
 def _fixes(bag_path):
     """Input fixes (lat, lon) of the run's source bag, if it is still there."""
     with BagReader(bag_path) as bag:
-        source = bag.custom_data.get('model_aided_nav.source_bag')
-    if not source or not Path(source).exists():
+        source = evaluation.source_of(bag)
+    if source is None or not source.exists():
         return None
     try:
         _, position, _ = evaluation.read_fixes(source, 'fix')

@@ -2,6 +2,7 @@
 
 import json
 from pathlib import Path
+import shutil
 import subprocess
 import sys
 
@@ -83,7 +84,7 @@ def test_evaluate_without_truth_names_the_topic(tmp_path):
 def test_the_truth_is_read_from_the_bag_the_run_read(tmp_path):
     """``run`` does not copy the truth; ``evaluate`` finds it in the source bag, or says so."""
     source = tmp_path / 'in'
-    subprocess.run(['cp', '-r', str(FIXTURE), str(source)], check=True)
+    shutil.copytree(FIXTURE, source)
     summary = run_offline(source, tmp_path / 'out', NavConfig(), aiding='dvl')
     assert not any(topic.startswith('sim/') for topic in summary['counts'])
     assert evaluation.truth_of(tmp_path / 'out') == source.resolve()
@@ -93,7 +94,7 @@ def test_the_truth_is_read_from_the_bag_the_run_read(tmp_path):
     np.testing.assert_array_equal(evaluation.track(tmp_path / 'out', FIXTURE).error_ned,
                                   track.error_ned)
 
-    subprocess.run(['rm', '-r', str(source)], check=True)
+    shutil.rmtree(source)
     result = subprocess.run([*TOOL, 'evaluate', str(tmp_path / 'out')], capture_output=True,
                             text=True)
     assert result.returncode == 1 and str(source.resolve()) in result.stderr
