@@ -16,6 +16,17 @@ wander, and its standard error then says so; a row whose excitation is absent (n
 speed) is not fitted at all and a warning says why. Standard errors come from the Jacobian,
 inflated by the residuals' correlation time (segment residuals are not independent samples).
 
+Physics bounds every fitted parameter (``physical_bounds``, SNAME signs as in Fossen 2021): added
+masses are positive (``X_udot``, ``Y_vdot``, ``N_rdot`` <= 0) and no larger than slender-body
+theory allows for a body of this displacement; damping is dissipative (``X_uu``, ``X_u``,
+``Y_vv``, ``N_rr`` <= 0) and hull and fin lift oppose sway (``Y_uv`` <= 0); the fins' force and
+moment keep the signs the prior gives them for the vehicle's rudder convention; thrust is
+positive. The fit is bounded least squares; a parameter that ends on its bound is reported as not
+identified, with a warning: the data pull it where no vehicle can be, which says the model's
+structure, the reference or the excitation is wrong for that term. The combined coefficients
+``Y_ur``, ``N_uv`` and ``N_ur`` (added-mass Coriolis plus lift, of either sign with the fins'
+size) are not bounded.
+
 Parameters kept at their priors, and why: mass, inertia, weight, buoyancy and centre of gravity
 (weighed and measured on land); thrust deduction and wake fraction (only the products the
 thrust coefficient and advance ratio carry are observable from speed alone); X_vr, X_rr, Y_rr,
@@ -43,6 +54,10 @@ MIN_TURN_RATE = math.radians(2.0)   # rad/s: no turn faster than this -> no sway
 MIN_SPEED_SPREAD = 0.1  # m/s: surge std below this -> one speed, surge terms not separable
 MAX_ANGLE_OF_ATTACK_DEG = 8.0  # deg: the 3-DOF model neglects heave; beyond this it is not
 MIN_SURGE_M_S = 0.3     # m/s: below this the vehicle is not in flight (hydrodynamic forces ~ u²)
+HOLD_OUT_BLOCKS = (2.0, 5.0)  # held-out blocks last 2 to 5 segments (shorter on short trials)
+GRAVITY_M_S2 = 9.81     # m/s²: the displaced mass from the buoyancy
+DISSIPATIVE = ('X_uu', 'X_u', 'Y_vv', 'N_rr', 'Y_uv')
+FIN_TERMS = ('Y_uudr', 'N_uudr')
 
 
 class IdentificationError(ValueError):
@@ -198,6 +213,61 @@ def scale_of(params, name):
     return prior if prior > 0.0 else 1.0
 
 
+def physical_bounds(params, name):
+    """``(lo, hi, why)``: the values a fitted parameter can take on a real vehicle.
+
+    Added mass (SNAME: ``M_A = -diag(X_udot, Y_vdot, N_rdot)`` >= 0) is bounded by slender-body
+    theory from the displaced water ``m_d = B / g``: a body of revolution elongated along x
+    has a surge added mass below a sphere's ``m_d / 2``; its sway added mass is about ``m_d``
+    (the strip theory of a cylinder) and its added yaw inertia about the displaced water's,
+    ``I_z m_d / m`` — twice that allows for fins.
+    """
+    rb = params.rigid_body
+    displaced = rb.buoyancy_n / GRAVITY_M_S2 if rb.buoyancy_n > 0.0 else rb.mass_kg
+    if name == 'X_udot':
+        return -0.5 * displaced, 0.0, 'surge added mass within [0, half the displaced mass]'
+    if name == 'Y_vdot':
+        return -2.0 * displaced, 0.0, 'sway added mass within [0, twice the displaced mass]'
+    if name == 'N_rdot':
+        return (-2.0 * rb.inertia_kg_m2[2] * displaced / rb.mass_kg, 0.0,
+                "added yaw inertia within [0, twice the displaced water's]")
+    if name in DISSIPATIVE:
+        return -math.inf, 0.0, ('lift opposes sway' if name == 'Y_uv' else
+                                'damping is dissipative')
+    if name in FIN_TERMS:
+        prior = value_of(params, name)
+        why = 'the fin keeps the sign its rudder convention gives it in the prior'
+        if prior > 0.0:
+            return 0.0, math.inf, why
+        if prior < 0.0:
+            return -math.inf, 0.0, why
+    if name.startswith('propeller.'):
+        from model_aided_nav.core.vehicle import Propeller
+        meta = Propeller.__dataclass_fields__[name.split('.', 1)[1]].metadata
+        lo = -math.inf if meta['lo'] is None else meta['lo']
+        hi = math.inf if meta['hi'] is None else meta['hi']
+        return lo, hi, "the vehicle file's range"
+    return -math.inf, math.inf, 'not bounded'
+
+
+def check_prior(params, rows):
+    """``IdentificationError`` naming a prior value outside its physical bounds."""
+    bad = []
+    for row in rows:
+        for name in ROWS[row][1]:
+            lo, hi, why = physical_bounds(params, name)
+            value = value_of(params, name)
+            if not lo <= value <= hi:
+                bad.append(f'{name} = {value:g} outside [{lo:g}, {hi:g}] ({why})')
+    if bad:
+        raise IdentificationError('the prior vehicle file is not physical: ' + '; '.join(bad))
+    y, n = (value_of(params, name) for name in FIN_TERMS)
+    if y * n > 0.0:
+        return [f"the prior's rudder force Y_uudr ({y:g}) and moment N_uudr ({n:g}) have the "
+                'same sign: that is a fin ahead of the centre; stern fins give opposite signs']
+    return []
+
+
 def correlation_time(residuals):
     """Integrated autocorrelation time (in samples) of residuals (L, S), at least 1."""
     r = residuals - residuals.mean(axis=0)
@@ -229,17 +299,31 @@ def excitation(series):
     return out
 
 
-def fit_row(prior, data, row, names, free, max_nfev=60):
-    """Fit one row's ``names`` by least squares.
+@dataclass
+class RowFit:
+    """One row's fit, and the final residuals (steps, segments).
 
-    Returns the values, their standard errors, the standard errors as fractions of each
-    parameter's scale (``scale_of``), and the final residuals (steps, segments).
+    Per parameter: its value, standard error (also as a fraction of its scale), ``on_bound``
+    ('lower', 'upper' or None) and its correlations with the row's others.
     """
+
+    values: np.ndarray
+    std_errors: np.ndarray
+    relative: np.ndarray
+    on_bound: list
+    correlation: np.ndarray
+    residuals: np.ndarray
+
+
+def fit_row(prior, data, row, names, free, max_nfev=60):
+    """Fit one row's ``names`` by least squares within their ``physical_bounds`` (``RowFit``)."""
     from scipy.optimize import least_squares  # the vehicle side never needs scipy.optimize
 
     index = ROWS[row][0]
     base = np.array([value_of(prior, n) for n in names])
     scale = np.array([scale_of(prior, n) for n in names])
+    bounds = np.array([physical_bounds(prior, n)[:2] for n in names])
+    lo, hi = (bounds[:, 0] - base) / scale, (bounds[:, 1] - base) / scale
 
     def residual_of(theta):
         params = with_values(prior, dict(zip(names, base + scale * theta, strict=True)))
@@ -248,15 +332,27 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
         return np.nan_to_num(sim[1:, index] - data.nu_r[1:, index], nan=10.0, posinf=10.0,
                              neginf=-10.0).clip(-10.0, 10.0)
 
+    def solve(objective, theta, bounded):
+        # Unbounded first: bounded solvers step short near a bound even when the optimum is
+        # far from it (TRF took 3× the evaluations on REMUS); the bounds then only decide an
+        # unphysical fit, with dogbox (active set: converged where TRF ran out of evaluations).
+        if not bounded:
+            result = least_squares(objective, theta, method='trf', x_scale=1.0, diff_step=1e-4,
+                                   max_nfev=max_nfev)
+            if np.all((result.x >= lo) & (result.x <= hi)):
+                return result, False
+        return least_squares(objective, np.clip(theta if bounded else result.x, lo, hi),
+                             method='dogbox', x_scale=1.0, diff_step=1e-4, bounds=(lo, hi),
+                             max_nfev=max_nfev), True
+
     e0 = residual_of(np.zeros(len(names)))
     sigma = max(float(np.sqrt(np.mean(e0 * e0))), 1e-6)
     weight = 1.0
-    theta = np.zeros(len(names))
+    theta, bounded = np.zeros(len(names)), False
     for _ in range(2):  # the second pass weights the prior with the first pass's residuals
         def objective(th, noise=sigma * weight):
             return np.concatenate([residual_of(th).ravel() / noise, th / PRIOR_SIGMA])
-        result = least_squares(objective, theta, method='trf', x_scale=1.0, diff_step=1e-4,
-                               max_nfev=max_nfev)
+        result, bounded = solve(objective, theta, bounded)
         theta = result.x
         e = residual_of(theta)
         sigma = max(float(np.sqrt(np.mean(e * e))), 1e-9)
@@ -264,13 +360,29 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
     J = result.jac
     cov = np.linalg.pinv(J.T @ J)
     se_theta = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    return base + scale * theta, scale * se_theta, se_theta, e
+    with np.errstate(divide='ignore', invalid='ignore'):
+        corr = np.nan_to_num(cov / np.outer(se_theta, se_theta))
+    on_bound = [{-1: 'lower', 1: 'upper'}.get(int(a)) for a in result.active_mask]
+    return RowFit(base + scale * theta, scale * se_theta, se_theta, on_bound, corr, e)
+
+
+def excitation_of(series):
+    """Return what the data span (speeds, turn rates, rudder): what they can identify."""
+    valid = np.concatenate([s.valid for s in series])
+    nu = np.concatenate([s.nu_r for s in series])[valid]
+    rudder = np.concatenate([s.rudder for s in series])[valid]
+    return {'surge_m_s': [float(nu[:, 0].min()), float(nu[:, 0].max())],
+            'surge_std_m_s': float(np.std(nu[:, 0])),
+            'max_turn_rate_deg_s': float(np.degrees(np.max(np.abs(nu[:, 2])))),
+            'turning_fraction': float(np.mean(np.abs(nu[:, 2]) >= MIN_TURN_RATE)),
+            'rudder_deg': [float(np.degrees(rudder.min())), float(np.degrees(rudder.max()))]}
 
 
 def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
     """Fit ``prior`` (``VehicleParams``) to ``series``; returns ``(params, report dict)``."""
     if not series:
         raise IdentificationError('no data')
+    prior_warnings = check_prior(prior, rows)
     series, excluded = in_flight(series)
     try:
         data = batch(series, segment_s)
@@ -281,7 +393,8 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
             f'slower than {MIN_SURGE_M_S} m/s: the 3-DOF model needs level flight)') from None
     skip = excitation(series)
     params = prior
-    report = {'parameters': {}, 'residuals': {}, 'warnings': [], 'excluded': excluded,
+    report = {'parameters': {}, 'residuals': {}, 'warnings': prior_warnings,
+              'excluded': excluded, 'excitation': excitation_of(series),
               'segments': {'count': data.size, 'length_s': (data.nu_r.shape[0] - 1) * data.dt}}
     for i, row in enumerate(rows):
         index, names = ROWS[row]
@@ -289,22 +402,64 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
             report['warnings'].append(f'{row}: not fitted, kept at priors: {skip[row]}')
             continue
         free = tuple(j == index for j in range(3))
-        values, se, se_rel, e = fit_row(params, data, row, names, free)
-        params = with_values(params, dict(zip(names, values, strict=True)))
-        for name, v, s, rel in zip(names, values, se, se_rel, strict=True):
-            identified = bool(rel < IDENTIFIED_BELOW)
-            report['parameters'][name] = {'prior': float(value_of(prior, name)),
-                                          'value': float(v), 'std_error': float(s),
-                                          'identified': identified}
-            if not identified:
+        fit = fit_row(params, data, row, names, free)
+        params = with_values(params, dict(zip(names, fit.values, strict=True)))
+        for k, name in enumerate(names):
+            lo, hi, why = physical_bounds(prior, name)
+            rel, bound = float(fit.relative[k]), fit.on_bound[k]
+            identified = bool(rel < IDENTIFIED_BELOW) and bound is None
+            others = {names[j]: round(float(fit.correlation[k, j]), 3)
+                      for j in range(len(names)) if j != k and abs(fit.correlation[k, j]) > 0.9}
+            report['parameters'][name] = {
+                'prior': float(value_of(prior, name)), 'value': float(fit.values[k]),
+                'std_error': float(fit.std_errors[k]), 'relative_std_error': rel,
+                'identified': identified, 'bounds': [lo, hi], 'on_bound': bound,
+                'correlated_with': others}
+            if bound is not None:
                 report['warnings'].append(
-                    f'{name}: weakly determined by the data (standard error {s:.3g}, '
-                    f'{100 * rel:.0f} % of its prior); the fit leans on the prior')
+                    f'{name}: ended on its {bound} physical bound '
+                    f'{lo if bound == "lower" else hi:g} ({why}): the data pull it where no '
+                    'vehicle can be; the model, the reference or the excitation is wrong for '
+                    'this term')
+            elif not identified:
+                report['warnings'].append(
+                    f'{name}: weakly determined by the data (standard error '
+                    f'{fit.std_errors[k]:.3g}, {100 * rel:.0f} % of its prior); the fit leans '
+                    'on the prior')
+        e = fit.residuals
         report['residuals'][row] = {'rms': float(np.sqrt(np.mean(e * e))),
                                     'mae': float(np.mean(np.abs(e)))}
         if progress is not None:
             progress((i + 1) / len(rows))
     return params, report
+
+
+def hold_out(series, fraction, segment_s):
+    """Split each series in time into fit and held-out samples: ``(fit, held, block_s)``.
+
+    ``block_s`` lists each series' block length; ``held`` leaves out series with none held.
+
+    Every ``round(1 / fraction)``-th block of each bag's flight is held out, so that the
+    held-out data cover the whole trial (its speeds and turns) rather than its last minutes.
+    Blocks last 5 segments, or less on a short bag (at least 2 segments, so that each
+    held-out block has an open-loop yaw window). ``fraction`` 0 holds nothing out.
+    """
+    if fraction <= 0.0:
+        return series, [], []
+    if not fraction < 1.0:
+        raise IdentificationError(f'the held-out fraction must be below 1, got {fraction}')
+    n = max(2, int(round(1.0 / fraction)))
+    fit, held, blocks = [], [], []
+    for s in series:
+        span = float(s.t[s.valid][-1] - s.t[s.valid][0]) if np.any(s.valid) else 0.0
+        block = max(HOLD_OUT_BLOCKS[0] * segment_s,
+                    min(HOLD_OUT_BLOCKS[1] * segment_s, span / (2 * n)))
+        blocks.append(block)
+        k = np.floor((s.t - s.t[0]) / block).astype(int)
+        out = (k % n) == n - 1
+        fit.append(replace(s, valid=s.valid & ~out))
+        held.append(replace(s, valid=s.valid & out))
+    return fit, [h for h in held if np.any(h.valid)], blocks
 
 
 def propeller_gain(series):
@@ -343,15 +498,20 @@ def validate(params, series, segment_s=20.0):
         errors.append(sim[:, :2, 0] - data.nu_r[:, :2, 0])
     e = np.concatenate(errors)
     w = np.concatenate([s.w_r[s.valid] for s in series])
-    segments = batch(series, segment_s)
-    yaw = simulate(model, segments, (False, False, True))[:, YAW] - segments.nu_r[:, YAW]
+    try:
+        segments = batch(series, segment_s)
+    except IdentificationError:  # held-out runs all shorter than a segment: no yaw window
+        segments = None
+    else:
+        yaw = simulate(model, segments, (False, False, True))[:, YAW] - segments.nu_r[:, YAW]
     out = {'surge_mae_m_s': float(np.mean(np.abs(e[:, 0]))),
            'sway_mae_m_s': float(np.mean(np.abs(e[:, 1]))),
            'surge_rms_m_s': float(np.sqrt(np.mean(e[:, 0] ** 2))),
            'sway_rms_m_s': float(np.sqrt(np.mean(e[:, 1] ** 2))),
            'heave_rms_m_s': float(np.sqrt(np.mean(w * w))),
-           'yaw_rate_mae_rad_s': float(np.mean(np.abs(yaw[1:]))),
-           'yaw_rate_window_s': (segments.nu_r.shape[0] - 1) * segments.dt,
+           'yaw_rate_mae_rad_s': None if segments is None else float(np.mean(np.abs(yaw[1:]))),
+           'yaw_rate_window_s': None if segments is None else
+           (segments.nu_r.shape[0] - 1) * segments.dt,
            'samples': int(len(e)), 'excluded': excluded}
     k_p = params.model.propeller_gain
     if k_p is not None:

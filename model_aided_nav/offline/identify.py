@@ -27,9 +27,16 @@ def _ranges(series):
             (float(rudder.min()), float(rudder.max())))
 
 
+HOLD_OUT = 0.25  # default fraction of the fit bags held out for validation
+
+
 def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
-                  segment_s=20.0, progress=None):
-    """Fit ``prior`` to ``bags``; validate on ``validate_bags`` (else in-sample).
+                  segment_s=20.0, progress=None, hold_out=HOLD_OUT):
+    """Fit ``prior`` to ``bags``; validate on ``validate_bags``, else on held-out blocks.
+
+    Without ``validate_bags``, ``hold_out`` of the fit bags' flight, in blocks spread over the
+    trial (``identification.hold_out``), is left out of the fit and validates it; 0, or
+    bags too short to split, validate in sample (and a warning says so).
 
     ``reference`` chooses the fit bags' water-velocity reference (``trials.REFERENCES``);
     held-out bags use the best they have (``auto``). The bags are one trial: with ``nav``
@@ -69,18 +76,37 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
         return out, used
 
     train, data = series_of(fit, 'fit')
-    # Held-out bags are judged against the best reference they have (truth if simulated).
-    held_out, data_val = series_of(held, 'validation') if held else (train, [])
+    split_warning = []
+    if held:  # held-out bags are judged against the best reference they have (truth if simulated)
+        held_out, data_val = series_of(held, 'validation')
+        how = 'held-out bags'
+    else:
+        train_part, held_out, blocks = ident.hold_out(train, hold_out, segment_s)
+        data_val = []
+        if held_out:
+            train = train_part
+            span = {f'{b:.0f}' for b in (min(blocks), max(blocks))}
+            how = (f'{100 * hold_out:.0f} % of the fit bags held out, in blocks of '
+                   f'{"-".join(sorted(span, key=float))} s')
+        else:
+            held_out, how = train, 'in sample'
+            if hold_out > 0.0:
+                split_warning.append(
+                    'validation is in sample: the fit bags are too short to hold out '
+                    f'{100 * hold_out:.0f} % in blocks of {min(blocks):.0f} s; give --validate '
+                    'bags')
     data_val += left_out
     params, report = ident.identify(prior, train, segment_s, progress=None if progress is None
                                     else lambda f: progress(0.3 + 0.6 * f))
+    report['warnings'] += split_warning
     k_p, k_p_se = ident.propeller_gain(train)
     propeller_range, rudder_range = _ranges(train)
     params = replace(params, model=replace(
         params.model, propeller_gain=k_p, propeller_range_rad_s=propeller_range,
         rudder_range_rad=rudder_range))
     validation = ident.validate(params, held_out, segment_s)
-    validation['in_sample'] = not held
+    validation['in_sample'] = how == 'in sample'
+    validation['held_out'] = how
     sigma = (validation['surge_rms_m_s'], validation['sway_rms_m_s'],
              validation['heave_rms_m_s'])
     params = replace(params, model=replace(params.model, sigma_m_s=sigma))
@@ -96,7 +122,8 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
                'standard_errors': {k: v['std_error'] for k, v in report['parameters'].items()},
                'propeller_gain_std_error': k_p_se,
                'validation': {k: validation[k] for k in ('surge_mae_m_s', 'sway_mae_m_s',
-                                                         'yaw_rate_mae_rad_s', 'in_sample')},
+                                                         'yaw_rate_mae_rad_s', 'in_sample',
+                                                         'held_out')},
                'warnings': list(report['warnings'])}
     if progress is not None:
         progress(1.0)

@@ -7,7 +7,7 @@ from model_aided_nav.core.identification import IdentificationError
 from model_aided_nav.core.vehicle import load_vehicle
 from model_aided_nav.io.resources import find
 from model_aided_nav.io.settings import load_nav_config
-from model_aided_nav.offline.identify import identify_bags, write_vehicle
+from model_aided_nav.offline.identify import HOLD_OUT, identify_bags, write_vehicle
 from model_aided_nav.offline.trials import REFERENCES
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
@@ -24,7 +24,11 @@ def add_parser(subparsers):
     parser.add_argument('--vehicle', default='remus100',
                         help='prior vehicle file (name or path): rigid body, joints, priors')
     parser.add_argument('--validate', nargs='+', default=[], metavar='BAG',
-                        help='held-out bags for the model error (default: the fit bags)')
+                        help='held-out bags for the model error (default: --hold-out)')
+    parser.add_argument('--hold-out', type=float, default=HOLD_OUT, metavar='FRACTION',
+                        help='without --validate, the fraction of the fit bags left out of '
+                        'the fit, in blocks spread over the trial, to validate it (0: in '
+                        'sample)')
     parser.add_argument('--reference', default='auto', choices=REFERENCES,
                         help='water-relative velocity reference of the fit bags (auto: truth '
                         'if the bag has it; nav: the DVL-aided navigation minus a current '
@@ -44,6 +48,8 @@ def run(args):
     """Identify, write, summarize."""
     if not args.segment_s > 0.5:
         raise ToolError('--segment-s must be above 0.5 s')
+    if not 0.0 <= args.hold_out <= 0.5:
+        raise ToolError(f'--hold-out must be within [0, 0.5], got {args.hold_out}')
     try:
         prior = load_vehicle(find('config/vehicles', args.vehicle))
         config = load_nav_config(args.config) if args.config else None
@@ -52,7 +58,8 @@ def run(args):
     progress = Progress('identify', 1.0)
     try:
         params, report = identify_bags(prior, args.bags, args.validate, args.reference,
-                                       config, args.segment_s, progress.update)
+                                       config, args.segment_s, progress.update,
+                                       args.hold_out)
         write_vehicle(params, args.out, args.force)
     except (IdentificationError, ConfigError, FileExistsError) as err:
         raise ToolError(str(err)) from None
@@ -77,19 +84,26 @@ def print_summary(out, report):
     print(f'  samples {ex["samples"]}, left out of the fit: {ex["angle_of_attack"]} above the '
           f'angle-of-attack limit, {ex["slow"]} too slow; '
           f'{report["segments"]["count"]} segments of {report["segments"]["length_s"]:.0f} s')
+    ex = report['excitation']
+    print(f'  flown: surge {ex["surge_m_s"][0]:.2f}-{ex["surge_m_s"][1]:.2f} m/s, turns up to '
+          f'{ex["max_turn_rate_deg_s"]:.1f} deg/s ({100 * ex["turning_fraction"]:.0f} % of the '
+          f'time), rudder {ex["rudder_deg"][0]:.1f} to {ex["rudder_deg"][1]:.1f} deg')
     print(f'  {"parameter":36} {"prior":>10} {"fitted":>10} {"std err":>9}')
     for name, p in report['parameters'].items():
-        mark = '' if p['identified'] else '  (weak)'
+        mark = (f'  (on its {p["on_bound"]} bound)' if p['on_bound'] else
+                '' if p['identified'] else '  (weak)')
         print(f'  {name:36} {p["prior"]:10.4g} {p["value"]:10.4g} {p["std_error"]:9.2g}{mark}')
     pm = report['propeller_model']
     print(f'  propeller model k_p {pm["k_p"]:.5g} ± {pm["std_error"]:.2g} m/s per rad/s')
     for row, r in report['residuals'].items():
         print(f'  {row:6} segment residual rms {r["rms"]:.4f}, mae {r["mae"]:.4f}')
     v = report['validation']
-    where = 'in sample' if v['in_sample'] else 'held-out bags'
-    print(f'  validation ({where}): surge MAE {v["surge_mae_m_s"]:.4f} m/s, sway MAE '
-          f'{v["sway_mae_m_s"]:.4f} m/s, yaw rate MAE {v["yaw_rate_mae_rad_s"]:.5f} rad/s '
-          f'({v["yaw_rate_window_s"]:.0f}-s open-loop windows)')
+    yaw = ('no held-out stretch long enough for the open-loop yaw rate'
+           if v['yaw_rate_mae_rad_s'] is None else
+           f'yaw rate MAE {v["yaw_rate_mae_rad_s"]:.5f} rad/s ({v["yaw_rate_window_s"]:.0f}-s '
+           'open-loop windows)')
+    print(f'  validation ({v["held_out"]}): surge MAE {v["surge_mae_m_s"]:.4f} m/s, sway MAE '
+          f'{v["sway_mae_m_s"]:.4f} m/s, {yaw}')
     if 'propeller_model_surge_mae_m_s' in v:
         print(f'  propeller model alone: surge MAE {v["propeller_model_surge_mae_m_s"]:.4f} m/s')
     for warning in report['warnings']:

@@ -5,9 +5,11 @@
 arriving late, compass, pressure). ``config/examples/lauv.yaml`` is what its owner would
 write from ``lauv_sensors.yaml``; nothing here was tuned to the bag. Each policy of the
 messages' covariances: the DVL taken on every message with bottom lock, within 1 m of the
-truth over the whole run.
+truth over the whole run. ``identify`` with the owner's prior (``config/vehicles/lauv.yaml``)
+keeps every parameter physical and validates on data it did not fit.
 """
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -15,13 +17,16 @@ import pytest
 
 from faults import rewrite, shifted_stamp
 from model_aided_nav.core.config import override
+from model_aided_nav.core.vehicle import load_vehicle
 from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.io.settings import load_nav_config
 from model_aided_nav.offline.evaluation import track
 from model_aided_nav.offline.pipeline import run_offline
+from model_aided_nav.tools.cli import main
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'examples' / 'lauv.yaml'
 BAG = 'lauv/lauv_train_5min.mcap'
+VEHICLE = CONFIG.parents[1] / 'vehicles' / 'lauv.yaml'
 
 
 @pytest.mark.parametrize('policy', ['max', 'message'])
@@ -105,3 +110,25 @@ def test_mountings_the_yaml_leaves_out_come_from_the_bags_tf_static(foreign, tmp
     assert ignored['mountings_from_tf'] == {}
     c = track(tmp_path / 'ignored', bag)
     assert np.abs(a.error_ned - c.error_ned).max() > 0.01
+
+
+def test_identify_stays_physical_and_validates_on_what_it_did_not_fit(foreign, tmp_path):
+    """Its surge row alone (the 5 min hold one heading): every value within its bounds."""
+    out, report_path = tmp_path / 'lauv.yaml', tmp_path / 'fit.json'
+    assert main(['identify', str(foreign(BAG)), '--vehicle', str(VEHICLE), '--out', str(out),
+                 '--report', str(report_path)]) == 0
+    report = json.loads(report_path.read_text())
+    v = report['validation']
+    fitted = {n: (round(p['value'], 6), p['on_bound']) for n, p in report['parameters'].items()}
+    print(f"\nLAUV identify ({v['held_out']}): surge MAE {v['surge_mae_m_s']:.4f} m/s "
+          f"(propeller model {v['propeller_model_surge_mae_m_s']:.4f}); {fitted}")
+    assert not v['in_sample'] and v['samples'] > 500
+    assert v['surge_mae_m_s'] < 0.5 * v['propeller_model_surge_mae_m_s']
+    assert set(report['parameters']) == {'X_udot', 'X_uu', 'X_u', 'propeller.thrust_coefficient',
+                                         'propeller.zero_thrust_advance_ratio'}
+    for name, p in report['parameters'].items():
+        assert p['bounds'][0] <= p['value'] <= p['bounds'][1], name
+        if p['on_bound']:
+            assert not p['identified'], name
+            assert any(w.startswith(f'{name}: ended on its') for w in report['warnings'])
+    assert load_vehicle(out).model.sigma_m_s[0] == pytest.approx(v['surge_rms_m_s'])

@@ -121,3 +121,56 @@ def test_the_current_is_fitted_from_the_headings_flown():
     with pytest.raises(ident.IdentificationError, match='headings'):
         current_from_headings(runs[:1])
     np.testing.assert_allclose(current_from_headings(runs), current[:2], atol=1e-3)
+
+
+def test_a_fit_that_would_leave_physics_ends_on_its_bound_and_says_so():
+    """Data of a hull that accelerates as if 3 kg lighter than it weighs: no real vehicle."""
+    truth = ident.with_values(REMUS, {'X_udot': 3.0})
+    _, report = ident.identify(REMUS, [generated(truth, seconds=120.0)], segment_s=5.0,
+                               rows=('surge',))
+    added = report['parameters']['X_udot']
+    assert added['on_bound'] == 'upper' and added['value'] == pytest.approx(0.0, abs=1e-9)
+    assert not added['identified']
+    assert any(w.startswith('X_udot: ended on its upper physical bound 0')
+               for w in report['warnings'])
+    for name, p in report['parameters'].items():
+        assert p['bounds'][0] <= p['value'] <= p['bounds'][1], name
+
+
+def test_every_fitted_parameter_has_physical_bounds_the_remus_prior_lies_in():
+    for _, names in ident.ROWS.values():
+        for name in names:
+            lo, hi, why = ident.physical_bounds(REMUS, name)
+            assert lo <= ident.value_of(REMUS, name) <= hi, name
+            if name not in ('Y_ur', 'N_uv', 'N_ur'):  # added mass and lift together: any sign
+                assert math.isfinite(lo) or math.isfinite(hi), name
+    assert ident.check_prior(REMUS, tuple(ident.ROWS)) == []
+
+
+def test_a_prior_that_is_not_physical_is_refused_with_its_name():
+    prior = ident.with_values(REMUS, {'Y_vv': 5.0})
+    with pytest.raises(ident.IdentificationError, match=r'Y_vv = 5 .*dissipative'):
+        ident.identify(prior, [generated(REMUS, seconds=60.0)])
+
+
+def flight(seconds, dt=0.1):
+    """Return a Series of level flight at 1.5 m/s (for what depends on the time axis only)."""
+    n = int(seconds / dt) + 1
+    zeros = np.zeros(n)
+    return ident.Series(source='flight', t=dt * np.arange(n), dt=dt, valid=np.ones(n, bool),
+                        nu_r=np.tile([1.5, 0.0, 0.0], (n, 1)), w_r=zeros, roll=zeros,
+                        pitch=zeros, current_b=np.zeros((n, 2)), rudder=zeros,
+                        shafts=np.full((n, 1), 120.0))
+
+
+def test_the_held_out_blocks_are_spread_over_the_whole_trial():
+    data = flight(1800.0)
+    fit, held, blocks = ident.hold_out([data], 0.25, 20.0)
+    assert blocks == [100.0]
+    assert not np.any(fit[0].valid & held[0].valid)
+    assert np.array_equal(fit[0].valid | held[0].valid, data.valid)
+    assert held[0].valid.mean() == pytest.approx(0.25, abs=0.03)
+    starts = [data.t[a] for a, _ in ident.runs(held[0].valid)]
+    assert len(starts) == 4 and starts[0] < 0.25 * 1800.0 and starts[-1] > 0.75 * 1800.0
+    assert ident.hold_out([flight(60.0)], 0.25, 20.0)[1] == []  # nothing held: in sample
+    assert ident.hold_out([data], 0.0, 20.0)[1] == []
