@@ -85,9 +85,10 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
         data_val = []
         if held_out:
             train = train_part
-            span = {f'{b:.0f}' for b in (min(blocks), max(blocks))}
-            how = (f'{100 * hold_out:.0f} % of the fit bags held out, in blocks of '
-                   f'{"-".join(sorted(span, key=float))} s')
+            shortest, longest = min(blocks), max(blocks)
+            span = (f'{shortest:.0f}' if round(shortest) == round(longest) else
+                    f'{shortest:.0f}-{longest:.0f}')
+            how = f'{100 * hold_out:.0f} % of the fit bags held out, in blocks of {span} s'
         else:
             held_out, how = train, 'in sample'
             if hold_out > 0.0:

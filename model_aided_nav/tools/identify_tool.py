@@ -84,10 +84,11 @@ def print_summary(out, report):
     print(f'  samples {ex["samples"]}, left out of the fit: {ex["angle_of_attack"]} above the '
           f'angle-of-attack limit, {ex["slow"]} too slow; '
           f'{report["segments"]["count"]} segments of {report["segments"]["length_s"]:.0f} s')
-    ex = report['excitation']
-    print(f'  flown: surge {ex["surge_m_s"][0]:.2f}-{ex["surge_m_s"][1]:.2f} m/s, turns up to '
-          f'{ex["max_turn_rate_deg_s"]:.1f} deg/s ({100 * ex["turning_fraction"]:.0f} % of the '
-          f'time), rudder {ex["rudder_deg"][0]:.1f} to {ex["rudder_deg"][1]:.1f} deg')
+    flown = report['excitation']
+    print(f'  flown: surge {flown["surge_m_s"][0]:.2f}-{flown["surge_m_s"][1]:.2f} m/s, turns '
+          f'up to {flown["max_turn_rate_deg_s"]:.1f} deg/s ({100 * flown["turning_fraction"]:.0f}'
+          f' % of the time), rudder {flown["rudder_deg"][0]:.1f} to '
+          f'{flown["rudder_deg"][1]:.1f} deg')
     print(f'  {"parameter":36} {"prior":>10} {"fitted":>10} {"std err":>9}')
     for name, p in report['parameters'].items():
         mark = (f'  (on its {p["on_bound"]} bound)' if p['on_bound'] else
