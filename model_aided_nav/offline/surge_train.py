@@ -9,7 +9,9 @@ deterministic algorithms, seeded initialization and shuffling.
 
 Validation is never a shuffled sample of the training data: either separate missions, or
 contiguous blocks of each mission (``block_split``), with the windows that would straddle a
-block edge dropped so no sample is on both sides.
+block edge dropped so no sample is on both sides. The propeller model's error on the same
+validation windows is reported beside the network's; ``not_shipped`` says when the network
+does not beat it.
 """
 
 import copy
@@ -26,6 +28,8 @@ from model_aided_nav.offline import surge_data
 class TrainingError(ValueError):
     """Training cannot run (no torch, no data); the message says what to do."""
 
+
+SHIP_BELOW = 1.0  # a network ships only with a validation MAE below eq. 15's times this
 
 GRIDS = {  # the paper's Fig. 6 grid for the MLP; the same idea for the others
     'mlp': [{'fc': [n] * k} for k in (1, 2, 3) for n in (16, 64, 256)],
@@ -219,6 +223,21 @@ def _stack(missions_windows, masks):
     return X, y
 
 
+def not_shipped(validation):
+    """Why a network is not to be shipped (the DL paper's Table 2 rule), or None.
+
+    A network that does not beat the propeller model (eq. 15, same k_p) on its validation
+    split adds nothing the vehicle does not have already.
+    """
+    ratio = validation['ratio_to_propeller_model']
+    if ratio < SHIP_BELOW:
+        return None
+    return (f'does not beat the propeller model on its validation split: MAE '
+            f'{validation["mae_m_s"]:.4f} m/s against eq. 15\'s '
+            f'{validation["propeller_model_mae_m_s"]:.4f} m/s on the same '
+            f'{validation["samples"]} windows ({ratio:.2f}×)')
+
+
 # from bags ---------------------------------------------------------------------------------
 
 
@@ -301,6 +320,11 @@ def train_from_bags(bags, vehicle, arch, val_bags=(), reference='auto', rate_hz=
             for _, _, _, n in per_mission]}
     norm = normalization(*train)
     module, report = fit(train, val, layers, norm, seed=seed, progress=progress, **fit_args)
+    # Eq. (15) with the same k_p on the same windows: feature 0 of each window's last row.
+    baseline = float(np.mean(np.abs(val[0][:, -1, 0] - val[1])))
+    report['propeller_model_mae_m_s'] = baseline
+    report['ratio_to_propeller_model'] = report['mae_m_s'] / baseline if baseline > 0.0 \
+        else math.inf
     rows = train[0].reshape(-1, train[0].shape[-1])
     spec = FeatureSpec.of_vehicle(vehicle, k_p)
     metadata = {

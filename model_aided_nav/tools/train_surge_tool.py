@@ -54,6 +54,9 @@ def add_parser(subparsers):
                         help="k-fold grid search over layer sizes first (the paper's Fig. 6)")
     parser.add_argument('--folds', type=int, default=5)
     parser.add_argument('--force', action='store_true', help='replace an existing --out')
+    parser.add_argument('--ship-anyway', action='store_true',
+                        help='write the network even when it does not beat the propeller '
+                        'model on its validation split')
     parser.set_defaults(func=run)
 
 
@@ -85,6 +88,10 @@ def run(args):
         raise ToolError(str(err)) from None
     finally:
         bar.close()
+    refused = surge_train.not_shipped(metadata['validation'])
+    if refused and not args.ship_anyway:
+        raise ToolError(f'{args.out} not written: the {args.arch} network {refused}; '
+                        'the network adds nothing eq. 15 does not (--ship-anyway writes it)')
     tmp = args.out + '.partial'
     surge_net.save(tmp, metadata, weights)
     surge_net.SurgeNet.load(tmp)  # what the vehicle will read
@@ -104,7 +111,11 @@ def print_summary(out, metadata):
     print(f'  trained on {len(t["bags"])} bag(s), {t["samples"]} windows, reference '
           f'{", ".join(t["reference"])}; {v["epochs"]} epochs, best {v["best_epoch"]}')
     print(f'  validation ({v["split"]["kind"]}, {v["samples"]} windows): MAE '
-          f'{v["mae_m_s"]:.4f} m/s, RMS {v["rms_m_s"]:.4f} m/s')
+          f'{v["mae_m_s"]:.4f} m/s, RMS {v["rms_m_s"]:.4f} m/s; propeller model MAE '
+          f'{v["propeller_model_mae_m_s"]:.4f} m/s ({v["ratio_to_propeller_model"]:.2f}×)')
+    refused = surge_train.not_shipped(v)
+    if refused:
+        print(f'  warning: written with --ship-anyway: the network {refused}')
     for row in metadata.get('grid', []):
         print(f'  grid {json.dumps(row["layers"]):28} validation MAE '
               f'{row["mae_mean_m_s"]:.4f} ± {row["mae_std_m_s"]:.4f} m/s')

@@ -89,6 +89,31 @@ def test_training_is_deterministic_and_beats_the_propeller_model(tmp_path):
     _, val = surge_train.block_split(ends, 1, len(m.t))
     pm = np.mean(np.abs(X[val, 0, 0] - y[val]))
     assert meta_a['validation']['mae_m_s'] < 0.6 * pm, (meta_a['validation'], pm)
+    assert meta_a['validation']['propeller_model_mae_m_s'] == pytest.approx(pm, rel=1e-9)
+    assert surge_train.not_shipped(meta_a['validation']) is None
+
+
+def test_a_network_worse_than_the_propeller_model_is_not_shipped(tmp_path, monkeypatch,
+                                                                capsys):
+    """The lake vehicle's numbers (issue): a network 1.14× the propeller model's error."""
+    train = surge_train.train_from_bags
+
+    def as_on_the_lake(*args, **kwargs):
+        metadata, weights = train(*args, **kwargs)
+        metadata['validation'].update(mae_m_s=0.285, propeller_model_mae_m_s=0.250,
+                                      ratio_to_propeller_model=0.285 / 0.250)
+        return metadata, weights
+    monkeypatch.setattr(surge_train, 'train_from_bags', as_on_the_lake)
+    out = tmp_path / 'mlp.npz'
+    command = ['train-surge', str(FIXTURE), '--arch', 'mlp', '--epochs', '2', '--out', str(out)]
+    assert main(command) == 1
+    err = capsys.readouterr().err
+    assert 'not written' in err and '0.2850' in err and '0.2500' in err and '1.14' in err, err
+    assert not out.exists() and not Path(f'{out}.partial').exists()
+    assert main(command + ['--ship-anyway']) == 0
+    assert 'warning: written with --ship-anyway' in capsys.readouterr().out
+    assert SurgeNet.load(out).metadata['validation']['ratio_to_propeller_model'] == \
+        pytest.approx(1.14)
 
 
 def test_train_and_eval_tools(tmp_path):
