@@ -57,5 +57,8 @@ def test_identify_fits_the_short_runs_together_and_scores_a_held_out_run(trial, 
                  '--config', str(CONFIG), '--vehicle', str(trial_vehicle), '--arch', 'cnn',
                  '--out', str(network)]) == 0
     validation = surge_net.SurgeNet.load(network).metadata['validation']
-    print(f"surge network (cnn) on the held-out run: MAE {validation['mae_m_s']:.4f} m/s")
+    print(f"surge network (cnn) on the held-out run: MAE {validation['mae_m_s']:.4f} m/s, "
+          f"{validation['ratio_to_propeller_model']:.2f}× the propeller model's "
+          f"{validation['propeller_model_mae_m_s']:.4f} m/s on the same windows")
     assert validation['mae_m_s'] < v['propeller_model_surge_mae_m_s']
+    assert validation['ratio_to_propeller_model'] <= 0.8  # issue 26's bar for a shipped net
