@@ -39,7 +39,8 @@ import math
 
 import numpy as np
 
-from model_aided_nav.core.vehicle import Inputs, KineticModel, SURGE, SWAY, TRANSLATION, YAW
+from model_aided_nav.core.vehicle import (Inputs, KineticModel, Propeller, SURGE, SWAY,
+                                          TRANSLATION, YAW)
 
 ROWS = {
     'surge': (SURGE, ('X_udot', 'X_uu', 'X_u', 'propeller.thrust_coefficient',
@@ -242,7 +243,6 @@ def physical_bounds(params, name):
         if prior < 0.0:
             return -math.inf, 0.0, why
     if name.startswith('propeller.'):
-        from model_aided_nav.core.vehicle import Propeller
         meta = Propeller.__dataclass_fields__[name.split('.', 1)[1]].metadata
         lo = -math.inf if meta['lo'] is None else meta['lo']
         hi = math.inf if meta['hi'] is None else meta['hi']
@@ -283,17 +283,15 @@ def correlation_time(residuals):
     return tau
 
 
-def excitation(series):
-    """Warnings about rows the data cannot identify: ``{row: reason}``."""
-    valid = np.concatenate([s.valid for s in series])
-    nu = np.concatenate([s.nu_r for s in series])[valid]
+def excitation(span):
+    """Warnings about rows the data cannot identify, from ``excitation_of``: ``{row: reason}``."""
     out = {}
-    if np.std(nu[:, 0]) < MIN_SPEED_SPREAD:
-        out['surge'] = (f'surge speed hardly varies (std {np.std(nu[:, 0]):.3f} m/s < '
+    if span['surge_std_m_s'] < MIN_SPEED_SPREAD:
+        out['surge'] = (f'surge speed hardly varies (std {span["surge_std_m_s"]:.3f} m/s < '
                         f'{MIN_SPEED_SPREAD}): fly several speeds to separate drag from thrust')
-    turn = np.max(np.abs(nu[:, 2]))
-    if turn < MIN_TURN_RATE:
-        reason = (f'no turns (max |r| {math.degrees(turn):.2f} deg/s < '
+    turn = span['max_turn_rate_deg_s']
+    if turn < math.degrees(MIN_TURN_RATE):
+        reason = (f'no turns (max |r| {turn:.2f} deg/s < '
                   f'{math.degrees(MIN_TURN_RATE):.0f}): sway and yaw terms are unidentifiable')
         out['sway'] = out['yaw'] = reason
     return out
@@ -391,10 +389,11 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
             f'{err} (of {excluded["samples"]} samples, {excluded["angle_of_attack"]} are above '
             f'the {MAX_ANGLE_OF_ATTACK_DEG:.0f}° angle-of-attack limit and {excluded["slow"]} '
             f'slower than {MIN_SURGE_M_S} m/s: the 3-DOF model needs level flight)') from None
-    skip = excitation(series)
+    span = excitation_of(series)
+    skip = excitation(span)
     params = prior
     report = {'parameters': {}, 'residuals': {}, 'warnings': prior_warnings,
-              'excluded': excluded, 'excitation': excitation_of(series),
+              'excluded': excluded, 'excitation': span,
               'segments': {'count': data.size, 'length_s': (data.nu_r.shape[0] - 1) * data.dt}}
     for i, row in enumerate(rows):
         index, names = ROWS[row]
@@ -437,12 +436,11 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
 def hold_out(series, fraction, segment_s):
     """Split each series in time into fit and held-out samples: ``(fit, held, block_s)``.
 
-    ``block_s`` lists each series' block length; ``held`` leaves out series with none held.
-
     Every ``round(1 / fraction)``-th block of each bag's flight is held out, so that the
     held-out data cover the whole trial (its speeds and turns) rather than its last minutes.
     Blocks last 5 segments, or less on a short bag (at least 2 segments, so that each
     held-out block has an open-loop yaw window). ``fraction`` 0 holds nothing out.
+    ``block_s`` lists each series' block length; ``held`` leaves out series with none held.
     """
     if fraction <= 0.0:
         return series, [], []
