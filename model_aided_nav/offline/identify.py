@@ -76,6 +76,7 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
         return out, used
 
     train, data = series_of(fit, 'fit')
+    everything = train
     split_warning = []
     if held:  # held-out bags are judged against the best reference they have (truth if simulated)
         held_out, data_val = series_of(held, 'validation')
@@ -97,17 +98,31 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
                     f'{100 * hold_out:.0f} % in blocks of {min(blocks):.0f} s; give --validate '
                     'bags')
     data_val += left_out
-    params, report = ident.identify(prior, train, segment_s, progress=None if progress is None
-                                    else lambda f: progress(0.3 + 0.6 * f))
-    report['warnings'] += split_warning
-    k_p, k_p_se = ident.propeller_gain(train)
-    propeller_range, rudder_range = _ranges(train)
-    params = replace(params, model=replace(
-        params.model, propeller_gain=k_p, propeller_range_rad_s=propeller_range,
-        rudder_range_rad=rudder_range))
+    refit = train is not everything  # blocks of the fit bags were held out
+    share = 0.45 if refit else 0.6
+
+    def fitted(series, at=0.3):
+        step = None if progress is None else lambda f: progress(at + share * f)
+        params, report = ident.identify(prior, series, segment_s, progress=step)
+        k_p, k_p_se = ident.propeller_gain(series)
+        propeller_range, rudder_range = _ranges(series)
+        return replace(params, model=replace(
+            params.model, propeller_gain=k_p, propeller_range_rad_s=propeller_range,
+            rudder_range_rad=rudder_range)), report, k_p_se
+
+    params, report, k_p_se = fitted(train)
     validation = ident.validate(params, held_out, segment_s)
     validation['in_sample'] = how == 'in sample'
+    if refit:
+        # The held-out blocks measured the error of a model fitted without them; the shipped
+        # model is fitted afresh on all the data (what --hold-out 0 gives) and keeps that
+        # error. Started from the partial fit instead, it ends in another local minimum: on
+        # speed_steps_alr, 87 m against 66 m through alr_dvl_denied's DVL outage.
+        params, report, k_p_se = fitted(everything, at=0.3 + share)
+        how += '; the shipped model refitted on all of it'
     validation['held_out'] = how
+    report['warnings'] += split_warning
+    k_p = params.model.propeller_gain
     sigma = (validation['surge_rms_m_s'], validation['sway_rms_m_s'],
              validation['heave_rms_m_s'])
     params = replace(params, model=replace(params.model, sigma_m_s=sigma))

@@ -174,3 +174,32 @@ def test_the_held_out_blocks_are_spread_over_the_whole_trial():
     assert len(starts) == 4 and starts[0] < 0.25 * 1800.0 and starts[-1] > 0.75 * 1800.0
     assert ident.hold_out([flight(60.0)], 0.25, 20.0)[1] == []  # nothing held: in sample
     assert ident.hold_out([data], 0.0, 20.0)[1] == []
+
+
+def test_the_shipped_model_is_refitted_on_the_whole_trial_after_the_held_out_check(
+        monkeypatch):
+    from types import SimpleNamespace
+
+    from model_aided_nav.offline import identify as offline, trials
+
+    data = generated(REMUS, seconds=600.0)
+    monkeypatch.setattr(trials, 'read_trial', lambda bags, prior, refs, config: (
+        [(bags[0], SimpleNamespace(rejected_actuators=0), 'truth')], []))
+    monkeypatch.setattr(trials, 'to_series', lambda streams, path, dt: data)
+    monkeypatch.setattr(trials, 'actuator_interval', lambda streams: data.dt)
+    calls = []
+
+    def fit(prior, series, segment_s, progress=None):  # records what it was given
+        calls.append((sum(int(s.valid.sum()) for s in series), prior))
+        return (ident.with_values(prior, {'X_uu': -1.0 - len(calls)}),
+                {'parameters': {}, 'warnings': []})
+
+    monkeypatch.setattr(ident, 'identify', fit)
+    params, report = offline.identify_bags(REMUS, ['trial.mcap'])
+    (held_fit, first), (whole, second) = calls
+    assert first is second is REMUS  # the refit starts afresh from the prior
+    assert whole == data.valid.sum() and held_fit == pytest.approx(0.75 * whole, rel=0.05)
+    assert params.hydrodynamics['X_uu'] == -3.0  # the refit is what ships
+    assert 'refitted on all of it' in report['validation']['held_out']
+    assert not report['validation']['in_sample']
+    assert params.model.sigma_m_s[0] == report['validation']['surge_rms_m_s']
