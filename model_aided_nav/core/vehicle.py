@@ -54,6 +54,11 @@ HYDRO_COEFFICIENTS = (
     'N_uudr', 'Z_uuds', 'M_uuds')
 """Every coefficient of the 6-DOF model (Prestero 2001), which the simulator's truth needs."""
 
+LINEAR_DAMPING = ('Y_v', 'Y_r', 'N_v', 'N_r', 'Z_w', 'Z_q', 'M_w', 'M_q')
+"""Optional linear damping (kg/s, kg m/s, kg m2/s), 0 when absent: Prestero's model has none,
+other published models (the LAUV's) do. The navigation model uses the sway and yaw ones if a
+vehicle file gives them; ``identify`` does not fit them."""
+
 
 @dataclass(frozen=True, kw_only=True)
 class Propeller:
@@ -147,7 +152,8 @@ class VehicleParams:
 
     def __post_init__(self):
         missing = [c for c in MODEL_COEFFICIENTS if c not in self.hydrodynamics]
-        unknown = [c for c in self.hydrodynamics if c not in HYDRO_COEFFICIENTS]
+        unknown = [c for c in self.hydrodynamics
+                   if c not in HYDRO_COEFFICIENTS and c not in LINEAR_DAMPING]
         if missing or unknown:
             raise ValueError(f'hydrodynamics: missing {missing}, unknown {unknown}')
         unmapped = [a for a in (*self.model.propellers, *self.model.rudder)
@@ -219,6 +225,7 @@ class KineticModel:
         self.params = params
         rb, h = params.rigid_body, params.hydrodynamics
         self.h = h
+        self.linear = tuple(h.get(c, 0.0) for c in ('Y_v', 'Y_r', 'N_v', 'N_r'))
         m, xg = rb.mass_kg, rb.cg_m[0]
         self.m, self.xg, self.yg = m, xg, rb.cg_m[1]
         self.M = np.array([[m - h['X_udot'], 0.0, 0.0],
@@ -245,12 +252,13 @@ class KineticModel:
         thrust = sum(propeller.thrust(w, ur) for w in inputs.shafts())
         X = ((W - B) * sx + h['X_uu'] * ur * abs(ur) + h['X_u'] * ur + h['X_vr'] * vr * r
              + h['X_rr'] * r * r + thrust + m * (v * r + xg * r * r))
+        Y_v, Y_r, N_v, N_r = self.linear
         Y = ((W - B) * sy + h['Y_vv'] * vr * abs(vr) + h['Y_rr'] * r * abs(r)
              + h['Y_ur'] * ur * r + h['Y_uv'] * ur * vr + h['Y_uudr'] * ur * ur * delta
-             + m * (-u * r + yg * r * r))
+             + Y_v * vr + Y_r * r + m * (-u * r + yg * r * r))
         N = ((xg * W * sy - yg * W * sx) + h['N_vv'] * vr * abs(vr) + h['N_rr'] * r * abs(r)
              + h['N_ur'] * ur * r + h['N_uv'] * ur * vr + h['N_uudr'] * ur * ur * delta
-             + m * (-xg * u * r - yg * v * r))
+             + N_v * vr + N_r * r + m * (-xg * u * r - yg * v * r))
         return X, Y, N
 
     def _solver(self, free):

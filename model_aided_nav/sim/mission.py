@@ -1,8 +1,9 @@
 """Mission geometry, line-of-sight guidance and the heading / depth / speed autopilots.
 
 The guidance and autopilots act on the simulator's truth (a perfect navigation feedback): the
-simulator makes trajectories, it does not evaluate control. Sign conventions follow the
-vehicle YAML: positive rudder turns the nose to port, positive stern plane pitches it down.
+simulator makes trajectories, it does not evaluate control. Fin signs follow the vehicle YAML
+(the signs of ``N_uudr`` and ``M_uuds``): on REMUS positive rudder turns the nose to port and
+positive stern plane pitches it down, on the LAUV both the other way.
 """
 
 from dataclasses import dataclass
@@ -140,8 +141,10 @@ def wrap_angle(a):
 class Autopilot:
     """Heading (PID on rudder), depth (PI to a pitch demand, PD on stern plane), speed (rpm)."""
 
-    def __init__(self, config):
+    def __init__(self, config, yaw_sign=-1.0, pitch_sign=-1.0):
+        """``yaw_sign``, ``pitch_sign``: signs of the moments of a positive rudder, stern plane."""
         self.c = config
+        self.yaw_sign, self.pitch_sign = yaw_sign, pitch_sign
         self.depth_integral = 0.0
         self.heading_integral = 0.0
 
@@ -155,12 +158,12 @@ class Autopilot:
         heading_error = wrap_angle(heading_d - yaw)
         if abs(heading_error) < 0.2:  # integrate only near the line: no windup in turns
             self.heading_integral += heading_error * dt
-        rudder = (-c.heading_kp * heading_error - c.heading_ki * self.heading_integral
-                  + c.heading_kd * r)
+        rudder = self.yaw_sign * (c.heading_kp * heading_error
+                                  + c.heading_ki * self.heading_integral - c.heading_kd * r)
         error = depth_d - depth
         pitch_d = -(c.depth_kp * error + c.depth_ki * self.depth_integral)
         if abs(pitch_d) < c.pitch_limit_rad:  # anti-windup: integrate only when unsaturated
             self.depth_integral += error * dt
         pitch_d = min(max(pitch_d, -c.pitch_limit_rad), c.pitch_limit_rad)
-        stern = c.pitch_kp * (pitch - pitch_d) + c.pitch_kd * q
+        stern = -self.pitch_sign * (c.pitch_kp * (pitch - pitch_d) + c.pitch_kd * q)
         return rudder, stern, self.propeller_for_speed(speed_d)

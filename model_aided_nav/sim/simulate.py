@@ -52,7 +52,9 @@ class Simulation:
         self.datum = s.datum.datum()
         self.local = LocalFrame(self.datum)
         self.current = Current(s.current)
-        self.autopilot = mission.Autopilot(s.autopilot)
+        h = self.vehicle.params.hydrodynamics
+        self.autopilot = mission.Autopilot(s.autopilot, math.copysign(1.0, h['N_uudr']),
+                                           math.copysign(1.0, h['M_uuds']))
         points = mission.waypoints(s.path, *s.start_m)
         self.guidance = mission.Guidance(points, s.path.lookahead_m, s.path.acceptance_m,
                                          s.path.repeat)

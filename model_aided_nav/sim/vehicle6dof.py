@@ -22,7 +22,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from model_aided_nav.core import earth
-from model_aided_nav.core.vehicle import HYDRO_COEFFICIENTS, VehicleParams, load_vehicle
+from model_aided_nav.core.vehicle import (
+    HYDRO_COEFFICIENTS, LINEAR_DAMPING, VehicleParams, load_vehicle)
 
 __all__ = ['HYDRO_COEFFICIENTS', 'STATE', 'Remus6Dof', 'VehicleParams', 'imu_truth',
            'load_vehicle', 'rk4_step']
@@ -50,7 +51,7 @@ class Remus6Dof:
         self.params = params
         rb = params.rigid_body
         h = params.hydrodynamics
-        self.c = SimpleNamespace(**h)
+        self.c = SimpleNamespace(**{**dict.fromkeys(LINEAR_DAMPING, 0.0), **h})
         m = rb.mass_kg
         xg, yg, zg = rb.cg_m
         Ixx, Iyy, Izz = rb.inertia_kg_m2
@@ -104,22 +105,22 @@ class Remus6Dof:
              + m * (v * r - w * q + xg * (q * q + r * r) - yg * p * q - zg * p * r))
         Y = ((W - B) * sy + c.Y_vv * vr * abs(vr) + c.Y_rr * r * abs(r)
              + c.Y_ur * ur * r + c.Y_wp * wr * p + c.Y_pq * p * q
-             + c.Y_uv * ur * vr + c.Y_uudr * ur * ur * rudder
+             + c.Y_uv * ur * vr + c.Y_uudr * ur * ur * rudder + c.Y_v * vr + c.Y_r * r
              + m * (w * p - u * r + yg * (r * r + p * p) - zg * q * r - xg * q * p))
         Z = ((W - B) * sz + c.Z_ww * wr * abs(wr) + c.Z_qq * q * abs(q)
              + c.Z_uq * ur * q + c.Z_vp * vr * p + c.Z_rp * r * p
-             + c.Z_uw * ur * wr + c.Z_uuds * ur * ur * stern
+             + c.Z_uw * ur * wr + c.Z_uuds * ur * ur * stern + c.Z_w * wr + c.Z_q * q
              + m * (u * q - v * p + zg * (p * p + q * q) - xg * r * p - yg * r * q))
         # Moments of the gravity-buoyancy couple (CB at the origin): r_g × (W * g_b).
         K = ((yg * W * sz - zg * W * sy) + c.K_pp * p * abs(p) + c.K_p * p + k_prop
              - (Izz - Iyy) * q * r + m * (yg * (u * q - v * p) + zg * (u * r - w * p)))
         M = ((zg * W * sx - xg * W * sz) + c.M_ww * wr * abs(wr) + c.M_qq * q * abs(q)
              + c.M_uq * ur * q + c.M_vp * vr * p + c.M_rp * r * p
-             + c.M_uw * ur * wr + c.M_uuds * ur * ur * stern
+             + c.M_uw * ur * wr + c.M_uuds * ur * ur * stern + c.M_w * wr + c.M_q * q
              - (Ixx - Izz) * r * p + m * (zg * (v * r - w * q) - xg * (u * q - v * p)))
         N = ((xg * W * sy - yg * W * sx) + c.N_vv * vr * abs(vr) + c.N_rr * r * abs(r)
              + c.N_ur * ur * r + c.N_wp * wr * p + c.N_pq * p * q
-             + c.N_uv * ur * vr + c.N_uudr * ur * ur * rudder
+             + c.N_uv * ur * vr + c.N_uudr * ur * ur * rudder + c.N_v * vr + c.N_r * r
              - (Iyy - Ixx) * p * q + m * (xg * (w * p - u * r) - yg * (v * r - w * q)))
         return np.array([X, Y, Z, K, M, N])
 

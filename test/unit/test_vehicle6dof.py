@@ -140,3 +140,38 @@ def test_unactuated_vehicle_drifts_with_the_water():
     R_n_b = frames.quat_to_rotmat(x[STATE.Q])
     np.testing.assert_allclose(R_n_b @ x[STATE.V], v_c, atol=2e-3)
     assert np.all(np.abs(x[STATE.W]) < 1e-3)
+
+
+LAUV = find('config/vehicles', 'lauv_6dof')
+
+
+def piloted(vehicle, pilot, heading_d, seconds, prop):
+    """Fly ``seconds`` under ``pilot`` (10 Hz) to ``heading_d`` at 30 m; return the state."""
+    x = state(nu=(1.5, 0, 0, 0, 0, 0), prop=prop)
+    for _ in range(int(seconds * 10)):
+        roll, pitch, yaw = frames.quat_to_euler(x[STATE.Q])
+        rudder, stern, _ = pilot.command(0.1, heading_d, 30.0, 1.5, yaw, pitch, -x[STATE.H],
+                                         x[5], x[4])
+        x = fly(vehicle, x, (rudder, stern, prop), 0.1)
+    return x
+
+
+def test_the_lauv_turns_by_its_own_fin_signs_and_the_autopilot_follows_them():
+    # The second vehicle's published model: linear damping besides Prestero's terms, and the
+    # real vehicle's fin signs (positive rudder: nose to starboard; positive elevator: nose up).
+    vehicle = Remus6Dof(load_vehicle(LAUV, {'rigid_body': {'buoyancy_n': 176.58}}))
+    h = vehicle.params.hydrodynamics
+    assert h['N_uudr'] > 0 and h['M_uuds'] > 0 and h['Y_v'] < 0 and h['N_r'] < 0
+    x = fly(vehicle, state(nu=(1.5, 0, 0, 0, 0, 0), prop=126.0), (0.1, 0.0, 126.0), 5.0)
+    assert x[5] > 0.02  # turning to starboard
+    x = fly(vehicle, state(nu=(1.5, 0, 0, 0, 0, 0), prop=126.0), (0.0, 0.1, 126.0), 5.0)
+    assert frames.quat_to_euler(x[STATE.Q])[1] > 0.02  # pitching up
+    pilot = Autopilot(AutopilotConfig(), yaw_sign=1.0, pitch_sign=1.0)
+    x = piloted(vehicle, pilot, math.radians(90.0), 120.0, 126.0)
+    yaw = frames.quat_to_euler(x[STATE.Q])[2]
+    assert abs(math.degrees(yaw) - 90.0) < 1.0
+    assert abs(-x[STATE.H] - 30.0) < 0.3
+    assert x[0] == pytest.approx(1.49, abs=0.05)  # thrust = drag at 126 rad/s
+    # REMUS's signs on this vehicle steer away from the demand: the check can fail.
+    x = piloted(vehicle, Autopilot(AutopilotConfig()), math.radians(90.0), 60.0, 126.0)
+    assert abs(math.degrees(frames.quat_to_euler(x[STATE.Q])[2]) - 90.0) > 20.0
