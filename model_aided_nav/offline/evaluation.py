@@ -22,13 +22,14 @@ class Track:
     """Errors along a run: stamps (s), NED error (m, estimate minus truth), NED σ (m).
 
     ``truth_ned``: the truth position (NED m from the first truth point), for distances and
-    trajectory plots.
+    trajectory plots; ``cov_ne``: the horizontal covariance (N, 2, 2), for the NEES.
     """
 
     t: np.ndarray
     error_ned: np.ndarray
     sigma_ned: np.ndarray
     truth_ned: np.ndarray = None
+    cov_ne: np.ndarray = None
 
     @property
     def horizontal(self):
@@ -39,7 +40,14 @@ class Track:
         """Return the part of the track with ``start <= t < end``."""
         keep = (self.t >= start) & (self.t < end)
         return Track(self.t[keep], self.error_ned[keep], self.sigma_ned[keep],
-                     None if self.truth_ned is None else self.truth_ned[keep])
+                     *(None if x is None else x[keep] for x in (self.truth_ned, self.cov_ne)))
+
+    def horizontal_nees(self):
+        """``e_NEᵀ P_NE⁻¹ e_NE`` per stamp: χ²(2) for a consistent filter; None without P."""
+        if self.cov_ne is None:
+            return None
+        e = self.error_ned[:, :2]
+        return np.einsum('ki,kij,kj->k', e, np.linalg.inv(self.cov_ne), e)
 
 
 def source_of(bag):
@@ -114,7 +122,8 @@ def _track(estimate_bag, truth_bag):
         R_n_b = frames.quat_to_rotmat(q[np.clip(np.searchsorted(t_q, t), 0, len(t_q) - 1)])
         truth_ned = truth_ned - R_n_b @ (frames.R_FLU_FRD @ offset)
     error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - truth_ned
-    return Track(t, error, np.sqrt(np.diagonal(cov, axis1=1, axis2=2)), truth_ned), cov
+    return Track(t, error, np.sqrt(np.diagonal(cov, axis1=1, axis2=2)), truth_ned,
+                 cov[:, :2, :2]), cov
 
 
 def _attitudes(path, topic):
@@ -178,19 +187,26 @@ def summary(track):
     """Error figures of a (part of a) ``Track``: max/RMS/final error, distance, 1σ/2σ share.
 
     ``within_Nsigma`` is the share of stamps whose horizontal error is inside N times the
-    horizontal bound ``sqrt(σ_N² + σ_E²)``.
+    horizontal bound ``sqrt(σ_N² + σ_E²)``. ``nees_per_dof`` is the mean horizontal NEES
+    over 2 (1 for a consistent filter), ``within_1sigma_ellipse`` the share inside the 2-D
+    1σ ellipse (39 % for a consistent filter).
     """
     h = track.horizontal
     if len(h) == 0:
         return {'max_m': None, 'rms_m': None, 'final_m': None, 'distance_m': 0.0,
-                'within_1sigma': None, 'within_2sigma': None, 'n': 0}
+                'within_1sigma': None, 'within_2sigma': None, 'nees_per_dof': None,
+                'within_1sigma_ellipse': None, 'n': 0}
+    nees = track.horizontal_nees()
     bound = np.hypot(track.sigma_ned[:, 0], track.sigma_ned[:, 1])
     steps = np.diff(track.truth_ned[:, :2], axis=0) if track.truth_ned is not None else []
     return {'max_m': float(h.max()), 'rms_m': float(np.sqrt(np.mean(h ** 2))),
             'final_m': float(h[-1]),
             'distance_m': float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0,
             'within_1sigma': float(np.mean(h <= bound)),
-            'within_2sigma': float(np.mean(h <= 2.0 * bound)), 'n': int(len(h))}
+            'within_2sigma': float(np.mean(h <= 2.0 * bound)),
+            'nees_per_dof': None if nees is None else float(np.mean(nees) / 2.0),
+            'within_1sigma_ellipse': None if nees is None else float(np.mean(nees <= 1.0)),
+            'n': int(len(h))}
 
 
 WORLD_TWISTS = ('sim/current', 'nav/current')  # map frame (ENU); the others are body (FLU)
