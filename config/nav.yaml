@@ -284,8 +284,10 @@
         # white noise ξ in a turn [m/s]; range [0.0001, inf]
         inflated_sigma_m_s: [0.06, 0.06, 0.1]
       colored:
-        # [m/s]; range [0.0, inf]
-        model_sigma_m_s: [0.02, 0.02, 0.1]
+        # Markov σ of the model's output error; default: the vehicle file's identified error
+        # (model.sigma_m_s, identify's held-out RMS), or 0.02, 0.02, 0.1 for a file identify did
+        # not write [m/s]; range [0.0, inf]
+        model_sigma_m_s: ~
         # [s]; range [1.0, inf]
         model_tau_s: [1800.0, 1800.0, 600.0]
         # [m/s]; range [0.0, inf]

@@ -165,6 +165,10 @@ class HeadingAiding:
         return aiding.Noise(self.sigma_deg * DEG, self.covariance, self.floor_deg * DEG)
 
 
+MODEL_SIGMA_M_S = (0.02, 0.02, 0.1)
+"""Markov σ of the model error (m/s, body) for a vehicle file without identification."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class ColoredStates:
     """Markov models of the model output error (body) and the current (NED), paper eqs. 15-18."""
@@ -172,13 +176,23 @@ class ColoredStates:
     # Without a DVL, the model's water velocity measures v - c - R m: only the INS and these
     # priors keep velocity, current and model error apart. Loose ones let the INS's velocity
     # error leak into them: with (0.05 m/s, 600 s) and (0.2 m/s, 3 h), hugin_dropout's 30-min
-    # outage ended 243 m off; with these, 6 m (the identified REMUS model, compass offset on).
-    model_sigma_m_s: tuple[float, float, float] = param((0.02, 0.02, 0.1), unit='m/s', lo=0.0)
+    # outage ended 243 m off; with (0.02 m/s, 30 min), 6 m. The identified model's held-out
+    # error is tighter still (a few mm/s): with 0.02 m/s the 1σ grew to 2.5-6 times the error
+    # in that outage (NEES per dof 0.03 on REMUS, 0.15 on the LAUV).
+    model_sigma_m_s: Optional[Axes] = param(
+        None, unit='m/s', lo=0.0, per_axis=True,
+        doc="Markov σ of the model's output error; default: the vehicle file's identified "
+        "error (model.sigma_m_s, identify's held-out RMS), or 0.02, 0.02, 0.1 for a file "
+        'identify did not write')
     model_tau_s: tuple[float, float, float] = param((1800.0, 1800.0, 600.0), unit='s', lo=1.0)
     current_sigma_m_s: tuple[float, float, float] = param((0.05, 0.05, 0.005), unit='m/s',
                                                           lo=0.0)
     current_tau_s: tuple[float, float, float] = param((21600.0, 21600.0, 3600.0), unit='s',
                                                       lo=1.0)
+
+    def model_sigma(self):
+        """``model_sigma_m_s``, or ``MODEL_SIGMA_M_S`` where nothing has set it."""
+        return MODEL_SIGMA_M_S if self.model_sigma_m_s is None else self.model_sigma_m_s
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -259,7 +273,7 @@ class FusionConfig:
             gyro_bias_sigma=np.asarray(i.gyro_bias_deg_h) * DEG / 3600.0,
             gyro_bias_tau_s=i.gyro_bias_tau_s,
             accel_bias_sigma=np.asarray(i.accel_bias_ug) * UG, accel_bias_tau_s=i.accel_bias_tau_s,
-            model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma_m_s,
+            model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma(),
             model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
             compass_drift=self.heading.offset_drift_deg_h * DEG)
@@ -273,7 +287,7 @@ class FusionConfig:
         sigma = np.r_[[s.position_m] * 3, [s.velocity_m_s] * 3,
                       [s.tilt_deg * DEG] * 2, [s.heading_deg * DEG],
                       np.asarray(gyro) * DEG / 3600.0, np.asarray(accel) * UG,
-                      c.model_sigma_m_s, c.current_sigma_m_s, [self.dvl.scale_sigma],
+                      c.model_sigma(), c.current_sigma_m_s, [self.dvl.scale_sigma],
                       [self.dvl.misalignment_sigma_deg * DEG] * 3,
                       [self.heading.offset_sigma_deg * DEG]]
         return np.diag(sigma ** 2)

@@ -6,6 +6,8 @@ vehicle file's joint map), ``nav/odometry`` or ``nav/current`` message and retur
 invalid for its input and nothing raises.
 """
 
+from dataclasses import replace
+
 import msg_adapters as ad
 from model_aided_nav.core.model_velocity import ModelVelocity
 from model_aided_nav.core.vehicle import load_vehicle
@@ -18,6 +20,23 @@ OUTPUT = 'model/velocity'
 def vehicle_of(interfaces):
     """Load the vehicle file an ``Interfaces`` names (``ConfigError`` if it cannot)."""
     return load_vehicle(find('config/vehicles', interfaces.vehicle))
+
+
+def fusion_config(config):
+    """``config.fusion`` (a ``NavConfig``'s) with what it leaves to the vehicle file filled in.
+
+    An unset ``fusion.colored.model_sigma_m_s`` is the error ``identify`` measured on held-out
+    data (the file's ``model.sigma_m_s``); a file identify did not write leaves it unset
+    (``MODEL_SIGMA_M_S``). The model nodes publish the same figure as their covariance.
+    """
+    colored = config.fusion.colored
+    if colored.model_sigma_m_s is not None:
+        return config.fusion
+    vehicle = vehicle_of(config.interfaces)
+    if not vehicle.identification:
+        return config.fusion
+    return replace(config.fusion, colored=replace(
+        colored, model_sigma_m_s=tuple(vehicle.model.sigma_m_s)))
 
 
 def joint_map(vehicle):

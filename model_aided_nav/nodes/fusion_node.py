@@ -19,7 +19,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 import msg_adapters as ad
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.types import ERROR, HealthStatus
-from model_aided_nav.io import fusion_outputs, topics
+from model_aided_nav.io import fusion_outputs, topics, vehicle_model
 from model_aided_nav.io.fusion_inputs import SENSOR_OF_NODE_TOPIC, Ingest
 from model_aided_nav.io.monitor import InputMonitor
 from model_aided_nav.io.ordering import ArrivalOrder
@@ -87,7 +87,7 @@ class FusionNode(Node):
     def _start(self):
         """Build the estimator, its input and output state and the reorder queue."""
         config, ros = self.config, self.config.ros
-        self.fusion = Fusion(config.fusion)
+        self.fusion = Fusion(vehicle_model.fusion_config(config))
         self.events_logged = 0
         self.ingest = Ingest(self.fusion, config)
         self.outputs = fusion_outputs.NavOutputs(
@@ -102,7 +102,7 @@ class FusionNode(Node):
 
     def reconfigure(self, config):
         """Hand the filter a changed live parameter (gates, measurement noise)."""
-        self.fusion.reconfigure(config.fusion)
+        self.fusion.reconfigure(vehicle_model.fusion_config(config))
 
     def restart(self):
         """Start afresh (``TimeJumps``): the held messages of the replay before are dropped."""

@@ -212,7 +212,7 @@ def io_only(bag, written):
     """
     seconds = bag_seconds(bag)
     config = NavConfig()
-    convert = Ingest(Fusion(config.fusion), config).convert
+    convert = Ingest(Fusion(vehicle_model.fusion_config(config)), config).convert
     start, read = time.perf_counter(), 0
     with BagReader(bag) as reader:
         for record in reader.records(pipeline.bag_topics(), raw=pipeline.RAW):
@@ -256,7 +256,7 @@ def _time_calls(fn, n):
 
 def _cruising_filter(config):
     """Return a filter 5 s into a level run north at 1.5 m/s (realistic P and history)."""
-    fusion = Fusion(config.fusion)
+    fusion = Fusion(vehicle_model.fusion_config(config))
     lat, lon = math.radians(59.48), math.radians(10.47)
     q = np.array([0.0, 0.0, 0.0, 1.0])
     fusion.initialize(0.0, strapdown.NavState.from_arrays(lat, lon, -30.0, [1.5, 0.0, 0.0], q))

@@ -214,7 +214,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     with BagReader(bag_path) as bag:
         config, from_tf = (config, {}) if given is None else \
             with_tf_mountings(bag, config, given)
-        fusion = Fusion(config.fusion)
+        fusion = Fusion(vehicle_model.fusion_config(config))
         # The graph runs its own model source; model outputs recorded in the bag are not read.
         produced = set(SOURCE_TOPIC.values()) if source else set()
         required = {'imu/data_raw'} | ({'actuators/joint_states'} if source else set())

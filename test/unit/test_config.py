@@ -119,3 +119,31 @@ def test_config_files_overlay_in_order_and_resolve_files_beside_them(tmp_path):
     mission.write_text('fusion:\n  dvl: {covariance: mine}\n')
     with pytest.raises(ConfigError, match=r'nav.yaml \+ .*mission.yaml: fusion.dvl.covariance'):
         load_nav_config([base, mission])
+
+
+def test_the_model_error_is_the_vehicle_files_identified_one_unless_the_config_sets_it(
+        tmp_path):
+    from model_aided_nav.core.config import to_mapping
+    from model_aided_nav.core.fusion_config import MODEL_SIGMA_M_S
+    from model_aided_nav.core.vehicle import load_vehicle
+    from model_aided_nav.io.resources import find
+    from model_aided_nav.io.settings import load_nav_config
+    from model_aided_nav.io.vehicle_model import fusion_config
+    import yaml
+
+    vehicle = to_mapping(load_vehicle(find('config/vehicles', 'remus100')))
+    vehicle['model']['sigma_m_s'] = [0.003, 0.0003, 0.07]
+    (tmp_path / 'plain.yaml').write_text(yaml.safe_dump(vehicle))  # not identified
+    vehicle['identification'] = {'validation': {'held_out': '25 % of the fit bags'}}
+    (tmp_path / 'identified.yaml').write_text(yaml.safe_dump(vehicle))
+    nav = tmp_path / 'nav.yaml'
+
+    def model_sigma(vehicle_file, extra=''):
+        nav.write_text(f'interfaces: {{vehicle: {vehicle_file}}}\n{extra}')
+        fusion = fusion_config(load_nav_config(nav))
+        return fusion.colored.model_sigma(), fusion.process_noise().model_sigma
+
+    assert model_sigma('identified.yaml') == ((0.003, 0.0003, 0.07),) * 2
+    assert model_sigma('plain.yaml') == (MODEL_SIGMA_M_S,) * 2
+    assert model_sigma('identified.yaml', 'fusion: {colored: {model_sigma_m_s: 0.01}}') == \
+        ((0.01, 0.01, 0.01),) * 2  # what the configuration states wins
