@@ -277,8 +277,10 @@
         rudder_threshold_deg: 5.0
         # inflated this long after a turn [s]; range [0.0, inf]
         settle_s: 30.0
-        # Markov σ of Δv_wb^b in a turn [m/s]; range [0.0, inf]
-        inflated_model_sigma_m_s: [0.1, 0.1, 0.1]
+        # Markov σ of Δv_wb^b in a turn; default: the vehicle file's identified error in turns
+        # (model.turn_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write [m/s]; range
+        # [0.0, inf]
+        inflated_model_sigma_m_s: ~
         # Markov T of Δv_wb^b in a turn [s]; range [1.0, inf]
         inflated_model_tau_s: [60.0, 60.0, 300.0]
         # white noise ξ in a turn [m/s]; range [0.0001, inf]

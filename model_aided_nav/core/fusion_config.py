@@ -166,7 +166,9 @@ class HeadingAiding:
 
 
 MODEL_SIGMA_M_S = (0.02, 0.02, 0.1)
-"""Markov σ of the model error (m/s, body) for a vehicle file without identification."""
+INFLATED_MODEL_SIGMA_M_S = (0.1, 0.1, 0.1)
+"""Markov σ of the model error (m/s, body), out of and in a turn, for a vehicle file without
+identification."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -210,12 +212,19 @@ class ModelAiding:
     switching: bool = param(True, doc='noise-level switching on rudder (Algorithm 1)')
     rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0)
     settle_s: float = param(30.0, unit='s', lo=0.0, doc='inflated this long after a turn')
-    inflated_model_sigma_m_s: tuple[float, float, float] = param(
-        (0.1, 0.1, 0.1), unit='m/s', lo=0.0, doc='Markov σ of Δv_wb^b in a turn')
+    inflated_model_sigma_m_s: Optional[Axes] = param(
+        None, unit='m/s', lo=0.0, per_axis=True,
+        doc="Markov σ of Δv_wb^b in a turn; default: the vehicle file's identified error in "
+        'turns (model.turn_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write')
     inflated_model_tau_s: tuple[float, float, float] = param(
         (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a turn')
     inflated_sigma_m_s: tuple[float, float, float] = param(
         (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a turn')
+
+    def inflated_model_sigma(self):
+        """``inflated_model_sigma_m_s``, or ``INFLATED_MODEL_SIGMA_M_S`` where nothing set it."""
+        return INFLATED_MODEL_SIGMA_M_S if self.inflated_model_sigma_m_s is None else \
+            self.inflated_model_sigma_m_s
 
     def noise(self):
         """Return the ``aiding.Noise`` ξ of the water velocities (m/s), out of a turn."""
@@ -273,7 +282,7 @@ class FusionConfig:
             gyro_bias_sigma=np.asarray(i.gyro_bias_deg_h) * DEG / 3600.0,
             gyro_bias_tau_s=i.gyro_bias_tau_s,
             accel_bias_sigma=np.asarray(i.accel_bias_ug) * UG, accel_bias_tau_s=i.accel_bias_tau_s,
-            model_sigma=m.inflated_model_sigma_m_s if inflated else c.model_sigma(),
+            model_sigma=m.inflated_model_sigma() if inflated else c.model_sigma(),
             model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
             compass_drift=self.heading.offset_drift_deg_h * DEG)

@@ -166,11 +166,6 @@ def whole_runs(series):
     return out
 
 
-def whole(series):
-    """Each valid run of each series as its own one-segment ``Batch`` (for validation)."""
-    return [data for s in series for _, _, data in whole_runs(s)]
-
-
 def simulate(model, data, free):
     """Integrate the ``free`` rows over every segment; the others follow the data (L+1, 3, S)."""
     x = data.nu_r[0].copy()
@@ -480,33 +475,54 @@ def propeller_prediction(k_p, series):
     return np.sign(total) * k_p * np.sqrt(np.abs(total))
 
 
-def validate(params, series, segment_s=20.0):
+def turning(rudder, dt, threshold_rad, settle_s):
+    """Mark the samples Algorithm 1 calls a turn (``core.noise_level.NoiseLevel`` on arrays).
+
+    True where the rudder is beyond the threshold, or was less than ``settle_s`` before.
+    """
+    above = np.abs(rudder) > threshold_rad
+    index = np.arange(len(rudder))
+    last = np.maximum.accumulate(np.where(above, index, -1))
+    return (last >= 0) & ((index - last) * dt < settle_s)
+
+
+TURN_THRESHOLD_RAD, SETTLE_S = math.radians(5.0), 30.0  # fusion.model's defaults
+
+
+def validate(params, series, segment_s=20.0, turn=(TURN_THRESHOLD_RAD, SETTLE_S)):
     """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
 
-    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, the yaw rate's MAE
-    (rad/s) when the yaw row is also integrated open loop over ``segment_s`` windows (REMUS-like
-    hulls are directionally unstable, so open-loop yaw is only meaningful over short spans),
-    the propeller model's surge MAE when ``params.model.propeller_gain`` is set, and the count.
+    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, and their RMS in
+    the turns Algorithm 1 inflates the model's noise for (``turn``: rudder threshold, settle
+    time; None without a turn), the yaw rate's MAE (rad/s) when the yaw row is also integrated
+    open loop over ``segment_s`` windows (REMUS-like hulls are directionally unstable, so
+    open-loop yaw is only meaningful over short spans), the propeller model's surge MAE when
+    ``params.model.propeller_gain`` is set, and the count.
     """
     model = KineticModel(params)
     series, excluded = in_flight(series)
-    errors = []
-    for data in whole(series):
-        sim = simulate(model, data, TRANSLATION)
-        errors.append(sim[:, :2, 0] - data.nu_r[:, :2, 0])
-    e = np.concatenate(errors)
-    w = np.concatenate([s.w_r[s.valid] for s in series])
+    errors, turns = [], []
+    for s in series:
+        for a, b, data in whole_runs(s):
+            sim = simulate(model, data, TRANSLATION)
+            errors.append(np.column_stack([sim[:, :2, 0] - data.nu_r[:, :2, 0], s.w_r[a:b]]))
+            turns.append(turning(s.rudder[a:b], s.dt, *turn))
+    e, in_turn = np.concatenate(errors), np.concatenate(turns)
     try:
         segments = batch(series, segment_s)
     except IdentificationError:  # held-out runs all shorter than a segment: no yaw window
         segments = None
     else:
         yaw = simulate(model, segments, (False, False, True))[:, YAW] - segments.nu_r[:, YAW]
+
+    def rms(x):
+        return float(np.sqrt(np.mean(x * x))) if len(x) else None
     out = {'surge_mae_m_s': float(np.mean(np.abs(e[:, 0]))),
            'sway_mae_m_s': float(np.mean(np.abs(e[:, 1]))),
-           'surge_rms_m_s': float(np.sqrt(np.mean(e[:, 0] ** 2))),
-           'sway_rms_m_s': float(np.sqrt(np.mean(e[:, 1] ** 2))),
-           'heave_rms_m_s': float(np.sqrt(np.mean(w * w))),
+           'surge_rms_m_s': rms(e[:, 0]), 'sway_rms_m_s': rms(e[:, 1]),
+           'heave_rms_m_s': rms(e[:, 2]),
+           'turn_share': float(np.mean(in_turn)),
+           'turn_rms_m_s': [rms(e[in_turn, i]) for i in range(3)] if in_turn.any() else None,
            'yaw_rate_mae_rad_s': None if segments is None else float(np.mean(np.abs(yaw[1:]))),
            'yaw_rate_window_s': None if segments is None else
            (segments.nu_r.shape[0] - 1) * segments.dt,

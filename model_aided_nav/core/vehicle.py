@@ -125,6 +125,9 @@ class ModelSpec:
     sigma_m_s: tuple[float, float, float] = param(
         (0.05, 0.05, 0.05), unit='m/s', lo=0.0,
         doc='1σ error of the model output u_r, v_r, w_r = 0 (identify: validation error)')
+    turn_sigma_m_s: Optional[tuple[float, float, float]] = param(
+        None, unit='m/s', lo=0.0, doc='1σ error of the model output in the turns Algorithm 1 '
+        'inflates its noise for (identify: validation error there)')
     propeller_range_rad_s: Optional[tuple[float, float]] = param(
         None, unit='rad/s', doc='shaft speeds the model was identified over')
     rudder_range_rad: Optional[tuple[float, float]] = param(

@@ -25,18 +25,26 @@ def vehicle_of(interfaces):
 def fusion_config(config):
     """``config.fusion`` (a ``NavConfig``'s) with what it leaves to the vehicle file filled in.
 
-    An unset ``fusion.colored.model_sigma_m_s`` is the error ``identify`` measured on held-out
-    data (the file's ``model.sigma_m_s``); a file identify did not write leaves it unset
-    (``MODEL_SIGMA_M_S``). The model nodes publish the same figure as their covariance.
+    Unset, the model error's Markov σ (``fusion.colored.model_sigma_m_s``) and its value in a
+    turn (``fusion.model.inflated_model_sigma_m_s``, Algorithm 1) are the errors ``identify``
+    measured on held-out data, overall and in turns (the file's ``model.sigma_m_s`` and
+    ``turn_sigma_m_s``; the model nodes publish the first as their covariance). A file identify
+    did not write leaves them unset (the built-in values).
     """
-    colored = config.fusion.colored
-    if colored.model_sigma_m_s is not None:
-        return config.fusion
+    fusion = config.fusion
+    colored, model = fusion.colored, fusion.model
+    if colored.model_sigma_m_s is not None and model.inflated_model_sigma_m_s is not None:
+        return fusion
     vehicle = vehicle_of(config.interfaces)
     if not vehicle.identification:
-        return config.fusion
-    return replace(config.fusion, colored=replace(
-        colored, model_sigma_m_s=tuple(vehicle.model.sigma_m_s)))
+        return fusion
+    if colored.model_sigma_m_s is None:
+        fusion = replace(fusion, colored=replace(
+            colored, model_sigma_m_s=tuple(vehicle.model.sigma_m_s)))
+    if model.inflated_model_sigma_m_s is None and vehicle.model.turn_sigma_m_s is not None:
+        fusion = replace(fusion, model=replace(
+            model, inflated_model_sigma_m_s=tuple(vehicle.model.turn_sigma_m_s)))
+    return fusion
 
 
 def joint_map(vehicle):

@@ -1,13 +1,15 @@
 """From trial bags to a vehicle file: read, fit, validate, write (``model-aided-nav identify``).
 
 ``identify_bags`` returns the fitted ``VehicleParams`` (the prior file with fitted coefficients,
-the propeller model's ``k_p``, the model's error ``sigma_m_s`` and the actuator ranges it was
+the propeller model's ``k_p``, the model's error ``sigma_m_s``, in turns ``turn_sigma_m_s``, and
+the actuator ranges it was
 identified over in its ``model`` section, and an ``identification`` summary) and the full
 report. ``write_vehicle`` writes it as YAML; ``load_vehicle`` reads it back.
 """
 
 from dataclasses import replace
 import datetime
+import math
 import os
 
 import numpy as np
@@ -111,7 +113,10 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
             rudder_range_rad=rudder_range)), report, k_p_se
 
     params, report, k_p_se = fitted(train)
-    validation = ident.validate(params, held_out, segment_s)
+    turn = ((math.radians(config.fusion.model.rudder_threshold_deg),
+             config.fusion.model.settle_s) if config is not None else
+            (ident.TURN_THRESHOLD_RAD, ident.SETTLE_S))
+    validation = ident.validate(params, held_out, segment_s, turn)
     validation['in_sample'] = how == 'in sample'
     if refit:
         # The held-out blocks measured the error of a model fitted without them; the shipped
@@ -125,7 +130,19 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     k_p = params.model.propeller_gain
     sigma = (validation['surge_rms_m_s'], validation['sway_rms_m_s'],
              validation['heave_rms_m_s'])
-    params = replace(params, model=replace(params.model, sigma_m_s=sigma))
+    turn_sigma = validation['turn_rms_m_s']
+    validation['turn_in_sample'] = False
+    if turn_sigma is None and not validation['in_sample']:
+        # Held-out blocks that miss every turn (a trial whose turns recur with its blocks'
+        # period): the shipped model's error in the turns of all the fit data, said so.
+        turn_sigma = ident.validate(params, everything, segment_s, turn)['turn_rms_m_s']
+        if turn_sigma is not None:
+            validation.update(turn_rms_m_s=turn_sigma, turn_in_sample=True)
+            report['warnings'].append(
+                'the held-out data hold no turn: the error in turns (Algorithm 1) is measured '
+                'in sample, on the fit data')
+    params = replace(params, model=replace(params.model, sigma_m_s=sigma, turn_sigma_m_s=None
+                                           if turn_sigma is None else tuple(turn_sigma)))
     report.update({'propeller_model': {'k_p': k_p, 'std_error': k_p_se},
                    'validation': validation, 'data': data + data_val,
                    'prior': prior.name,

@@ -105,6 +105,11 @@ def print_summary(out, report):
            'open-loop windows)')
     print(f'  validation ({v["held_out"]}): surge MAE {v["surge_mae_m_s"]:.4f} m/s, sway MAE '
           f'{v["sway_mae_m_s"]:.4f} m/s, {yaw}')
+    if v['turn_rms_m_s'] is not None:
+        where = ('the fit data: none held out' if v.get('turn_in_sample') else
+                 f'{100 * v["turn_share"]:.0f} % of it')
+        print(f'  in turns ({where}): surge / sway / heave RMS '
+              + ' / '.join(f'{x:.4f}' for x in v['turn_rms_m_s']) + ' m/s (Algorithm 1)')
     if 'propeller_model_surge_mae_m_s' in v:
         print(f'  propeller model alone: surge MAE {v["propeller_model_surge_mae_m_s"]:.4f} m/s')
     for warning in report['warnings']:

@@ -121,10 +121,10 @@ def test_config_files_overlay_in_order_and_resolve_files_beside_them(tmp_path):
         load_nav_config([base, mission])
 
 
-def test_the_model_error_is_the_vehicle_files_identified_one_unless_the_config_sets_it(
+def test_the_model_errors_are_the_vehicle_files_identified_ones_unless_the_config_sets_them(
         tmp_path):
     from model_aided_nav.core.config import to_mapping
-    from model_aided_nav.core.fusion_config import MODEL_SIGMA_M_S
+    from model_aided_nav.core.fusion_config import INFLATED_MODEL_SIGMA_M_S, MODEL_SIGMA_M_S
     from model_aided_nav.core.vehicle import load_vehicle
     from model_aided_nav.io.resources import find
     from model_aided_nav.io.settings import load_nav_config
@@ -133,17 +133,21 @@ def test_the_model_error_is_the_vehicle_files_identified_one_unless_the_config_s
 
     vehicle = to_mapping(load_vehicle(find('config/vehicles', 'remus100')))
     vehicle['model']['sigma_m_s'] = [0.003, 0.0003, 0.07]
+    vehicle['model']['turn_sigma_m_s'] = [0.004, 0.002, 0.08]
     (tmp_path / 'plain.yaml').write_text(yaml.safe_dump(vehicle))  # not identified
     vehicle['identification'] = {'validation': {'held_out': '25 % of the fit bags'}}
     (tmp_path / 'identified.yaml').write_text(yaml.safe_dump(vehicle))
     nav = tmp_path / 'nav.yaml'
 
-    def model_sigma(vehicle_file, extra=''):
+    def model_sigma(vehicle_file, extra=''):  # out of a turn, in one (Algorithm 1)
         nav.write_text(f'interfaces: {{vehicle: {vehicle_file}}}\n{extra}')
         fusion = fusion_config(load_nav_config(nav))
-        return fusion.colored.model_sigma(), fusion.process_noise().model_sigma
+        return (fusion.process_noise().model_sigma,
+                fusion.process_noise(inflated=True).model_sigma)
 
-    assert model_sigma('identified.yaml') == ((0.003, 0.0003, 0.07),) * 2
-    assert model_sigma('plain.yaml') == (MODEL_SIGMA_M_S,) * 2
+    assert model_sigma('identified.yaml') == ((0.003, 0.0003, 0.07), (0.004, 0.002, 0.08))
+    assert model_sigma('plain.yaml') == (MODEL_SIGMA_M_S, INFLATED_MODEL_SIGMA_M_S)
     assert model_sigma('identified.yaml', 'fusion: {colored: {model_sigma_m_s: 0.01}}') == \
-        ((0.01, 0.01, 0.01),) * 2  # what the configuration states wins
+        ((0.01, 0.01, 0.01), (0.004, 0.002, 0.08))  # what the configuration states wins
+    assert model_sigma('identified.yaml', 'fusion: {model: {inflated_model_sigma_m_s: 0.2}}') \
+        == ((0.003, 0.0003, 0.07), (0.2, 0.2, 0.2))

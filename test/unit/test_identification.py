@@ -203,3 +203,25 @@ def test_the_shipped_model_is_refitted_on_the_whole_trial_after_the_held_out_che
     assert 'refitted on all of it' in report['validation']['held_out']
     assert not report['validation']['in_sample']
     assert params.model.sigma_m_s[0] == report['validation']['surge_rms_m_s']
+    assert params.model.turn_sigma_m_s == tuple(report['validation']['turn_rms_m_s'])
+
+
+def test_the_turns_validation_scores_are_the_ones_algorithm_1_inflates_the_noise_for():
+    from model_aided_nav.core.noise_level import NoiseLevel
+
+    rng = np.random.default_rng(4)
+    dt = 0.1
+    rudder = np.repeat(rng.uniform(-0.2, 0.2, 60), rng.integers(5, 600, 60))
+    level = NoiseLevel(math.radians(5.0), 30.0)
+    expected = []
+    for k, angle in enumerate(rudder):
+        level.rudder(k * dt, angle)
+        expected.append(level.inflated(k * dt))
+    mask = ident.turning(rudder, dt, math.radians(5.0), 30.0)
+    assert 0.2 < mask.mean() < 0.95 and np.array_equal(mask, expected)
+    wrong = perturbed(REMUS, 1.3)
+    v = ident.validate(wrong, [generated(REMUS, seconds=300.0)])
+    surge, sway, heave = v['turn_rms_m_s']
+    assert v['turn_share'] > 0.3 and surge > 0.0 and sway > 0.0 and heave == 0.0
+    straight = ident.validate(wrong, [generated(REMUS, seconds=300.0, turns=False)])
+    assert straight['turn_share'] == 0.0 and straight['turn_rms_m_s'] is None
