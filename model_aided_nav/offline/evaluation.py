@@ -43,11 +43,21 @@ class Track:
                      *(None if x is None else x[keep] for x in (self.truth_ned, self.cov_ne)))
 
     def horizontal_nees(self):
-        """``e_NEᵀ P_NE⁻¹ e_NE`` per stamp: χ²(2) for a consistent filter; None without P."""
+        """``e_NEᵀ P_NE⁻¹ e_NE`` per stamp: χ²(2) for a consistent filter.
+
+        NaN where the estimate gave no positive definite covariance; None where it gave none.
+        """
         if self.cov_ne is None:
             return None
-        e = self.error_ned[:, :2]
-        return np.einsum('ki,kij,kj->k', e, np.linalg.inv(self.cov_ne), e)
+        P = self.cov_ne
+        usable = np.all(np.isfinite(P), axis=(1, 2)) & (P[:, 0, 0] > 0.0) & (
+            np.linalg.det(np.where(np.isfinite(P), P, 0.0)) > 0.0)
+        if not usable.any():
+            return None
+        nees = np.full(len(P), np.nan)
+        e = self.error_ned[usable, :2]
+        nees[usable] = np.einsum('ki,kij,kj->k', e, np.linalg.inv(P[usable]), e)
+        return nees
 
 
 def source_of(bag):
@@ -204,8 +214,9 @@ def summary(track):
             'distance_m': float(np.linalg.norm(steps, axis=1).sum()) if len(steps) else 0.0,
             'within_1sigma': float(np.mean(h <= bound)),
             'within_2sigma': float(np.mean(h <= 2.0 * bound)),
-            'nees_per_dof': None if nees is None else float(np.mean(nees) / 2.0),
-            'within_1sigma_ellipse': None if nees is None else float(np.mean(nees <= 1.0)),
+            'nees_per_dof': None if nees is None else float(np.nanmean(nees) / 2.0),
+            'within_1sigma_ellipse': None if nees is None else float(
+                np.mean(nees[np.isfinite(nees)] <= 1.0)),
             'n': int(len(h))}
 
 
