@@ -39,6 +39,7 @@ import math
 
 import numpy as np
 
+from model_aided_nav.core.fusion_config import ModelAiding
 from model_aided_nav.core.vehicle import (Inputs, KineticModel, Propeller, SURGE, SWAY,
                                           TRANSLATION, YAW)
 
@@ -486,21 +487,20 @@ def turning(rudder, dt, threshold_rad, settle_s):
     return (last >= 0) & ((index - last) * dt < settle_s)
 
 
-TURN_THRESHOLD_RAD, SETTLE_S = math.radians(5.0), 30.0  # fusion.model's defaults
-
-
-def validate(params, series, segment_s=20.0, turn=(TURN_THRESHOLD_RAD, SETTLE_S)):
+def validate(params, series, segment_s=20.0, algorithm_1=None):
     """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
 
     Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, and their RMS in
-    the turns Algorithm 1 inflates the model's noise for (``turn``: rudder threshold, settle
-    time; None without a turn), the yaw rate's MAE (rad/s) when the yaw row is also integrated
-    open loop over ``segment_s`` windows (REMUS-like hulls are directionally unstable, so
-    open-loop yaw is only meaningful over short spans), the propeller model's surge MAE when
-    ``params.model.propeller_gain`` is set, and the count.
+    the turns Algorithm 1 inflates the model's noise for (``algorithm_1``: the fusion's
+    ``ModelAiding``, its defaults if None; None without a turn), the yaw rate's MAE (rad/s)
+    when the yaw row is also integrated open loop over ``segment_s`` windows (REMUS-like hulls
+    are directionally unstable, so open-loop yaw is only meaningful over short spans), the
+    propeller model's surge MAE when ``params.model.propeller_gain`` is set, and the count.
     """
     model = KineticModel(params)
     series, excluded = in_flight(series)
+    a1 = ModelAiding() if algorithm_1 is None else algorithm_1
+    turn = math.radians(a1.rudder_threshold_deg), a1.settle_s
     errors, turns = [], []
     for s in series:
         for a, b, data in whole_runs(s):

@@ -1,15 +1,14 @@
 """From trial bags to a vehicle file: read, fit, validate, write (``model-aided-nav identify``).
 
 ``identify_bags`` returns the fitted ``VehicleParams`` (the prior file with fitted coefficients,
-the propeller model's ``k_p``, the model's error ``sigma_m_s``, in turns ``turn_sigma_m_s``, and
-the actuator ranges it was
-identified over in its ``model`` section, and an ``identification`` summary) and the full
-report. ``write_vehicle`` writes it as YAML; ``load_vehicle`` reads it back.
+the propeller model's ``k_p``, the model's error ``sigma_m_s`` and in turns ``turn_sigma_m_s``,
+and the actuator ranges it was identified over in its ``model`` section, and an
+``identification`` summary) and the full report. ``write_vehicle`` writes it as YAML;
+``load_vehicle`` reads it back.
 """
 
 from dataclasses import replace
 import datetime
-import math
 import os
 
 import numpy as np
@@ -113,10 +112,8 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
             rudder_range_rad=rudder_range)), report, k_p_se
 
     params, report, k_p_se = fitted(train)
-    turn = ((math.radians(config.fusion.model.rudder_threshold_deg),
-             config.fusion.model.settle_s) if config is not None else
-            (ident.TURN_THRESHOLD_RAD, ident.SETTLE_S))
-    validation = ident.validate(params, held_out, segment_s, turn)
+    algorithm_1 = None if config is None else config.fusion.model
+    validation = ident.validate(params, held_out, segment_s, algorithm_1)
     validation['in_sample'] = how == 'in sample'
     if refit:
         # The held-out blocks measured the error of a model fitted without them; the shipped
@@ -135,7 +132,7 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     if turn_sigma is None and not validation['in_sample']:
         # Held-out blocks that miss every turn (a trial whose turns recur with its blocks'
         # period): the shipped model's error in the turns of all the fit data, said so.
-        turn_sigma = ident.validate(params, everything, segment_s, turn)['turn_rms_m_s']
+        turn_sigma = ident.validate(params, everything, segment_s, algorithm_1)['turn_rms_m_s']
         if turn_sigma is not None:
             validation.update(turn_rms_m_s=turn_sigma, turn_in_sample=True)
             report['warnings'].append(
