@@ -58,6 +58,7 @@ MAX_ANGLE_OF_ATTACK_DEG = 8.0  # deg: the 3-DOF model neglects heave; beyond thi
 MIN_SURGE_M_S = 0.3     # m/s: below this the vehicle is not in flight (hydrodynamic forces ~ u²)
 HOLD_OUT_BLOCKS = (2.0, 5.0)  # held-out blocks last 2 to 5 segments (shorter on short trials)
 GRAVITY_M_S2 = 9.81     # m/s²: the displaced mass from the buoyancy
+DIFF_STEP = 1e-4        # finite-difference step of the fit's Jacobian (relative, as scipy's)
 DISSIPATIVE = ('X_uu', 'X_u', 'Y_vv', 'N_rr', 'Y_uv')
 FIN_TERMS = ('Y_uudr', 'N_uudr')
 
@@ -168,8 +169,14 @@ def whole_runs(series):
 
 
 def simulate(model, data, free):
-    """Integrate the ``free`` rows over every segment; the others follow the data (L+1, 3, S)."""
-    x = data.nu_r[0].copy()
+    """Integrate the ``free`` rows over every segment; the others follow the data.
+
+    Returns (L+1, 3, S), or (L+1, 3, K, S) for a model whose coefficients are K sets
+    (``KineticModel.shape`` (K, 1)).
+    """
+    x = data.nu_r[0]
+    cases = np.broadcast_shapes(model.shape, x.shape[1:])
+    x = np.broadcast_to(x.reshape((3,) + (1,) * (len(cases) - 1) + x.shape[1:]), (3,) + cases)
     out = [x]
     with np.errstate(over='ignore', invalid='ignore'):  # a trial step may diverge: see fit_row
         for k in range(data.nu_r.shape[0] - 1):
@@ -180,14 +187,18 @@ def simulate(model, data, free):
 
 
 def with_values(params, values):
-    """``params`` with named coefficients replaced (``propeller.<field>`` or hydrodynamics)."""
+    """``params`` with named coefficients replaced (``propeller.<field>`` or hydrodynamics).
+
+    A value is a float, or an array of parameter sets (see ``simulate``).
+    """
     hydro = dict(params.hydrodynamics)
     propeller = {}
     for name, value in values.items():
+        value = float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
         if name.startswith('propeller.'):
-            propeller[name.split('.', 1)[1]] = float(value)
+            propeller[name.split('.', 1)[1]] = value
         else:
-            hydro[name] = float(value)
+            hydro[name] = value
     return replace(params, hydrodynamics=hydro,
                    propeller=replace(params.propeller, **propeller))
 
@@ -319,25 +330,45 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
     bounds = np.array([physical_bounds(prior, n)[:2] for n in names])
     lo, hi = (bounds[:, 0] - base) / scale, (bounds[:, 1] - base) / scale
 
-    def residual_of(theta):
-        params = with_values(prior, dict(zip(names, base + scale * theta, strict=True)))
-        sim = simulate(KineticModel(params), data, free)
+    def residuals_of(thetas):
+        """Residuals of K parameter sets (K, P) in one integration: (K, L, S)."""
+        values = base + scale * thetas
+        params = with_values(prior, {n: values[:, j, None] for j, n in enumerate(names)})
+        sim = simulate(KineticModel(params), data, free)[1:, index]  # (L, K, S)
+        e = np.moveaxis(sim, 1, 0) - data.nu_r[1:, index]
         # A diverging trial (an unstable parameter set) costs as much as a 10 m/s error.
-        return np.nan_to_num(sim[1:, index] - data.nu_r[1:, index], nan=10.0, posinf=10.0,
-                             neginf=-10.0).clip(-10.0, 10.0)
+        return np.nan_to_num(e, nan=10.0, posinf=10.0, neginf=-10.0).clip(-10.0, 10.0)
 
-    def solve(objective, theta, bounded):
+    last = {}
+
+    def residual_of(theta):
+        key = theta.tobytes()
+        if key not in last:
+            last.clear()
+            last[key] = residuals_of(theta[None, :])[0]
+        return last[key]
+
+    def jacobian_of(theta, inward):
+        """Forward differences as scipy's '2-point' with ``diff_step``, all in one pass."""
+        h = DIFF_STEP * np.where(theta >= 0.0, 1.0, -1.0) * np.maximum(1.0, np.abs(theta))
+        if inward:  # step inwards where the forward one would leave the bounds
+            h = np.where((theta + h > hi) | (theta + h < lo), -h, h)
+        h = (theta + h) - theta
+        stepped = residuals_of(theta + np.diag(h)) - residual_of(theta)
+        return stepped.reshape(len(h), -1).T / h
+
+    def solve(objective, jacobian, theta, bounded):
         # Unbounded first: bounded solvers step short near a bound even when the optimum is
         # far from it (TRF took 3× the evaluations on REMUS); the bounds then only decide an
         # unphysical fit, with dogbox (active set: converged where TRF ran out of evaluations).
         if not bounded:
-            result = least_squares(objective, theta, method='trf', x_scale=1.0, diff_step=1e-4,
-                                   max_nfev=max_nfev)
+            result = least_squares(objective, theta, jac=lambda th: jacobian(th, False),
+                                   method='trf', x_scale=1.0, max_nfev=max_nfev)
             if np.all((result.x >= lo) & (result.x <= hi)):
                 return result, False
         return least_squares(objective, np.clip(theta if bounded else result.x, lo, hi),
-                             method='dogbox', x_scale=1.0, diff_step=1e-4, bounds=(lo, hi),
-                             max_nfev=max_nfev), True
+                             jac=lambda th: jacobian(th, True), method='dogbox', x_scale=1.0,
+                             bounds=(lo, hi), max_nfev=max_nfev), True
 
     e0 = residual_of(np.zeros(len(names)))
     sigma = max(float(np.sqrt(np.mean(e0 * e0))), 1e-6)
@@ -346,7 +377,11 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
     for _ in range(2):  # the second pass weights the prior with the first pass's residuals
         def objective(th, noise=sigma * weight):
             return np.concatenate([residual_of(th).ravel() / noise, th / PRIOR_SIGMA])
-        result, bounded = solve(objective, theta, bounded)
+
+        def jacobian(th, inward, noise=sigma * weight):
+            return np.vstack([jacobian_of(th, inward) / noise,
+                              np.eye(len(th)) / PRIOR_SIGMA])
+        result, bounded = solve(objective, jacobian, theta, bounded)
         theta = result.x
         e = residual_of(theta)
         sigma = max(float(np.sqrt(np.mean(e * e))), 1e-9)

@@ -217,11 +217,22 @@ TRANSLATION = (True, True, False)
 """Rows of eq. (6) to integrate: all (open loop), or surge and sway with the yaw rate measured."""
 
 
+def gravity(inputs):
+    """Return ``(sx, sy)``, gravity's direction in body x and y, from the inputs' attitude.
+
+    They are the third row of R_n_b from roll and pitch, held over a step.
+    """
+    return -np.sin(inputs.pitch_rad), np.sin(inputs.roll_rad) * np.cos(inputs.pitch_rad)
+
+
 class KineticModel:
     """Eq. (6) in surge, sway, yaw for a ``VehicleParams``; ``nu_r`` is ``(u_r, v_r, r)``.
 
     Every method takes floats or numpy arrays (one column per case), so identification
     integrates hundreds of data segments in one call with the same equations the vehicle flies.
+    The coefficients may be arrays too (``shape``: e.g. (K, 1), one row per parameter set,
+    broadcast against the cases): identification's finite-difference Jacobian integrates all
+    its perturbed parameter sets in one pass.
     """
 
     def __init__(self, params, max_step_s=0.05):
@@ -231,47 +242,79 @@ class KineticModel:
         self.linear = tuple(h.get(c, 0.0) for c in ('Y_v', 'Y_r', 'N_v', 'N_r'))
         m, xg = rb.mass_kg, rb.cg_m[0]
         self.m, self.xg, self.yg = m, xg, rb.cg_m[1]
-        self.M = np.array([[m - h['X_udot'], 0.0, 0.0],
-                           [0.0, m - h['Y_vdot'], m * xg - h['Y_rdot']],
-                           [0.0, m * xg - h['N_vdot'], rb.inertia_kg_m2[2] - h['N_rdot']]])
+        entries = np.broadcast_arrays(
+            m - h['X_udot'], 0.0, 0.0,
+            0.0, m - h['Y_vdot'], m * xg - h['Y_rdot'],
+            0.0, m * xg - h['N_vdot'], rb.inertia_kg_m2[2] - h['N_rdot'])
+        self.shape = entries[0].shape
+        self.M = np.array(entries, dtype=float).reshape((3, 3) + self.shape)
         self.max_step_s = max_step_s
         self._rows = {}
 
     def forces(self, nu_r, inputs):
         """Right-hand side of eq. (6), ``(X, Y, N)`` (N, N, N m)."""
-        # Body-frame direction of gravity (third row of R_n_b) from roll and pitch.
-        sx = -np.sin(inputs.pitch_rad)
-        sy = np.sin(inputs.roll_rad) * np.cos(inputs.pitch_rad)
-        return np.array(self._forces(nu_r, inputs, sx, sy))
+        return np.array(np.broadcast_arrays(*self._forces(nu_r, inputs, *gravity(inputs))))
 
-    def _forces(self, nu_r, inputs, sx, sy):
+    def _forces(self, nu_r, inputs, sx, sy, rows=(SURGE, SWAY, YAW)):
+        """Return the ``rows`` of eq. (6)'s right side in order (``sx``, ``sy``: ``gravity``)."""
         h, m, xg, yg = self.h, self.m, self.xg, self.yg
         ur, vr, r = nu_r
         u, v = ur + inputs.current_b[0], vr + inputs.current_b[1]
         rb = self.params.rigid_body
         W, B = rb.weight_n, rb.buoyancy_n
-        delta = inputs.rudder_rad
-        propeller = self.params.propeller
-        thrust = sum(propeller.thrust(w, ur) for w in inputs.shafts())
-        X = ((W - B) * sx + h['X_uu'] * ur * abs(ur) + h['X_u'] * ur + h['X_vr'] * vr * r
-             + h['X_rr'] * r * r + thrust + m * (v * r + xg * r * r))
-        Y_v, Y_r, N_v, N_r = self.linear
-        Y = ((W - B) * sy + h['Y_vv'] * vr * abs(vr) + h['Y_rr'] * r * abs(r)
-             + h['Y_ur'] * ur * r + h['Y_uv'] * ur * vr + h['Y_uudr'] * ur * ur * delta
-             + Y_v * vr + Y_r * r + m * (-u * r + yg * r * r))
-        N = ((xg * W * sy - yg * W * sx) + h['N_vv'] * vr * abs(vr) + h['N_rr'] * r * abs(r)
-             + h['N_ur'] * ur * r + h['N_uv'] * ur * vr + h['N_uudr'] * ur * ur * delta
-             + N_v * vr + N_r * r + m * (-xg * u * r - yg * v * r))
-        return X, Y, N
+        out = []
+        for row in rows:
+            if row == SURGE:
+                thrust = sum(self.params.propeller.thrust(w, ur) for w in inputs.shafts())
+                out.append((W - B) * sx + h['X_uu'] * ur * abs(ur) + h['X_u'] * ur
+                           + h['X_vr'] * vr * r + h['X_rr'] * r * r + thrust
+                           + m * (v * r + xg * r * r))
+                continue
+            delta = inputs.rudder_rad
+            Y_v, Y_r, N_v, N_r = self.linear
+            if row == SWAY:
+                out.append((W - B) * sy + h['Y_vv'] * vr * abs(vr) + h['Y_rr'] * r * abs(r)
+                           + h['Y_ur'] * ur * r + h['Y_uv'] * ur * vr
+                           + h['Y_uudr'] * ur * ur * delta + Y_v * vr + Y_r * r
+                           + m * (-u * r + yg * r * r))
+            else:
+                out.append((xg * W * sy - yg * W * sx) + h['N_vv'] * vr * abs(vr)
+                           + h['N_rr'] * r * abs(r) + h['N_ur'] * ur * r + h['N_uv'] * ur * vr
+                           + h['N_uudr'] * ur * ur * delta + N_v * vr + N_r * r
+                           + m * (-xg * u * r - yg * v * r))
+        return out
 
     def _solver(self, free):
-        """(free indices, known indices, M_ff⁻¹, M_fk) for a row selection, cached."""
+        """(free indices, known indices, M_ff⁻¹, M_fk) for a row selection, cached.
+
+        The matrices are nested lists of their entries (floats, or arrays of parameter sets):
+        a few products of small arrays cost less than one matrix product's call.
+        """
         if free not in self._rows:
             f = [i for i in range(3) if free[i]]
             k = [i for i in range(3) if not free[i]]
-            self._rows[free] = (f, k, np.linalg.inv(self.M[np.ix_(f, f)]),
-                                self.M[np.ix_(f, k)])
+            M_ff = np.moveaxis(self.M[np.ix_(f, f)], (0, 1), (-2, -1))
+            inv = np.moveaxis(np.linalg.inv(M_ff), (-2, -1), (0, 1))
+            fk = self.M[np.ix_(f, k)]
+
+            def entries(m):
+                return [[e.item() if e.ndim == 0 else e for e in row] for row in m]
+            self._rows[free] = (f, k, entries(inv), entries(fk))
         return self._rows[free]
+
+    def _free_rates(self, nu_r, inputs, free, known_rate, sx, sy):
+        """Solve ``M_ff ν̇_f = F_f − M_fk ν̇_k``: the free rows' rates, a list in row order.
+
+        ``known_rate[i]`` is row i's rate (None: all zero).
+        """
+        f, k, M_inv, M_fk = self._solver(free)
+        F = self._forces(nu_r, inputs, sx, sy, f)
+        if known_rate is not None:
+            for b, j in enumerate(k):
+                F = [F[a] - M_fk[a][b] * known_rate[j] for a in range(len(f))]
+        if len(f) == 1:
+            return [M_inv[0][0] * F[0]]
+        return [sum(M_inv[a][b] * F[b] for b in range(len(f))) for a in range(len(f))]
 
     def derivative(self, nu_r, inputs, free=ALL_ROWS, known_rate=None):
         """``ν̇_r`` (m/s², m/s², rad/s²) of the ``free`` rows; the others' are ``known_rate``.
@@ -279,12 +322,12 @@ class KineticModel:
         With a row's rate known (e.g. ṙ from the gyro), the free rows solve
         ``M_ff ν̇_f = F_f − M_fk ν̇_k``: the measured motion, not the model's, couples in.
         """
-        F = self.forces(nu_r, inputs)
-        f, k, M_ff_inv, M_fk = self._solver(tuple(free))
-        rate = np.zeros_like(F) if known_rate is None else np.array(known_rate, dtype=float) \
-            * np.ones_like(F)
-        rate[f] = np.tensordot(M_ff_inv, F[f] - np.tensordot(M_fk, rate[k], axes=1), axes=1)
-        return rate
+        free = tuple(bool(x) for x in free)
+        known = None if known_rate is None else [known_rate[i] for i in range(3)]
+        rates = iter(self._free_rates(nu_r, inputs, free, known, *gravity(inputs)))
+        rows = [next(rates) if free[i] else (0.0 if known is None else known[i])
+                for i in range(3)]
+        return np.array(np.broadcast_arrays(*rows), dtype=float)
 
     def integrate(self, nu_r, inputs, dt, free=ALL_ROWS, start=None, end=None):
         """RK4 over ``dt`` s (sub-steps of at most ``max_step_s``), inputs held.
@@ -293,25 +336,36 @@ class KineticModel:
         (their measured values at both ends of the step; their rate is the ramp's slope).
         """
         free = tuple(bool(x) for x in free)
-        x = np.array(nu_r, dtype=float)
-        mask = np.array(free).reshape((3,) + (1,) * (x.ndim - 1))
-        a = x if start is None else np.where(mask, x, np.asarray(start, dtype=float))
-        b = a if end is None else np.where(mask, a, np.asarray(end, dtype=float))
-        slope = (b - a) / dt
+        f = [i for i in range(3) if free[i]]
+        k = [i for i in range(3) if not free[i]]
+        a = {i: nu_r[i] if start is None else start[i] for i in k}
+        b = {i: a[i] if end is None else end[i] for i in k}
+        slope = {i: (b[i] - a[i]) / dt for i in k}
+        sx, sy = gravity(inputs)
         n = max(1, int(math.ceil(dt / self.max_step_s - 1e-9)))
         h = dt / n
-        x = np.where(mask, x, a)
 
-        def f(state, s):
-            return self.derivative(np.where(mask, state, a + slope * s), inputs, free, slope)
+        def rate(x, s):
+            nu = [None] * 3
+            for j, i in enumerate(f):
+                nu[i] = x[j]
+            for i in k:
+                nu[i] = a[i] + slope[i] * s
+            return self._free_rates(nu, inputs, free, slope, sx, sy)
+        def ahead(x, rate, t):
+            return [xj + t * kj for xj, kj in zip(x, rate, strict=True)]
+        x = [np.asarray(nu_r[i], dtype=float) for i in f]
         for i in range(n):
             s0 = i * h
-            k1 = f(x, s0)
-            k2 = f(x + 0.5 * h * k1, s0 + 0.5 * h)
-            k3 = f(x + 0.5 * h * k2, s0 + 0.5 * h)
-            k4 = f(x + h * k3, s0 + h)
-            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        return np.where(mask, x, b)
+            k1 = rate(x, s0)
+            k2 = rate(ahead(x, k1, 0.5 * h), s0 + 0.5 * h)
+            k3 = rate(ahead(x, k2, 0.5 * h), s0 + 0.5 * h)
+            k4 = rate(ahead(x, k3, h), s0 + h)
+            x = [xj + h / 6.0 * (p + 2.0 * q + 2.0 * r + w)
+                 for xj, p, q, r, w in zip(x, k1, k2, k3, k4, strict=True)]
+        done = iter(x)
+        rows = [next(done) if free[i] else b[i] for i in range(3)]
+        return np.array(np.broadcast_arrays(*rows), dtype=float)
 
     def step(self, nu_r, inputs, dt, r_measured=None):
         """Advance ``nu_r`` by ``dt`` s; raises ``ModelInputError`` for a non-finite input.
@@ -351,15 +405,13 @@ class KineticModel:
         The same RK4 as ``integrate(..., TRANSLATION, ...)`` without numpy's per-call cost
         (a test checks that both agree to 1e-12).
         """
-        _, _, M_inv, M_fk = self._solver(TRANSLATION)
-        (m00, m01), (m10, m11) = M_inv.tolist()
-        c0, c1 = M_fk[:, 0].tolist()
+        _, _, ((m00, m01), (m10, m11)), ((c0,), (c1,)) = self._solver(TRANSLATION)
         sx = -math.sin(inputs.pitch_rad)
         sy = math.sin(inputs.roll_rad) * math.cos(inputs.pitch_rad)
         slope = (r1 - r0) / dt
 
         def rate(u, v, s):
-            X, Y, _ = self._forces((u, v, r0 + slope * s), inputs, sx, sy)
+            X, Y = self._forces((u, v, r0 + slope * s), inputs, sx, sy, (SURGE, SWAY))
             a0, a1 = X - c0 * slope, Y - c1 * slope
             return m00 * a0 + m01 * a1, m10 * a0 + m11 * a1
         n = max(1, int(math.ceil(dt / self.max_step_s - 1e-9)))

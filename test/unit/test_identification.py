@@ -225,3 +225,19 @@ def test_the_turns_validation_scores_are_the_ones_algorithm_1_inflates_the_noise
     assert v['turn_share'] > 0.3 and surge > 0.0 and sway > 0.0 and heave == 0.0
     straight = ident.validate(wrong, [generated(REMUS, seconds=300.0, turns=False)])
     assert straight['turn_share'] == 0.0 and straight['turn_rms_m_s'] is None
+
+
+@pytest.mark.parametrize('free', [(True, False, False), (False, True, False),
+                                  (False, False, True), (True, True, False)])
+def test_parameter_sets_integrated_together_equal_each_integrated_alone(free):
+    # The fit's Jacobian flies its perturbed parameter sets in one pass (coefficient arrays
+    # of shape (K, 1) against the segments): each set must give exactly its own flight.
+    data = ident.batch([generated(REMUS, seconds=120.0)], 20.0)
+    names = [n for _, names in ident.ROWS.values() for n in names]
+    factors = np.array([[1.0], [1.3], [0.7]])
+    sets = ident.with_values(REMUS, {n: ident.value_of(REMUS, n) * factors for n in names})
+    together = ident.simulate(KineticModel(sets), data, free)
+    assert together.shape == data.nu_r.shape[:2] + (3, data.size)
+    for i, factor in enumerate(factors[:, 0]):
+        alone = ident.simulate(KineticModel(perturbed(REMUS, factor)), data, free)
+        np.testing.assert_array_equal(together[:, :, i], alone)
