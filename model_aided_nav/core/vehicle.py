@@ -352,8 +352,9 @@ class KineticModel:
             for i in k:
                 nu[i] = a[i] + slope[i] * s
             return self._free_rates(nu, inputs, free, slope, sx, sy)
-        def ahead(x, rate, t):
-            return [xj + t * kj for xj, kj in zip(x, rate, strict=True)]
+
+        def ahead(x, dx, t):
+            return [xj + t * dxj for xj, dxj in zip(x, dx, strict=True)]
         x = [np.asarray(nu_r[i], dtype=float) for i in f]
         for i in range(n):
             s0 = i * h
