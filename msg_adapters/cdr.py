@@ -21,6 +21,20 @@ def string(text, offset):
     return b'\0' * (align(offset, 4) - offset) + struct.pack('<I', len(data)) + data
 
 
+def frames_head(*frame_ids):
+    """Return the bytes after a header's stamp: each frame name, then padding to 8."""
+    head = b''
+    for frame_id in frame_ids:
+        head += string(frame_id, 8 + len(head))
+    return head + b'\0' * (align(8 + len(head), 8) - 8 - len(head))
+
+
+def stamped(t_ns, head):
+    """Return the encapsulation, a header's stamp of ``t_ns``, then ``head`` (``frames_head``)."""
+    sec, nanosec = divmod(t_ns, 1_000_000_000)
+    return b''.join((LITTLE_ENDIAN, struct.pack('<iI', sec, nanosec), head))
+
+
 def read_header(raw):
     """``(byte order, sec, nanosec, end)`` of a message that begins with a std_msgs/Header.
 

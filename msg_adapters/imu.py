@@ -168,6 +168,30 @@ def imu_to_msg(kit, sample, frame_id, convention='flu'):
                     f=R @ sample.f_ib_b, cov_f=rotated(R, sample.cov_f))
 
 
+class ImuEncoder:
+    """Serialized raw sensor_msgs/Imu of an ``ImuSample``, for a writer at IMU rate.
+
+    The bytes are those of serializing ``imu_to_msg``'s message (tested), but no message is
+    built: in the simulator the message objects and their serialization cost more than
+    the IMU's error model.
+    """
+
+    def __init__(self, frame_id, convention='flu'):
+        self._R = get_convention(convention).R_body
+        self._head = cdr.frames_head(frame_id)
+        self._orientation = np.concatenate(([0.0, 0.0, 0.0, 1.0], not_provided(3)))
+
+    def __call__(self, sample):
+        """CDR bytes (little-endian, with the encapsulation header) of ``sample``."""
+        R = self._R
+        values = np.concatenate((
+            self._orientation, R @ sample.omega_ib_b,
+            covariance_field(rotated(R, sample.cov_omega), 3), R @ sample.f_ib_b,
+            covariance_field(rotated(R, sample.cov_f), 3)))
+        return b''.join((cdr.stamped(sec_to_ns(sample.t), self._head),
+                         values.astype('<f8', copy=False).tobytes()))
+
+
 def orientation_to_msg(kit, sample, frame_id, convention='enu'):
     """Orientation-only Imu message (rates flagged as not provided) of an ``OrientationSample``."""
     conv = get_convention(convention)

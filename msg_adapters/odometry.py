@@ -67,10 +67,8 @@ class OdometryEncoder:
 
     def __init__(self, convention='enu', world_frame=None, body_frame=None):
         self.conv = conv = get_convention(convention, 'output_convention')
-        head = cdr.string(world_frame or conv.world_frame, 8)  # after the stamp
-        head += cdr.string(body_frame or conv.body_frame, 8 + len(head))
-        end = 8 + len(head)
-        self._head = head + b'\0' * (cdr.align(end, 8) - end)  # the doubles align to 8
+        self._head = cdr.frames_head(world_frame or conv.world_frame,
+                                     body_frame or conv.body_frame)
         self._R_world, self._R_body = conv.R_world.tolist(), conv.R_body.tolist()
         self.hold(None, None, None)
 
@@ -82,8 +80,7 @@ class OdometryEncoder:
         return b''.join((self._stamp(nav.t), values.astype('<f8', copy=False).tobytes()))
 
     def _stamp(self, t):
-        sec, nanosec = divmod(sec_to_ns(t), 1_000_000_000)
-        return b''.join((cdr.LITTLE_ENDIAN, struct.pack('<iI', sec, nanosec), self._head))
+        return cdr.stamped(sec_to_ns(t), self._head)
 
     # ins_node's path at every IMU sample: the covariances are a fused state's, held until the
     # next one, and the rest is float arithmetic (a fifth of ``__call__``'s cost).

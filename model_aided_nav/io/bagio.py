@@ -299,12 +299,21 @@ class BagWriter:
 
     def write(self, topic, t_recv_ns, msg):
         """Write ``msg`` on ``topic`` with receive (log) time ``t_recv_ns``."""
-        conn = self.add_topic(topic, msg.__msgtype__)
-        if conn.msgtype != msg.__msgtype__:
-            raise BagError(f'{self.path}: topic {conn.topic} is {conn.msgtype}, '
-                           f'got a {msg.__msgtype__}')
+        conn = self._connection(topic, msg.__msgtype__)
         self._writer.write(conn, int(t_recv_ns), self.typestore.serialize_cdr(msg, conn.msgtype))
         self.counts[conn.topic] += 1
+
+    def write_cdr(self, topic, t_recv_ns, raw, msgtype):
+        """Write a message already serialized (``raw``: CDR bytes of a ``msgtype``)."""
+        conn = self._connection(topic, msgtype)
+        self._writer.write(conn, int(t_recv_ns), raw)
+        self.counts[conn.topic] += 1
+
+    def _connection(self, topic, msgtype):
+        conn = self.add_topic(topic, msgtype)
+        if conn.msgtype != msgtype:
+            raise BagError(f'{self.path}: topic {conn.topic} is {conn.msgtype}, got a {msgtype}')
+        return conn
 
     def close(self):
         """Finish the bag and move it to its final path."""

@@ -139,7 +139,11 @@ class Simulation:
 
 
 class MessageWriter:
-    """Turns emissions into rosbags messages and writes them in receive-time order."""
+    """Turns emissions into rosbags messages and writes them in receive-time order.
+
+    The IMU's go straight to their CDR bytes: at 100 Hz building and serializing message
+    objects cost the simulator more than the IMU's error model.
+    """
 
     def __init__(self, bag, scenario, vehicle_params):
         self.bag = bag
@@ -152,8 +156,10 @@ class MessageWriter:
                      for name, j in vehicle_params.joints.items()}
         dvl = s.sensors.dvl
         kit = self.kit
+        self._imu = {}  # an encoder per frame name
+        self.serialized = {'imu/data_raw': 'sensor_msgs/msg/Imu'}  # written as bytes
         self.converters = {
-            'imu/data_raw': lambda smp, fr: ad.imu_to_msg(kit, smp, fr, 'flu'),
+            'imu/data_raw': self._imu_bytes,
             'dvl/twist': lambda smp, fr: ad.velocity_to_twist(
                 kit, smp, fr, 'flu', not_provided=dvl.not_provided_blocks),
             'dvl/altitude': lambda smp, fr: ad.range_to_msg(kit, smp, fr, dvl.min_range_m,
@@ -173,6 +179,11 @@ class MessageWriter:
                                                                                'flu'),
         }
 
+    def _imu_bytes(self, sample, frame_id):
+        if frame_id not in self._imu:
+            self._imu[frame_id] = ad.ImuEncoder(frame_id, 'flu')
+        return self._imu[frame_id](sample)
+
     def push(self, topic, t_recv, sample, frame_id):
         """Queue a sample (times relative to the scenario start, s)."""
         t_abs = dataclasses.replace(sample, t=sample.t + self.t0_ns * 1e-9)
@@ -185,7 +196,10 @@ class MessageWriter:
         limit = None if until_t is None else self.t0_ns + ad.sec_to_ns(until_t)
         while self.queue and (limit is None or self.queue[0][0] <= limit):
             t_ns, _, topic, msg = heapq.heappop(self.queue)
-            self.bag.write(topic, t_ns, msg)
+            if topic in self.serialized:
+                self.bag.write_cdr(topic, t_ns, msg, self.serialized[topic])
+            else:
+                self.bag.write(topic, t_ns, msg)
 
 
 def truth_emissions(truth, datum):

@@ -181,8 +181,15 @@ def rotation_list(x, y, z, w):
 
 def geodetic_rates(lat, h, v_n):
     """``core.earth.geodetic_rates`` for floats (the simulator's inner loop)."""
-    R_N, R_E = earth.radii_of_curvature(lat)
+    R_N, R_E = radii_of_curvature(lat)
     return v_n[0] / (R_N + h), v_n[1] / ((R_E + h) * math.cos(lat)), -v_n[2]
+
+
+def radii_of_curvature(lat):
+    """``core.earth.radii_of_curvature`` of a float: the same operations, without dispatch."""
+    denom = 1.0 - earth.E2 * math.sin(lat) ** 2
+    R_E = earth.A / math.sqrt(denom)
+    return R_E * (1.0 - earth.E2) / denom, R_E
 
 
 def imu_truth(x, dnu):
@@ -190,22 +197,33 @@ def imu_truth(x, dnu):
 
     ``ω_ib^b = ω_nb^b + R_b_n (ω_ie^n + ω_en^n)`` and
     ``f_ib^b = R_b_n (v̇_eb^n + (2 ω_ie^n + ω_en^n) × v_eb^n - g^n)`` with
-    ``v̇_eb^n = R_n_b (ν̇_lin + ω_nb^b × v_b)`` (Groves eqs. 5.44-5.54, inverted).
+    ``v̇_eb^n = R_n_b (ν̇_lin + ω_nb^b × v_b)`` (Groves eqs. 5.44-5.54, inverted), in float
+    arithmetic (once per simulator step).
     """
-    R_n_b = np.array(rotation_list(*x[STATE.Q]))
-    v_b, omega_nb_b = x[STATE.V], x[STATE.W]
-    v_n = R_n_b @ v_b
-    lat, h = float(x[STATE.LAT]), float(x[STATE.H])
-    w_ie = earth.earth_rate_n(lat)
-    w_en = earth.transport_rate_n(lat, h, v_n)
-    dv_n = R_n_b @ (dnu[:3] + _cross(omega_nb_b, v_b))
-    f_n = dv_n + _cross(2.0 * w_ie + w_en, v_n) - earth.gravity_n(lat, h)
-    return omega_nb_b + R_n_b.T @ (w_ie + w_en), R_n_b.T @ f_n
+    u, v, w, p, q, r, lat, _, h, qx, qy, qz, qw = x[:13].tolist()
+    R = rotation_list(qx, qy, qz, qw)
+    v_n = _apply(R, (u, v, w))
+    R_N, R_E = radii_of_curvature(lat)
+    w_ie = (earth.OMEGA_IE * math.cos(lat), 0.0, -earth.OMEGA_IE * math.sin(lat))
+    w_en = (v_n[1] / (R_E + h), -v_n[0] / (R_N + h), -v_n[1] * math.tan(lat) / (R_E + h))
+    du, dv, dw = dnu[:3].tolist()
+    a_b = _cross((p, q, r), (u, v, w))
+    dv_n = _apply(R, (du + a_b[0], dv + a_b[1], dw + a_b[2]))
+    coriolis = _cross(tuple(2.0 * a + b for a, b in zip(w_ie, w_en, strict=True)), v_n)
+    g = earth.normal_gravity(lat, h)
+    f_n = (dv_n[0] + coriolis[0], dv_n[1] + coriolis[1], dv_n[2] + coriolis[2] - g)
+    R_t = tuple(zip(*R, strict=True))
+    w_b = _apply(R_t, tuple(a + b for a, b in zip(w_ie, w_en, strict=True)))
+    return np.array([p + w_b[0], q + w_b[1], r + w_b[2]]), np.array(_apply(R_t, f_n))
+
+
+def _apply(R, a):
+    """``R a`` for a nested-list 3×3 ``R`` and a 3-tuple, in floats."""
+    return tuple(row[0] * a[0] + row[1] * a[1] + row[2] * a[2] for row in R)
 
 
 def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 def rk4_step(f, x, dt, k1=None):

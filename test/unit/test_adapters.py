@@ -6,7 +6,7 @@ import pytest
 import msg_adapters as ad
 from model_aided_nav.core import frames
 from model_aided_nav.core.types import ActuatorSample, DepthSample, FixSample, HealthStatus, \
-    NavSolution, VelocitySample
+    ImuSample, NavSolution, VelocitySample
 from msg_adapters.common import not_provided
 
 RNG = np.random.default_rng(42)
@@ -217,6 +217,20 @@ def test_odometry_encoder_bytes_equal_the_serialized_message(convention, world, 
         # rclpy leaves its padding bytes unset, so its own bytes differ there: compare messages.
         built = ad.nav_solution_to_odometry(ad.rclpy_kit(), nav, convention, world, body)
         assert deserialize_message(encode(nav), type(built)) == built
+
+
+@pytest.mark.parametrize('frame_id', ['', 'imu', 'imu_link', 'imu_link_7'])
+def test_imu_encoder_bytes_equal_the_serialized_message(frame_id):
+    from model_aided_nav.io.bagio import jazzy_typestore
+    kit, typestore = ad.bag_kit(), jazzy_typestore()
+    encode = ad.ImuEncoder(frame_id)  # frame names of every padding
+    rng = np.random.default_rng(4)
+    for t, cov in ((12.345678901, None), (-3.000000001, np.diag([1e-6, 2e-6, 3e-6]))):
+        sample = ImuSample(t=t, omega_ib_b=rng.normal(size=3), f_ib_b=rng.normal(size=3),
+                           cov_omega=cov, cov_f=None if cov is None else 2.0 * cov)
+        expected = typestore.serialize_cdr(ad.imu_to_msg(kit, sample, frame_id, 'flu'),
+                                           'sensor_msgs/msg/Imu')
+        assert encode(sample) == bytes(expected)
 
 
 @pytest.mark.parametrize('convention', ['enu', 'ned'])
