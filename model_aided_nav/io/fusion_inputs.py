@@ -95,15 +95,18 @@ def imu_reader(interfaces, imu):
 
 
 class Ingest:
-    """Routes converted samples into a ``Fusion`` (through its ``Initializer`` at start)."""
+    """Routes converted samples into a ``Fusion`` (through its ``Initializer`` at start).
 
-    def __init__(self, fusion, config, use=ALL_SENSORS):
+    ``vehicle``: the ``interfaces.vehicle`` file's ``VehicleParams`` if already loaded.
+    """
+
+    def __init__(self, fusion, config, use=ALL_SENSORS, vehicle=None):
         self.fusion = fusion
         self.interfaces = i = config.interfaces
         self.use = set(use)
         self.init_config = config.init
         self.initializer = None if fusion.initialized else Initializer(fusion, config.init)
-        self.vehicle = vehicle_of(i)
+        self.vehicle = vehicle or vehicle_of(i)
         self.joints = joint_map(self.vehicle)
         self.convert = {name: put.reader(i, config.fusion, self) for name, put in INPUTS.items()}
         self.apply = {name: partial(fusion.water_velocity, source=name)

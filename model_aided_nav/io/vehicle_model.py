@@ -22,20 +22,21 @@ def vehicle_of(interfaces):
     return load_vehicle(find('config/vehicles', interfaces.vehicle))
 
 
-def fusion_config(config):
+def fusion_config(config, vehicle=None):
     """``config.fusion`` (a ``NavConfig``'s) with what it leaves to the vehicle file filled in.
 
     Unset, the model error's Markov σ (``fusion.colored.model_sigma_m_s``) and its value in a
     turn (``fusion.model.inflated_model_sigma_m_s``, Algorithm 1) are the errors ``identify``
     measured on held-out data, overall and in turns (the file's ``model.sigma_m_s`` and
     ``turn_sigma_m_s``; the model nodes publish the first as their covariance). A file identify
-    did not write leaves them unset (the built-in values).
+    did not write leaves them unset (the built-in values). ``vehicle``: the file's
+    ``VehicleParams`` if already loaded, else ``interfaces.vehicle`` is read.
     """
     fusion = config.fusion
     colored, model = fusion.colored, fusion.model
     if colored.model_sigma_m_s is not None and model.inflated_model_sigma_m_s is not None:
         return fusion
-    vehicle = vehicle_of(config.interfaces)
+    vehicle = vehicle or vehicle_of(config.interfaces)
     if not vehicle.identification:
         return fusion
     if colored.model_sigma_m_s is None:

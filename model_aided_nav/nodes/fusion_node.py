@@ -87,9 +87,10 @@ class FusionNode(Node):
     def _start(self):
         """Build the estimator, its input and output state and the reorder queue."""
         config, ros = self.config, self.config.ros
-        self.fusion = Fusion(vehicle_model.fusion_config(config))
+        vehicle = vehicle_model.vehicle_of(config.interfaces)
+        self.fusion = Fusion(vehicle_model.fusion_config(config, vehicle))
         self.events_logged = 0
-        self.ingest = Ingest(self.fusion, config)
+        self.ingest = Ingest(self.fusion, config, vehicle=vehicle)
         self.outputs = fusion_outputs.NavOutputs(
             self.kit, self.fusion, config.interfaces, config.interfaces.datum(),
             rates=(ros.odometry_rate_hz, ros.status_rate_hz), extra_health=(self.input_health,))
@@ -101,8 +102,12 @@ class FusionNode(Node):
                                                        self.config.ros.velocity_timeout_s))
 
     def reconfigure(self, config):
-        """Hand the filter a changed live parameter (gates, measurement noise)."""
-        self.fusion.reconfigure(vehicle_model.fusion_config(config))
+        """Hand the filter a changed live parameter (gates, measurement noise).
+
+        What the configuration leaves to the vehicle file comes from the file as read at
+        the start: a parameter change does not read it again.
+        """
+        self.fusion.reconfigure(vehicle_model.fusion_config(config, self.ingest.vehicle))
 
     def restart(self):
         """Start afresh (``TimeJumps``): the held messages of the replay before are dropped."""

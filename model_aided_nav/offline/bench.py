@@ -212,7 +212,9 @@ def io_only(bag, written):
     """
     seconds = bag_seconds(bag)
     config = NavConfig()
-    convert = Ingest(Fusion(vehicle_model.fusion_config(config)), config).convert
+    vehicle = vehicle_model.vehicle_of(config.interfaces)
+    convert = Ingest(Fusion(vehicle_model.fusion_config(config, vehicle)), config,
+                     vehicle=vehicle).convert
     start, read = time.perf_counter(), 0
     with BagReader(bag) as reader:
         for record in reader.records(pipeline.bag_topics(), raw=pipeline.RAW):

@@ -214,7 +214,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
     with BagReader(bag_path) as bag:
         config, from_tf = (config, {}) if given is None else \
             with_tf_mountings(bag, config, given)
-        fusion = Fusion(vehicle_model.fusion_config(config))
+        vehicle = vehicle_model.vehicle_of(config.interfaces)
+        fusion = Fusion(vehicle_model.fusion_config(config, vehicle))
         # The graph runs its own model source; model outputs recorded in the bag are not read.
         produced = set(SOURCE_TOPIC.values()) if source else set()
         required = {'imu/data_raw'} | ({'actuators/joint_states'} if source else set())
@@ -237,7 +238,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                 P = widened(P, init_error)
             fusion.initialize(odometry.t, nav, P, b_g=b_g, b_a=b_a)
             fusion.seeded_from_truth = True
-        ingest = Ingest(fusion, config, use=used)
+        ingest = Ingest(fusion, config, use=used, vehicle=vehicle)
         label = f'{aiding}:dl' if aiding in ('auto', 'both') and source == 'dl' else aiding
         custom = {'model_aided_nav.source_bag': str(Path(bag_path).resolve()),
                   'model_aided_nav.aiding': label,
