@@ -38,7 +38,10 @@ M_GRAVITY = OMEGA_IE ** 2 * A ** 2 * B / GM
 
 def _lib(*values):
     """``math`` for scalar arguments (the IMU-rate hot paths), else ``numpy``."""
-    return math if all(isinstance(v, float) for v in values) else np
+    for v in values:  # a loop: a generator's set-up cost more than the check
+        if not isinstance(v, float):
+            return np
+    return math
 
 
 def _vector(a, b, c):

@@ -22,6 +22,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from model_aided_nav.core import earth
+from model_aided_nav.core.frames import apply_floats, transposed_floats
 from model_aided_nav.core.vehicle import (
     HYDRO_COEFFICIENTS, LINEAR_DAMPING, VehicleParams, load_vehicle)
 
@@ -181,15 +182,8 @@ def rotation_list(x, y, z, w):
 
 def geodetic_rates(lat, h, v_n):
     """``core.earth.geodetic_rates`` for floats (the simulator's inner loop)."""
-    R_N, R_E = radii_of_curvature(lat)
+    R_N, R_E = earth.radii_of_curvature(lat)
     return v_n[0] / (R_N + h), v_n[1] / ((R_E + h) * math.cos(lat)), -v_n[2]
-
-
-def radii_of_curvature(lat):
-    """``core.earth.radii_of_curvature`` of a float: the same operations, without dispatch."""
-    denom = 1.0 - earth.E2 * math.sin(lat) ** 2
-    R_E = earth.A / math.sqrt(denom)
-    return R_E * (1.0 - earth.E2) / denom, R_E
 
 
 def imu_truth(x, dnu):
@@ -202,24 +196,19 @@ def imu_truth(x, dnu):
     """
     u, v, w, p, q, r, lat, _, h, qx, qy, qz, qw = x[:13].tolist()
     R = rotation_list(qx, qy, qz, qw)
-    v_n = _apply(R, (u, v, w))
-    R_N, R_E = radii_of_curvature(lat)
+    v_n = apply_floats(R, (u, v, w))
+    R_N, R_E = earth.radii_of_curvature(lat)
     w_ie = (earth.OMEGA_IE * math.cos(lat), 0.0, -earth.OMEGA_IE * math.sin(lat))
     w_en = (v_n[1] / (R_E + h), -v_n[0] / (R_N + h), -v_n[1] * math.tan(lat) / (R_E + h))
     du, dv, dw = dnu[:3].tolist()
     a_b = _cross((p, q, r), (u, v, w))
-    dv_n = _apply(R, (du + a_b[0], dv + a_b[1], dw + a_b[2]))
+    dv_n = apply_floats(R, (du + a_b[0], dv + a_b[1], dw + a_b[2]))
     coriolis = _cross(tuple(2.0 * a + b for a, b in zip(w_ie, w_en, strict=True)), v_n)
     g = earth.normal_gravity(lat, h)
     f_n = (dv_n[0] + coriolis[0], dv_n[1] + coriolis[1], dv_n[2] + coriolis[2] - g)
-    R_t = tuple(zip(*R, strict=True))
-    w_b = _apply(R_t, tuple(a + b for a, b in zip(w_ie, w_en, strict=True)))
-    return np.array([p + w_b[0], q + w_b[1], r + w_b[2]]), np.array(_apply(R_t, f_n))
-
-
-def _apply(R, a):
-    """``R a`` for a nested-list 3×3 ``R`` and a 3-tuple, in floats."""
-    return tuple(row[0] * a[0] + row[1] * a[1] + row[2] * a[2] for row in R)
+    R_t = transposed_floats(R)
+    w_b = apply_floats(R_t, tuple(a + b for a, b in zip(w_ie, w_en, strict=True)))
+    return np.array([p + w_b[0], q + w_b[1], r + w_b[2]]), np.array(apply_floats(R_t, f_n))
 
 
 def _cross(a, b):
