@@ -29,22 +29,18 @@ surge-model: $(STAMP)
 	$(BIN)/model-aided-nav train-surge $(SURGE_BAG) --arch cnn --seed 0 \
 		--out models/surge_default.npz --force
 
-# Two tiers side by side. The numpy tiers run on every core (pytest-xdist, one test file per
-# worker at a time: module fixtures are built once), in the order given: the scenario files,
-# the longest, first, and the short unit files fill in after. (xdist's default reorder puts
-# the files with most tests first, so the scenario files, of a few long tests each, started
-# last.) The tests over DDS run meanwhile, two files at a time: they replay at real time, mostly
-# waiting, so the numpy tiers run niced under them, and the node processes get the CPU when
-# they want it, as a vehicle's navigation would beside its logging. Each worker's nodes are on
-# a DDS domain of their own (test/ros/conftest.py), so two replays do not mix. The DDS tier's
-# report is printed after the numpy tiers'; both always run.
+# The numpy tiers run on every core (pytest-xdist, one test file per worker at a time: module
+# fixtures are built once), in the order given: the scenario files, the longest, first, and
+# the short unit files fill in after. (xdist's default reorder puts the files with most tests
+# first, so the scenario files, of a few long tests each, started last.) The tests over DDS
+# run after them, two files at a time: they replay at real time, mostly waiting, and each
+# worker's nodes are on a DDS domain of their own (test/ros/conftest.py), so two replays do
+# not mix. Both parts always run.
 test: $(STAMP)
 	$(BIN)/ruff check .
-	dds_log=$$(mktemp); \
-	$(BIN)/python -m pytest -n 2 --dist loadfile test/ros > $$dds_log 2>&1 & dds_pid=$$!; \
-	nice -n 10 $(BIN)/python -m pytest -n auto --dist loadfile --no-loadscope-reorder \
-		test/scenario test/unit; numpy=$$?; \
-	wait $$dds_pid; dds=$$?; echo '--- the tests over DDS ---'; cat $$dds_log; rm -f $$dds_log; \
+	$(BIN)/python -m pytest -n auto --dist loadfile --no-loadscope-reorder \
+		test/scenario test/unit; \
+	numpy=$$?; $(BIN)/python -m pytest -n 2 --dist loadfile test/ros; dds=$$?; \
 	test $$numpy = 0 && test $$dds = 0
 
 lint: $(STAMP)
