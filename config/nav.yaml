@@ -296,6 +296,10 @@
         current_sigma_m_s: [0.05, 0.05, 0.005]
         # [s]; range [1.0, inf]
         current_tau_s: [21600.0, 21600.0, 3600.0]
+        # Markov σ of the horizontal current's trend; 0: none [m/s2]; range [0.0, inf]
+        current_rate_sigma_m_s2: 0.0
+        # correlation time of the current's trend [s]; range [1.0, inf]
+        current_rate_tau_s: 3600.0
       initial:
         # [m]; range [0.001, inf]
         position_m: 5.0

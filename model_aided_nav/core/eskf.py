@@ -2,8 +2,8 @@
 
 Nominal state (``Nominal``): the strapdown ``NavState`` plus gyro and accelerometer biases,
 the vehicle model's output error ``m`` (Δv_wb^b, body, m/s) and the sea current ``c``
-(v_ew^n, NED, m/s), the DVL's scale and misalignment and the compass offset. Error state,
-26 entries in named slices (``LAYOUT``):
+(v_ew^n, NED, m/s) and its trend, the DVL's scale and misalignment and the compass offset.
+Error state, 28 entries in named slices (``LAYOUT``):
 
 ======  =====  ===================================================================
 slice   size   meaning
@@ -17,13 +17,16 @@ slice   size   meaning
 ``c``   3      current v_ew^n, m/s (first-order Markov, paper eqs. 16, 18)
 ``dvl`` 4      DVL scale factor error and misalignment (rad, about the DVL axes)
 ``hb``  1      compass heading offset, rad (declination error, deviation, mounting)
+``cr``  2      trend of the horizontal current, NED m/s² (first-order Markov; a rotary
+               tide turns the current steadily; held at zero unless its σ is set)
 ======  =====  ===================================================================
 
 Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude perturbation):
 ``δṗ = δv + F_pp δp`` (``F_pp``: the v/R terms of metres on a moving, curved frame);
 ``δv̇ = -S(f^n) φ - (2ω_ie + ω_en) × δv - R δb_a + δg^n(δp)`` (about ``2g/R δp_D`` down);
 ``φ̇ = -ω_in × φ - δω_in(δp, δv) - R δb_g``; biases and the colored states decay with their
-correlation times. Sensor noise enters ``δv̇`` and ``φ̇`` as white noise.
+correlation times, and the horizontal current also follows its trend,
+``δċ = -δc/T_c + δc_r``. Sensor noise enters ``δv̇`` and ``φ̇`` as white noise.
 
 ``predict`` and ``correct`` are small and stateless, as in pyins: ``correct(x, P, y, H, R)``
 returns the Joseph-form update and the normalized innovation squared.
@@ -52,7 +55,7 @@ class Layout:
 
 
 LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3),
-                 ('dvl', 4), ('hb', 1)])
+                 ('dvl', 4), ('hb', 1), ('cr', 2)])
 # ``ProcessModel.F`` writes the navigation blocks by index.
 assert [LAYOUT.slices[k].start for k in ('p', 'v', 'att', 'bg', 'ba')] == [0, 3, 6, 9, 12]
 
@@ -62,7 +65,7 @@ class Nominal(NamedTuple):
 
     ``dvl`` is ``[scale error, misalignment x, y, z]``: the DVL measures
     ``(1 + s) (I - S(θ)) R_dvl_b v`` for the configured alignment ``R_dvl_b``. ``hb`` is the
-    compass offset: it reads ``ψ + hb``.
+    compass offset: it reads ``ψ + hb``. ``cr`` is the horizontal current's trend (NED m/s²).
     """
 
     nav: strapdown.NavState
@@ -72,6 +75,7 @@ class Nominal(NamedTuple):
     c: np.ndarray
     dvl: np.ndarray
     hb: np.ndarray = np.zeros(1)  # never modified in place: inject builds a new one
+    cr: np.ndarray = np.zeros(2)
 
 
 @dataclass(frozen=True)
@@ -95,6 +99,8 @@ class ProcessNoise:
     current_tau_s: tuple   # s per NED axis
     dvl_drift: tuple = (1e-5, 1e-5, 1e-5, 1e-5)  # 1σ growth per hour: scale, misalignment rad
     compass_drift: float = 0.0  # rad, 1σ growth of the compass offset per hour
+    current_rate_sigma: float = 0.0  # m/s², of the current's trend (0: no trend)
+    current_rate_tau_s: float = math.inf
 
 
 def _markov(sigma, tau):
@@ -150,6 +156,12 @@ class ProcessModel:
         for i, drift in enumerate(noise.dvl_drift):
             self.Qc[L.dvl.start + i, L.dvl.start + i] = _markov(drift, math.inf)[1]
         self.Qc[L.hb, L.hb] = _markov(noise.compass_drift, math.inf)[1]
+        if noise.current_rate_sigma:  # else the trend is not estimated: nothing moves it
+            decay, q = _markov(noise.current_rate_sigma, noise.current_rate_tau_s)
+            for i in range(2):
+                self.template[L.c.start + i, L.cr.start + i] = 1.0
+                self.template[L.cr.start + i, L.cr.start + i] = -decay
+                self.Qc[L.cr.start + i, L.cr.start + i] = q
 
     def F(self, nominal, f_ib_b):
         """Continuous error dynamics at ``nominal`` with bias-corrected specific force."""
@@ -294,4 +306,4 @@ def inject(nominal, dx):
         nav.h - dp[2], nav.v_eb_n + dv, q)
     return Nominal(new_nav, nominal.b_g + dx[L.bg], nominal.b_a + dx[L.ba],
                    nominal.m + dx[L.m], nominal.c + dx[L.c], nominal.dvl + dx[L.dvl],
-                   nominal.hb + dx[L.hb])
+                   nominal.hb + dx[L.hb], nominal.cr + dx[L.cr])

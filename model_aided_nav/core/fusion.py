@@ -339,7 +339,11 @@ class Fusion(Timeline):
             self._reanchor()
 
     def _decay(self, nav, dt, inflated):
-        """Nominal of the colored states follows their Markov means over ``dt``."""
+        """Nominal of the colored states follows their Markov means over ``dt``.
+
+        The horizontal current also moves by its trend (``dt`` is far below its correlation
+        time, so ``c_r dt`` is the exact step to first order).
+        """
         key = (dt, inflated)  # the IMU period repeats: the factors are computed once per period
         factors = self._decays.get(key)
         if factors is None:
@@ -349,10 +353,15 @@ class Fusion(Timeline):
             factors = self._decays[key] = (
                 math.exp(-dt / n.gyro_bias_tau_s), math.exp(-dt / n.accel_bias_tau_s),
                 np.exp(-dt / np.asarray(n.model_tau_s)),
-                np.exp(-dt / np.asarray(n.current_tau_s)))
+                np.exp(-dt / np.asarray(n.current_tau_s)),
+                math.exp(-dt / n.current_rate_tau_s) if n.current_rate_sigma else None)
         c = self.nominal
+        current, trend = c.c * factors[3], c.cr
+        if factors[4] is not None:
+            current[:2] += trend * dt
+            trend = trend * factors[4]
         return eskf.Nominal(nav, c.b_g * factors[0], c.b_a * factors[1], c.m * factors[2],
-                            c.c * factors[3], c.dvl, c.hb)
+                            current, c.dvl, c.hb, trend)
 
     # -- measurements -----------------------------------------------------------------------
 

@@ -19,6 +19,9 @@ from model_aided_nav.core.mounting import Mounting
 
 DEG = math.pi / 180.0
 UG = 9.80665e-6  # µg in m/s²
+UNESTIMATED = 1.0
+"""1σ of a state the configuration leaves out (the current's trend without its σ): nothing
+couples it to the others or moves it, and a positive variance keeps P positive definite."""
 Axes = tuple[float, float, float]
 Policy = Literal['message', 'config', 'max']
 POLICY_DOC = ("noise of a measurement: the message's covariance (message), the configured "
@@ -191,6 +194,14 @@ class ColoredStates:
                                                           lo=0.0)
     current_tau_s: tuple[float, float, float] = param((21600.0, 21600.0, 3600.0), unit='s',
                                                       lo=1.0)
+    # A rotary tide turns the current steadily (0.15 m/s turning 60 deg/h changes by 16 cm/s an
+    # hour): a random-walk current lags it while the DVL and the model measure it, and holds
+    # it where it was when they stop. A trend state, learnt while both are fused (``both``),
+    # carries the turn on through a DVL loss.
+    current_rate_sigma_m_s2: float = param(
+        0.0, unit='m/s2', lo=0.0, doc="Markov σ of the horizontal current's trend; 0: none")
+    current_rate_tau_s: float = param(3600.0, unit='s', lo=1.0,
+                                      doc="correlation time of the current's trend")
 
     def model_sigma(self):
         """``model_sigma_m_s``, or ``MODEL_SIGMA_M_S`` where nothing has set it."""
@@ -285,6 +296,8 @@ class FusionConfig:
             model_sigma=m.inflated_model_sigma() if inflated else c.model_sigma(),
             model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
+            current_rate_sigma=c.current_rate_sigma_m_s2,
+            current_rate_tau_s=c.current_rate_tau_s,
             compass_drift=self.heading.offset_drift_deg_h * DEG)
 
     def initial_covariance(self):
@@ -298,5 +311,6 @@ class FusionConfig:
                       np.asarray(gyro) * DEG / 3600.0, np.asarray(accel) * UG,
                       c.model_sigma(), c.current_sigma_m_s, [self.dvl.scale_sigma],
                       [self.dvl.misalignment_sigma_deg * DEG] * 3,
-                      [self.heading.offset_sigma_deg * DEG]]
+                      [self.heading.offset_sigma_deg * DEG],
+                      [c.current_rate_sigma_m_s2 or UNESTIMATED] * 2]
         return np.diag(sigma ** 2)

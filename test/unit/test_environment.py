@@ -19,7 +19,7 @@ def test_the_rate_is_the_derivative_along_the_path(config):
     current = Current(config)
     v_north, v_east = 1.2, -0.7
     for t in (0.0, 400.0, 2900.0):
-        def along(dt):
+        def along(dt, t=t):
             return np.array(current.at(t + dt, 100.0 + v_north * dt, -50.0 + v_east * dt)[0])
         h = 0.5
         numeric = (along(h) - along(-h)) / (2.0 * h)

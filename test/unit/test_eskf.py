@@ -1,5 +1,6 @@
 """Every F block and every H against finite differences of the nonlinear model."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -16,7 +17,7 @@ NOISE = eskf.ProcessNoise(
     accel_vrw=1e-4, gyro_arw=1e-6, gyro_bias_sigma=1e-7, gyro_bias_tau_s=3600.0,
     accel_bias_sigma=1e-4, accel_bias_tau_s=1800.0, model_sigma=(0.05, 0.05, 0.05),
     model_tau_s=(600.0, 600.0, 300.0), current_sigma=(0.1, 0.1, 0.01),
-    current_tau_s=(7200.0, 7200.0, 7200.0))
+    current_tau_s=(7200.0, 7200.0, 7200.0), current_rate_sigma=3e-5, current_rate_tau_s=3600.0)
 OMEGA = np.array([0.01, -0.02, 0.15])   # rad/s, a turning vehicle
 F_MEAS = np.array([0.3, 0.5, -9.7])     # m/s²
 
@@ -27,7 +28,8 @@ def nominal():
         frames.euler_to_quat(0.08, -0.05, 2.2))
     return eskf.Nominal(nav, np.array([2e-6, -1e-6, 3e-6]), np.array([1e-3, -2e-3, 5e-4]),
                         np.array([0.02, -0.01, 0.03]), np.array([0.05, -0.03, 0.002]),
-                        np.array([0.003, 0.002, -0.004, 0.001]), np.array([0.004]))
+                        np.array([0.003, 0.002, -0.004, 0.001]), np.array([0.004]),
+                        np.array([2e-5, -3e-5]))
 
 
 def error_between(true, est):
@@ -42,30 +44,37 @@ def error_between(true, est):
         true.nav.q_n_b, frames.quat_conjugate(est.nav.q_n_b)))
     for block, a, b in ((L.bg, true.b_g, est.b_g), (L.ba, true.b_a, est.b_a),
                         (L.m, true.m, est.m), (L.c, true.c, est.c), (L.dvl, true.dvl, est.dvl),
-                        (L.hb, true.hb, est.hb)):
+                        (L.hb, true.hb, est.hb), (L.cr, true.cr, est.cr)):
         dx[block] = a - b
     return dx
 
 
 def propagate(state, dt):
-    """Propagate the nonlinear model: strapdown with this state's biases; Markov means decay."""
+    """Propagate the nonlinear model: strapdown with this state's biases.
+
+    Markov means decay; the current follows its trend (exactly: a pair of linear equations).
+    """
     sample = tuple(OMEGA - state.b_g) + tuple(F_MEAS - state.b_a)
     nav = strapdown.step(state.nav, sample, sample, sample, dt)
     decay = np.exp(-dt / np.array(NOISE.model_tau_s)), np.exp(-dt / np.array(
         NOISE.current_tau_s))
+    a, b = 1.0 / NOISE.current_tau_s[0], 1.0 / NOISE.current_rate_tau_s
+    trend = state.cr * math.exp(-b * dt)
+    current = state.c * decay[1]
+    current[:2] += state.cr * (math.exp(-b * dt) - math.exp(-a * dt)) / (a - b)
     return eskf.Nominal(nav, state.b_g * math.exp(-dt / NOISE.gyro_bias_tau_s),
                         state.b_a * math.exp(-dt / NOISE.accel_bias_tau_s),
-                        state.m * decay[0], state.c * decay[1], state.dvl, state.hb)
+                        state.m * decay[0], current, state.dvl, state.hb, trend)
 
 
 # Perturbation sizes per error block: big enough that float latitude (about 1e-9 m) is noise
 # far below the smallest entries (v/R ~ 1e-7 1/s), small enough to stay linear.
 SCALES = np.r_[[100.0] * 3, [1e-2] * 3, [1e-3] * 3, [1e-6] * 3, [1e-3] * 3, [1e-2] * 6,
-               [1e-3] * 4, [1e-3]]
+               [1e-3] * 4, [1e-3], [1e-4] * 2]
 # Float resolution of each error component (position: a float latitude on the ground;
 # velocity: eps times a few m/s; attitude: eps of a unit quaternion), with margin.
 RESOLUTION = np.r_[[2e-9] * 3, [1e-15] * 3, [4e-16] * 3, [1e-21] * 3, [1e-18] * 3, [1e-17] * 6,
-                   [1e-18] * 4, [1e-18]]
+                   [1e-18] * 4, [1e-18], [1e-20] * 2]
 
 
 def transition_fd(est, dt):
@@ -106,6 +115,18 @@ def test_process_model_matches_finite_differences():
                 f'F[{rname}, {cname}]:\n{block}\nfinite differences:\n{fd}'
 
     assert np.all(np.diag(Qc) >= 0.0)
+
+
+def test_a_current_trend_without_its_sigma_is_left_out():
+    """With no σ the trend is coupled to nothing and nothing drives it.
+
+    The other states then propagate as in a filter without it.
+    """
+    est = nominal()
+    F, Qc = eskf.process_model(est, F_MEAS - est.b_a, replace(NOISE, current_rate_sigma=0.0))
+    assert not F[L.cr, :].any() and not F[:, L.cr].any() and not Qc[L.cr, L.cr].any()
+    F_on, _ = eskf.process_model(est, F_MEAS - est.b_a, NOISE)
+    np.testing.assert_array_equal(F_on[L.c, L.cr], [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
 
 
 def test_discrete_transition_is_the_matrix_exponential():
@@ -211,7 +232,8 @@ def test_joseph_correction_matches_the_textbook_form_and_stays_pd():
 def test_inject_then_error_between_round_trips():
     est = nominal()
     dx = RNG.normal(size=L.size) * np.r_[[1.0] * 3, [0.1] * 3, [1e-3] * 3, [1e-6] * 3,
-                                          [1e-3] * 3, [0.01] * 6, [1e-3] * 4, [1e-3]]
+                                          [1e-3] * 3, [0.01] * 6, [1e-3] * 4, [1e-3],
+                                          [1e-5] * 2]
     np.testing.assert_allclose(error_between(eskf.inject(est, dx), est), dx, rtol=1e-6,
                                atol=1e-12)
 
