@@ -1,0 +1,65 @@
+"""A rotary tide through a DVL loss: the current's trend carries the turn on.
+
+``tactical_transit``: a tactical-grade IMU, GPS for the first 3 min only, a 0.15 m/s current
+turning 60°/h, and 25 min without bottom lock on the second leg. The filter runs ``both``
+(the DVL and the model fused together, so the current is measured before the loss) with the
+IMU's own noise figures, without and with the current's trend; the trend's σ and correlation
+time are the tide's own, ``A ω`` and ``1/ω``, not fitted to the run. Measured: max error in
+the loss 91.0 m without the trend, 55.7 m with it (2.3 % of the 2.4 km: issue 26's 0.5 % is
+not reached; the north current, fitted on a northward leg, is inseparable from the model's
+surge error there). Run with ``-s`` to see the numbers.
+"""
+
+import math
+
+import numpy as np
+import yaml
+
+from model_aided_nav.io.bagio import BagReader
+from model_aided_nav.offline.evaluation import report
+from model_aided_nav.tools.cli import main
+
+TACTICAL = {'imu': {'gyro_arw_deg_rt_h': 0.1, 'accel_vrw_m_s_rt_h': 0.03,
+                    'gyro_bias_deg_h': 0.5, 'gyro_bias_tau_s': 1800.0,
+                    'accel_bias_ug': 300.0, 'accel_bias_tau_s': 1800.0}}
+
+
+def no_bottom_lock(bag):
+    """The longest stretch without bottom lock after the dive: (start, end) s from the start."""
+    with BagReader(bag) as reader:
+        start_ns = reader.start_ns
+        samples = [((r.t_stamp_ns - start_ns) * 1e-9, math.isfinite(r.msg.twist.twist.linear.x))
+                   for r in reader.records(['dvl/twist'])]
+    t = np.array([s[0] for s in samples])
+    locked = np.array([s[1] for s in samples])
+    first = np.argmax(locked)  # the dive's end
+    edges = np.flatnonzero(np.diff(locked[first:].astype(int))) + first + 1
+    stretches = [(t[a], t[b]) for a, b in zip(edges[::2], edges[1::2], strict=False)]
+    return max(stretches, key=lambda s: s[1] - s[0])
+
+
+def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, tmp_path):
+    bag, scenario, _ = simulated('tactical_transit')
+    loss = no_bottom_lock(bag)
+    assert 24.0 <= (loss[1] - loss[0]) / 60.0 <= 26.0
+    omega = math.radians(scenario.current.rotation_deg_h) / 3600.0
+    speed = math.hypot(scenario.current.north_m_s, scenario.current.east_m_s)
+    trend = {'current_rate_sigma_m_s2': speed * omega, 'current_rate_tau_s': 1.0 / omega}
+    results = {}
+    for name, colored in (('random walk', {}), ('with trend', trend)):
+        config = tmp_path / f'{name}.yaml'
+        config.write_text(yaml.safe_dump({'fusion': {**TACTICAL, 'colored': colored}}))
+        out = tmp_path / name.replace(' ', '_')
+        assert main(['run', str(bag), '--config', str(config), '--aiding', 'both',
+                     '--out', str(out)]) == 0
+        results[name] = r = report(out, extra_windows=[('loss', *loss)])
+        w = r['windows']['loss']
+        print(f"\n{name}: DVL loss {loss[0]:.0f}-{loss[1]:.0f} s, max {w['max_m']:.1f} m over "
+              f"{w['distance_m']:.0f} m ({100 * w['max_m'] / w['distance_m']:.2f} %), NEES per "
+              f"dof {w['nees_per_dof']:.2f}, current RMS error "
+              f"{100 * r['current']['rms_error_m_s']:.2f} cm/s")
+    without, carried = (results[k]['windows']['loss'] for k in ('random walk', 'with trend'))
+    assert carried['max_m'] <= 0.7 * without['max_m']
+    assert 0.5 <= carried['nees_per_dof'] <= 2.0
+    assert results['with trend']['current']['rms_error_m_s'] < \
+        results['random walk']['current']['rms_error_m_s']
