@@ -5,9 +5,9 @@ turning 60°/h, and 25 min without bottom lock on the second leg. The filter run
 (the DVL and the model fused together, so the current is measured before the loss) with the
 IMU's own noise figures, without and with the current's trend; the trend's σ and correlation
 time are the tide's own, ``A ω`` and ``1/ω``, not fitted to the run. Measured: max error in
-the loss 91.0 m without the trend, 55.7 m with it (2.3 % of the 2.4 km: issue 26's 0.5 % is
-not reached; the north current, fitted on a northward leg, is inseparable from the model's
-surge error there). Run with ``-s`` to see the numbers.
+the loss 91.1 m without the trend, 57.3 m with it (2.4 % of the 2.4 km: issue 26's 0.5 % is
+not reached; the north current, learnt on a northward leg, cannot be told from the model's
+surge error there), NEES per dof 1.87 and 0.57. Run with ``-s`` to see the numbers.
 """
 
 import math
