@@ -6,10 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from model_aided_nav.core import eskf, frames, strapdown
+from model_aided_nav.core import earth, eskf, frames, strapdown
 from model_aided_nav.core.fusion import Fusion
 from model_aided_nav.core.fusion_config import FusionConfig
+from model_aided_nav.core.mounting import Mounting
 from model_aided_nav.core.types import OK, WARN, DepthSample, ImuSample, VelocitySample
+from model_aided_nav.sim.vehicle6dof import STATE, imu_truth
 
 LAT = math.radians(59.5)
 DEG = math.pi / 180.0
@@ -422,3 +424,59 @@ def test_unusable_imu_samples_and_a_gap_warn_and_are_logged_once_per_episode():
     for k in range(1, 1100):
         imu(16.0 + 0.01 * k)
     assert status(fusion.t).level == OK and len(imu_events()) == 2
+
+
+def test_a_straight_line_does_not_separate_current_and_model_error_and_a_turn_does():
+    """The model's water velocity measures ``c + R m`` (eq. 14), the DVL ``v``.
+
+    On a straight line only the sum of the current and the model's error along each axis is
+    seen: the covariance must say the two are not told apart (strongly anti-correlated, each
+    known only as well as the priors split the sum), not claim to know either. A turn (90°,
+    then 10 min east) separates them. Measured: correlation -0.89 with the current's 1σ at
+    1.9 cm/s after 10 min north; 0.01 and 1.0 cm/s after the turn and 10 min east.
+    """
+    rate, speed = 20.0, 1.5
+    base = FusionConfig()
+    fusion = started(config=replace(base, imu=replace(base.imu, rate_hz=rate),
+                                    dvl=replace(base.dvl, mounting=Mounting())))
+    x = np.zeros(STATE.SIZE)  # the truth: level, at constant speed, no current
+    x[0], x[STATE.LAT], x[STATE.LON], x[STATE.H] = speed, LAT, 0.2, -30.0
+    state = {'t': 0.0, 'yaw': 0.0}
+    c, m = eskf.LAYOUT.c.start, eskf.LAYOUT.m.start  # north current, surge error
+
+    def fly(seconds, yaw_rate):
+        x[5] = yaw_rate
+        for k in range(int(round(seconds * rate))):
+            x[STATE.Q] = frames.euler_to_quat(0.0, 0.0, state['yaw'])
+            omega, f = imu_truth(x, np.zeros(6))
+            t = state['t']
+            fusion.imu(ImuSample(t=t, omega_ib_b=omega, f_ib_b=f))
+            if k % int(rate) == 0:
+                fusion.dvl(VelocitySample(t=t, v=np.array([speed, 0.0, 0.0])))
+                fusion.water_velocity(VelocitySample(
+                    t=t, v=np.array([speed, 0.0, 0.0]), cov_v=np.diag([1e-3, 1e-3, 1e-2])))
+                fusion.depth(DepthSample(t=t, depth=30.0))
+            R_N, R_E = earth.radii_of_curvature(x[STATE.LAT])
+            x[STATE.LAT] += speed * math.cos(state['yaw']) / (rate * (R_N + x[STATE.H]))
+            x[STATE.LON] += speed * math.sin(state['yaw']) / (
+                rate * (R_E + x[STATE.H]) * math.cos(x[STATE.LAT]))
+            state['t'], state['yaw'] = t + 1.0 / rate, state['yaw'] + yaw_rate / rate
+
+    def separation():
+        P = fusion.P
+        return P[c, m] / math.sqrt(P[c, c] * P[m, m]), math.sqrt(P[c, c])
+
+    fly(600.0, 0.0)  # north
+    along, sigma_along = separation()
+    fly(30.0, 3.0 * DEG)
+    fly(600.0, 0.0)  # east
+    turned, sigma_turned = separation()
+    assert fusion.stats['model'].applied == fusion.stats['dvl'].applied == 1230
+    print(f'\ncorrelation of north current and surge error: {along:.3f} after 10 min north '
+          f'(current 1σ {100 * sigma_along:.2f} cm/s), {turned:.3f} after a turn and 10 min '
+          f'east ({100 * sigma_turned:.2f} cm/s)')
+    # Along the line the sum is known; each part only as well as the priors split it.
+    prior_c, prior_m = base.colored.current_sigma_m_s[0], base.colored.model_sigma()[0]
+    split = prior_c * prior_m / math.hypot(prior_c, prior_m)
+    assert along < -0.8 and sigma_along > 0.8 * split
+    assert abs(turned) < 0.5 and sigma_turned < 0.6 * sigma_along
