@@ -25,7 +25,7 @@ TACTICAL = {'imu': {'gyro_arw_deg_rt_h': 0.1, 'accel_vrw_m_s_rt_h': 0.03,
 
 
 def no_bottom_lock(bag):
-    """The longest stretch without bottom lock after the dive: (start, end) s from the start."""
+    """Return the longest stretch without bottom lock after the dive, (start, end) s."""
     with BagReader(bag) as reader:
         start_ns = reader.start_ns
         samples = [((r.t_stamp_ns - start_ns) * 1e-9, math.isfinite(r.msg.twist.twist.linear.x))
