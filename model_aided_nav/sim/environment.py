@@ -49,9 +49,9 @@ class Current:
         g_nn, g_ne, g_en, g_ee = c.gradient_1_s
         wave = c.amplitude_m_s * math.sin(self.omega * t + self.phase)
         dwave = c.amplitude_m_s * self.omega * math.cos(self.omega * t + self.phase)
-        dn, de = self.direction
-        n, e = c.north_m_s + wave * dn, c.east_m_s + wave * de
-        dn, de = dwave * dn, dwave * de
+        along_n, along_e = self.direction
+        n, e = c.north_m_s + wave * along_n, c.east_m_s + wave * along_e
+        dn, de = dwave * along_n, dwave * along_e
         if self.turn:
             cos, sin = math.cos(self.turn * t), math.sin(self.turn * t)
             n, e = cos * n - sin * e, sin * n + cos * e
