@@ -19,6 +19,7 @@ from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.offline.evaluation import report
 from model_aided_nav.tools.cli import main
 
+LENGTH_S = 3000.0  # the loss ends at about 2950 s: what the hour flies after it is not needed
 TACTICAL = {'imu': {'gyro_arw_deg_rt_h': 0.1, 'accel_vrw_m_s_rt_h': 0.03,
                     'gyro_bias_deg_h': 0.5, 'gyro_bias_tau_s': 1800.0,
                     'accel_bias_ug': 300.0, 'accel_bias_tau_s': 1800.0}}
@@ -39,7 +40,7 @@ def no_bottom_lock(bag):
 
 
 def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, tmp_path):
-    bag, scenario, _ = simulated('tactical_transit')
+    bag, scenario, _ = simulated('tactical_transit', LENGTH_S)
     loss = no_bottom_lock(bag)
     assert 24.0 <= (loss[1] - loss[0]) / 60.0 <= 26.0
     omega = math.radians(scenario.current.rotation_deg_h) / 3600.0
