@@ -41,13 +41,14 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
 
     ``reference`` chooses the fit bags' water-velocity reference (``trials.REFERENCES``);
     held-out bags use the best they have (``auto``). The bags are one trial: with ``nav``
-    one current is fitted from all of them (``trials.read_trial``), so short runs on one or
-    two headings each can still be used. A bag that cannot give data (no usable actuators,
+    one current is fitted from all of those flown in the same water (``trials.read_trial``;
+    a bag of another day gets its own), so short runs on one or two headings each can still
+    be used. A bag that cannot give data (no usable actuators,
     no DVL nor truth) is left out with the reason, in the report and the vehicle file, as
     long as one fit bag remains. Every bag goes onto one grid, the longest of their actuator
     intervals: real logs' stamps jitter by milliseconds.
     """
-    # Fit and held-out bags are one trial: with ``nav``, one current for all of them.
+    # Fit and held-out bags are one trial: with ``nav``, one current per water period.
     trial, left = trials.read_trial([*bags, *validate_bags], prior,
                                     [reference] * len(bags) + ['auto'] * len(validate_bags),
                                     config)
@@ -72,7 +73,7 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
                          'samples': int(series.valid.sum()), 'duration_s': float(
                              series.t[-1] - series.t[0]),
                          'rejected_actuator_messages': streams.rejected_actuators})
-            if ref == 'nav':  # the constant current fitted from the headings flown
+            if ref == 'nav':  # the constant current fitted from the headings flown there
                 used[-1]['current_ne_m_s'] = [float(c) for c in streams.current_n[0, :2]]
         return out, used
 

@@ -56,7 +56,7 @@ def read_mission(bag_path, vehicle, spec, rate_hz, reference='auto', config=None
 
 def read_missions(paths, vehicle, spec, rate_hz, reference='auto', config=None,
                   sampler=DEFAULT_SAMPLER, progress=None):
-    """Return a ``Mission`` per bag of one trial (``trials.read_trial``: one current)."""
+    """Return a ``Mission`` per bag of one trial (``trials.read_trial``: a current per water)."""
     try:
         trial, left_out = trials.read_trial(paths, vehicle, reference, config, progress)
         if left_out:

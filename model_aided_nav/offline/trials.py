@@ -7,7 +7,8 @@ yaw rate, the current in body axes, and the reference water-relative velocity:
 - ``truth`` (simulated bags): ``sim/water_velocity``, ``sim/ground_truth``, ``sim/current``;
 - ``nav`` (any bag with a DVL): the offline pipeline runs DVL-aided first, and the reference is
   the fused velocity minus a constant current fitted from the headings flown
-  (``current_from_headings``; one for all the bags of a trial read together), in body
+  (``current_from_headings``; one for the bags of a trial flown in the same water, another
+  for those flown hours or days apart), in body
   axes — what a user has on a real vehicle;
 - ``dvl``: the same without the current (the user says it is negligible, or the headings flown
   cannot separate it).
@@ -149,10 +150,10 @@ def read_trial(paths, vehicle, reference='auto', config=None, progress=None):
 
     ``reference`` is one for every bag or a list of them. A bag that cannot give data (no
     usable actuators, no DVL nor truth) is left out with the reason. The bags of the ``nav``
-    reference share one current, fitted from all of them at once (``current_from_headings``):
-    runs of a minute or two, each flown on one or two headings, cannot tell a current from a
-    speed error alone, but a trial's runs together can; ``IdentificationError`` when they
-    cannot either.
+    reference flown in the same water share one current, fitted from all of them at once
+    (``current_from_headings``): runs of a minute or two, each flown on one or two headings,
+    cannot tell a current from a speed error alone, but a trial's runs together can;
+    ``IdentificationError`` when they cannot either.
     """
     references = [reference] * len(paths) if isinstance(reference, str) else list(reference)
     read, left_out = [], []
@@ -163,18 +164,39 @@ def read_trial(paths, vehicle, reference='auto', config=None, progress=None):
             left_out.append((path, str(err)))
     nav = [(parts['state'], *parts['actuators'][::2]) for _, parts, used in read
            if used == 'nav']
-    current_ne = current_from_headings(nav) if nav else None
-    return [(path, _streams(parts, current_ne if used == 'nav' else None), used)
+    currents = iter(current_from_headings(nav) if nav else ())
+    return [(path, _streams(parts, next(currents) if used == 'nav' else None), used)
             for path, parts, used in read], left_out
 
 
 MIN_HEADING_SPREAD = 0.5  # 1 - mean resultant length of the headings: 0 one way, 1 reciprocal
+SAME_WATER_S = 3600.0
+"""Runs less than this apart (s, from one's end to the next one's start) are flown in the
+same water and share a current; a trial on another day, or after the tide has turned, gets
+its own."""
+
+
+def same_water(spans):
+    """Return the group index of each run from its ``(start, end)`` times (s).
+
+    Runs chained by gaps under ``SAME_WATER_S`` share one.
+    """
+    order = sorted(range(len(spans)), key=lambda i: spans[i][0])
+    group, end, groups = -1, -math.inf, [0] * len(spans)
+    for i in order:
+        if group < 0 or spans[i][0] - end > SAME_WATER_S:
+            group += 1
+        groups[i] = group
+        end = max(end, spans[i][1])
+    return groups
 
 
 def current_from_headings(runs):
-    """Fit one constant current (N, E m/s) to DVL-aided ground velocities at several headings.
+    """Fit constant currents (N, E m/s) to DVL-aided ground velocities at several headings.
 
-    ``runs`` are ``(state, actuator_t, shafts)`` of one trial's bags. A DVL-aided filter
+    ``runs`` are ``(state, actuator_t, shafts)`` of one trial's bags; returns (R, 2), one row
+    per run: runs in the same water (``same_water``) share a current, and every group's runs
+    together must fly spread headings; the speed map is one for all. A DVL-aided filter
     cannot see the current (nothing measures the water), so its estimate is the prior.
     Flying through a current at different headings can: the ground velocity is
     ``v_n = R(ψ) [f(û) cos θ, 0] + c_n`` with ``û = sqrt(Σ n|n|)`` (eq. 15's shape) and an
@@ -182,8 +204,9 @@ def current_from_headings(runs):
     current fixed in n from a speed error fixed in b when the headings are spread (reciprocal
     tracks, a lawn-mower; over all the runs). Raises ``IdentificationError`` when they are not.
     """
-    yaw, cos_pitch, u, v_level = [], [], [], []
-    for (t, euler, _, v_n), actuator_t, shafts in runs:
+    groups = same_water([(run[0][0][0], run[0][0][-1]) for run in runs])
+    yaw, cos_pitch, u, v_level, group = [], [], [], [], []
+    for ((t, euler, _, v_n), actuator_t, shafts), g in zip(runs, groups, strict=True):
         # Level flight only, as for the fit (ident.in_flight): steep or slow flight breaks f(û).
         v_b = np.array([frames.euler_to_rotmat(*e).T @ v
                         for e, v in zip(euler, v_n, strict=True)])
@@ -194,25 +217,34 @@ def current_from_headings(runs):
         cos_pitch.append(np.cos(euler[level, 1]))
         yaw.append(euler[level, 2])
         v_level.append(v_n[level])
+        group.append(np.full(int(level.sum()), g))
     yaw, cos_pitch, u = np.concatenate(yaw), np.concatenate(cos_pitch), np.concatenate(u)
-    v_n = np.concatenate(v_level)
-    if len(yaw) < 100:
-        raise IdentificationError(f'only {len(yaw)} fused states in level flight: too few to '
-                                  'fit the current')
-    spread = 1.0 - math.hypot(np.mean(np.cos(yaw)), np.mean(np.sin(yaw)))
-    if spread < MIN_HEADING_SPREAD:
-        raise IdentificationError(
-            f'the headings flown are too alike (spread {spread:.2f} < {MIN_HEADING_SPREAD}): '
-            'the current cannot be told from a speed error; fly reciprocal legs, or use '
-            '--reference truth on simulated data')
+    v_n, group = np.concatenate(v_level), np.concatenate(group)
+    count = max(groups) + 1
+    for g in range(count):
+        heading = yaw[group == g]
+        if len(heading) < 100:
+            raise IdentificationError(f'only {len(heading)} fused states in level flight: too '
+                                      'few to fit the current' + _of_group(g, count))
+        spread = 1.0 - math.hypot(np.mean(np.cos(heading)), np.mean(np.sin(heading)))
+        if spread < MIN_HEADING_SPREAD:
+            raise IdentificationError(
+                f'the headings flown are too alike (spread {spread:.2f} < '
+                f'{MIN_HEADING_SPREAD}){_of_group(g, count)}: the current cannot be told from a '
+                'speed error; fly reciprocal legs, or use --reference truth on simulated data')
     n = len(yaw)
-    A = np.zeros((2 * n, 4))
+    A = np.zeros((2 * n, 2 + 2 * count))
     for k, axis in enumerate((np.cos(yaw), np.sin(yaw))):
         rows = slice(k * n, (k + 1) * n)
         A[rows, 0], A[rows, 1] = axis * cos_pitch * u, axis * cos_pitch * u * u
-        A[rows, 2 + k] = 1.0
+        A[np.arange(n) + k * n, 2 + 2 * group + k] = 1.0
     b = np.concatenate([v_n[:, 0], v_n[:, 1]])
-    return np.linalg.lstsq(A, b, rcond=None)[0][2:]
+    currents = np.linalg.lstsq(A, b, rcond=None)[0][2:].reshape(count, 2)
+    return currents[groups]
+
+
+def _of_group(group, count):
+    return '' if count == 1 else f' in the runs of water period {group + 1} of {count}'
 
 
 def _navigate(bag_path, config, progress):

@@ -5,7 +5,9 @@ actuators at 2 Hz, stamps jittered by milliseconds, a DVL driver's -1 covariance
 fresh water; runs of 30-150 s. The reference is what a real trial has: the DVL-aided
 navigation (``config/examples/lowcost.yaml``: ``fusion.imu.earth_rate: false``) minus one
 current fitted from all the runs together, since no run alone flies enough headings. The
-held-out run is scored against the simulator's truth. Run with ``-s`` to see the numbers.
+held-out run is another day's (the next afternoon, in another current, so ``identify`` and
+``train-surge`` fit it a current of its own) and is scored against the simulator's truth. Run
+with ``-s`` to see the numbers.
 """
 
 import json
@@ -19,14 +21,17 @@ from model_aided_nav.tools.cli import main
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'examples' / 'lowcost.yaml'
 RUNS = ((30.0, 31), (90.0, 32), (150.0, 33))  # (duration s, seed): the fit runs
-HELD_OUT = (120.0, 34)
+HELD_OUT = (240.0, 34)  # a whole square: the day's own current needs its headings
+NEXT_DAY = {'start_time_utc': '2024-06-13T15:00:00Z',
+            'current': {'north_m_s': -0.02, 'east_m_s': 0.01}}
 
 
 @pytest.fixture(scope='module')
 def trial(simulated, tmp_path_factory):
     """Simulate the fit runs, one without actuators (to be left out), the held-out run."""
     runs = [simulated('lowcost_trials', duration_s=d, seed=s)[0] for d, s in RUNS]
-    held_out = simulated('lowcost_trials', duration_s=HELD_OUT[0], seed=HELD_OUT[1])[0]
+    held_out = simulated('lowcost_trials', duration_s=HELD_OUT[0], seed=HELD_OUT[1],
+                         **NEXT_DAY)[0]
     broken = rewrite(tmp_path_factory.mktemp('broken') / 'no_actuators',
                      lambda topic, t, msg: None if topic == '/actuators/joint_states' else msg,
                      source=runs[1])

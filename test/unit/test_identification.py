@@ -10,7 +10,7 @@ import pytest
 from model_aided_nav.core import identification as ident
 from model_aided_nav.core.vehicle import Inputs, KineticModel, load_vehicle
 from model_aided_nav.io.resources import find
-from model_aided_nav.offline.trials import current_from_headings, read_series
+from model_aided_nav.offline.trials import current_from_headings, read_series, same_water
 
 REMUS = load_vehicle(find('config/vehicles', 'remus100'))
 SPEED_STEPS_3MIN = Path(__file__).resolve().parents[2] / 'bags' / 'speed_steps_3min'
@@ -111,7 +111,7 @@ def test_the_current_is_fitted_from_the_headings_flown():
     euler = np.column_stack([np.zeros_like(t), np.zeros_like(t), yaw])
     state = (t, euler, np.zeros((len(t), 3)), v_n)
     c = current_from_headings([(state, t, shaft[:, None])])
-    np.testing.assert_allclose(c, current[:2], atol=1e-3)
+    np.testing.assert_allclose(c, [current[:2]], atol=1e-3)
     one_way = (t, np.column_stack([euler[:, :2], np.full_like(t, 0.6)]), state[2], v_n)
     with pytest.raises(ident.IdentificationError, match='headings'):
         current_from_headings([(one_way, t, shaft[:, None])])
@@ -120,7 +120,31 @@ def test_the_current_is_fitted_from_the_headings_flown():
     runs = [(leg, leg[0], shaft[(t // 200) == k, None]) for k, leg in enumerate(legs)]
     with pytest.raises(ident.IdentificationError, match='headings'):
         current_from_headings(runs[:1])
-    np.testing.assert_allclose(current_from_headings(runs), current[:2], atol=1e-3)
+    np.testing.assert_allclose(current_from_headings(runs), [current[:2]] * 6, atol=1e-3)
+
+
+def test_runs_a_day_apart_get_their_own_current_and_share_the_speed_map():
+    """Reciprocal legs on two days, in another current each; and a third day on one heading."""
+    t = np.arange(0.0, 1200.0, 0.1)
+    shaft = 90.0 + 15.0 * (t // 300)
+    u = 1.8 * np.tanh(shaft / 130.0)
+    runs, truth = [], []
+    for day, current in enumerate(([0.03, -0.02], [-0.05, 0.01])):
+        yaw = np.where((t // 200) % 2 == 0, 0.6 + day, 0.6 + day + math.pi)
+        v_n = np.column_stack([u * np.cos(yaw) + current[0], u * np.sin(yaw) + current[1],
+                               np.zeros_like(t)])
+        euler = np.column_stack([np.zeros_like(t), np.zeros_like(t), yaw])
+        for k in range(6):  # six short runs a day, minutes apart
+            leg = (t // 200) == k
+            stamps = t[leg] + 86400.0 * day
+            runs.append(((stamps, euler[leg], np.zeros((leg.sum(), 3)), v_n[leg]), stamps,
+                         shaft[leg, None]))
+            truth.append(current)
+    np.testing.assert_allclose(current_from_headings(runs), truth, atol=1e-3)
+    assert same_water([(0.0, 100.0), (3000.0, 3100.0), (9000.0, 9100.0)]) == [0, 0, 1]
+    assert same_water([(9000.0, 9100.0), (0.0, 100.0)]) == [1, 0]
+    with pytest.raises(ident.IdentificationError, match='water period 2 of 2'):
+        current_from_headings(runs[:6] + runs[6:7])  # the second day on one heading only
 
 
 def test_a_fit_that_would_leave_physics_ends_on_its_bound_and_says_so():
