@@ -43,10 +43,10 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     held-out bags use the best they have (``auto``). The bags are one trial: with ``nav``
     one current is fitted from all of those flown in the same water (``trials.read_trial``;
     a bag of another day gets its own), so short runs on one or two headings each can still
-    be used. A bag that cannot give data (no usable actuators,
-    no DVL nor truth) is left out with the reason, in the report and the vehicle file, as
-    long as one fit bag remains. Every bag goes onto one grid, the longest of their actuator
-    intervals: real logs' stamps jitter by milliseconds.
+    be used. A bag that cannot give data (no usable actuators, no DVL nor truth) is left out
+    with the reason, in the report and the vehicle file, as long as one fit bag remains.
+    Every bag goes onto one grid, the longest of their actuator intervals: real logs' stamps
+    jitter by milliseconds.
     """
     # Fit and held-out bags are one trial: with ``nav``, one current per water period.
     trial, left = trials.read_trial([*bags, *validate_bags], prior,
