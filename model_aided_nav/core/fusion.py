@@ -49,6 +49,11 @@ L = eskf.LAYOUT
 RATE_TOLERANCE = 0.1  # relative: the IMU's rate by its stamps against imu.rate_hz
 EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
 NAVIGATION = slice(L.p.start, L.ba.stop)
+# A correction this large in velocity (m/s) or attitude (rad) moves the state far enough that
+# the measurement's Jacobian, taken before it, is wrong (``Fusion._iterate``).
+RELINEARIZE = (0.01, 1e-3)
+ITERATIONS = 5  # Gauss-Newton steps of one update at most
+CONVERGED = 1e-3  # a step below this share of every state's posterior σ ends them
 """The states a re-initialization scales, and a restart returns to their initial covariance."""
 
 
@@ -511,11 +516,42 @@ class Fusion(Timeline):
             P = self._reinitialized(P, measurement.name, m, action == 'restart', inflation)
             S = None
         update = eskf.correct(P, m.y, m.H, R, S)
+        if self._relinearize(update.dx):
+            update, m = self._iterate(measurement, step, P, R, update, m)
         self.nominal = eskf.inject(self.nominal, update.dx)
         # A re-initialization cuts the chain of transitions: the covariance is made anew.
         self._set_P(update.P, (update.K, m.H), link=not reinitialized)
         if count:
             self._accepted(measurement.name, action)
+
+    @staticmethod
+    def _relinearize(dx):
+        v, att = RELINEARIZE
+        return np.abs(dx[L.v]).max() > v or np.abs(dx[L.att]).max() > att
+
+    def _iterate(self, measurement, step, P, R, update, m):
+        """Linearize again where the update moved the state; return the last ``(update, m)``.
+
+        The first velocity a filter started at rest takes is the vehicle's speed: predicted at
+        zero velocity its Jacobian has no heading term, and the update then claims to know the
+        water-relative velocity's cross component whatever the heading. The next sample, with
+        the heading term, turns that into a heading known to a hundredth of a degree, which no
+        sensor measured. The iterated EKF (Bell & Cathey 1993) predicts the measurement again
+        at the corrected state ``x_i = x ⊞ dx_i`` and solves for ``dx_{i+1} = K_i (y_i +
+        H_i dx_i)`` from the same prior ``P``: a Gauss-Newton step on the posterior.
+        """
+        name, sample = measurement.name, measurement.sample
+        for _ in range(ITERATIONS):
+            at = self._model(name, self._at_stamp(eskf.inject(self.nominal, update.dx), step,
+                                                  sample.t), sample)
+            if at is None:
+                break
+            new = eskf.correct(P, at.y + at.H @ update.dx, at.H, R)
+            step_dx, update, m = new.dx - update.dx, new, at
+            sigma = np.sqrt(np.maximum(update.P.diagonal(), 1e-30))
+            if np.all(np.abs(step_dx) <= CONVERGED * sigma):
+                break
+        return update, m
 
     def _accepted(self, name, action):
         stats = self.stats[name]

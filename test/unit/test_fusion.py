@@ -480,3 +480,40 @@ def test_a_straight_line_does_not_separate_current_and_model_error_and_a_turn_do
     split = prior_c * prior_m / math.hypot(prior_c, prior_m)
     assert along < -0.8 and sigma_along > 0.8 * split
     assert abs(turned) < 0.5 and sigma_turned < 0.6 * sigma_along
+
+
+@pytest.mark.parametrize('sensor', ['water_velocity', 'dvl'])
+def test_a_filter_started_at_rest_does_not_take_the_speed_for_a_heading(sensor):
+    """The first velocity of a filter started at zero velocity is the vehicle's speed.
+
+    Predicted at rest, that sample's Jacobian has no heading term: linearized there, the update
+    claimed to know the cross component of the velocity whatever the heading, and the next
+    sample turned that into a heading known to 0.02° (from 2°, with no compass; measured on
+    the REMUS survey, where the heading then stayed 0.45° off with a 1σ of 0.014°). Iterated
+    at the corrected state, the update leaves the heading as unknown as it was.
+    """
+    rate, speed, yaw_error = 20.0, 1.5, 1.0 * DEG
+    base = FusionConfig()
+    fusion = Fusion(replace(base, imu=replace(base.imu, rate_hz=rate),
+                            dvl=replace(base.dvl, mounting=Mounting())))
+    P = fusion.config.initial_covariance()
+    P[eskf.LAYOUT.v, eskf.LAYOUT.v] = np.eye(3) * 2.0 ** 2  # the initializer's, with no DVL
+    fusion.initialize(0.0, strapdown.NavState.from_arrays(
+        LAT, 0.2, -30.0, np.zeros(3), frames.euler_to_quat(0.0, 0.0, -yaw_error)), P)
+    sigma_0 = math.sqrt(P[8, 8])
+    x = np.zeros(STATE.SIZE)  # the truth: north at 1.5 m/s, level, no current
+    x[0], x[STATE.LAT], x[STATE.LON], x[STATE.H] = speed, LAT, 0.2, -30.0
+    x[STATE.Q] = frames.euler_to_quat(0.0, 0.0, 0.0)
+    omega, f = imu_truth(x, np.zeros(6))
+    measure = getattr(fusion, sensor)
+    for k in range(int(30 * rate)):
+        t = k / rate
+        fusion.imu(ImuSample(t=t, omega_ib_b=omega, f_ib_b=f))
+        if k % int(rate) == 0:
+            measure(VelocitySample(t=t, v=np.array([speed, 0.0, 0.0]),
+                                   cov_v=np.diag([3e-3, 3e-4, 0.07]) ** 2))
+    error = frames.rotmat_to_euler(frames.quat_to_rotmat(fusion.nominal.nav.q_n_b))[2]
+    sigma = math.sqrt(fusion.P[8, 8])
+    assert fusion.stats[sensor if sensor == 'dvl' else 'model'].applied == 30
+    assert sigma > 0.5 * sigma_0, f'heading 1σ {sigma / DEG:.3f}° from a velocity alone'
+    assert abs(error + yaw_error) < 3.0 * sigma
