@@ -12,6 +12,7 @@
 set -euo pipefail
 out=${1:-/tmp/vehicles}
 extra=${2:+$(realpath "$2")}
+here=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out/bags" "$out/runs"
 cd "$out"
 jobs=$(nproc)
@@ -22,7 +23,6 @@ identify() {  # OUT TRIAL [PRIOR]
     [ -e "$1.yaml" ] || model-aided-nav identify "bags/$2" ${3:+--vehicle "$3"} \
         --out "$1.yaml" --report "$1.json" > "$1.log"
 }
-here=$(cd "$(dirname "$0")/.." && pwd)
 identify remus speed_steps &
 identify lauv lauv_trials "$here/config/vehicles/lauv.yaml"
 wait
