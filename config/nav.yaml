@@ -329,8 +329,8 @@
       max_gap_s: 1.0
       # how long (stamp time) an actuator sample waits for the fused state [s]; range [0.0, 60.0]
       wait_s: 2.0
-      # start from the fused velocity when its 1σ is below this, else from the steady surge of the
-      # shaft speed [m/s]; range [0.0, inf]
+      # start from the fused velocity when its 1σ is below this, else from the model's equilibrium
+      # for the actuators [m/s]; range [0.0, inf]
       start_sigma_m_s: 0.1
       # 1σ of the yaw rate output (the fused rate it follows) [rad/s]; range [0.0, inf]
       sigma_r_rad_s: 0.002

@@ -10,7 +10,7 @@ Deterministic whatever the arrival order: an actuator sample waits until a fused
 at or after it has arrived, and is then computed with the latest fused state stamped at or
 before it and the latest current stamped before it. A gap longer than ``max_gap_s`` (or a
 first sample) starts the model again: from the fused velocity through the water when the
-filter knows it, else from the steady surge of the shaft speed, once the next sample
+filter knows it, else from the model's equilibrium for the actuators, once the next sample
 confirms the gap: a lone actuator sample stamped that far ahead is a wild stamp, dropped
 (``core.stamps``). Nothing raises: a bad sample is rejected and counted in ``stats``.
 """
@@ -44,7 +44,7 @@ class ModelVelocityConfig:
                           doc='how long (stamp time) an actuator sample waits for the fused state')
     start_sigma_m_s: float = param(0.1, unit='m/s', lo=0.0,
                                    doc='start from the fused velocity when its 1σ is below '
-                                   'this, else from the steady surge of the shaft speed')
+                                   "this, else from the model's equilibrium for the actuators")
     sigma_r_rad_s: float = param(0.002, unit='rad/s', lo=0.0,
                                  doc='1σ of the yaw rate output (the fused rate it follows)')
 
@@ -193,7 +193,7 @@ class ModelVelocity:
                 self.last_error = f'model diverged at t={t:.2f}: {nu_r}'
                 nu_r = None
         if nu_r is None:
-            nu_r = self._start(nav, R_n_b, c_n, shafts, r)
+            nu_r = self._start(nav, R_n_b, c_n, inputs, r)
             self.restarts += 1
         self.last = (t, nu_r, inputs, r)
         self.stats['actuators'].applied += 1
@@ -205,19 +205,20 @@ class ModelVelocity:
         return VelocitySample(t=t, v=np.array([nu_r[0], nu_r[1], 0.0]), cov_v=self.cov_v,
                               omega=np.array([0.0, 0.0, r]), cov_omega=self.cov_omega)
 
-    def _start(self, nav, R_n_b, c_n, shafts, r):
+    def _start(self, nav, R_n_b, c_n, inputs, r):
         """Return the initial ``nu_r``.
 
         The fused velocity through the water if the filter knows it well enough (a restart
-        after a gap), else the steady surge of the shaft speed (at start-up the filter's
-        velocity is what the model is there to provide).
+        after a gap), else the model's own equilibrium for the actuators (at start-up the
+        filter's velocity is what the model is there to provide).
         """
         P = nav.P_v_n
         if P is not None and np.all(np.isfinite(P)) and \
                 math.sqrt(max(float(np.max(np.diag(P))), 0.0)) <= self.config.start_sigma_m_s:
             v_b = R_n_b.T @ (np.asarray(nav.v_eb_n, dtype=float) - c_n)
             return np.array([v_b[0], v_b[1], r])
-        return np.array([self.model.steady_surge(shafts), 0.0, r])
+        guess = np.array([self.model.steady_surge(inputs.shafts()), 0.0, r])
+        return self.model.settled(guess, inputs, r)
 
     def _check_range(self, rudder, shafts):
         s = self.spec

@@ -427,6 +427,25 @@ class KineticModel:
             v = v + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
         return np.array([u, v, r1])
 
+    def settled(self, nu_r, inputs, r, tolerance_m_s=1e-5, max_s=300.0):
+        """``nu_r`` flown on with ``inputs`` held at yaw rate ``r`` until it stops changing.
+
+        The model's own equilibrium for those inputs (at most ``max_s`` s of model time; the
+        velocity changes by less than ``tolerance_m_s`` in a second): what to start it from.
+        ``steady_surge`` balances thrust against the surge drag alone; REMUS's identified
+        model settles 46 mm/s slower and with 5.5 mm/s of sway, which a model started there
+        takes 20 s to lose while it is fused as if known to 3 and 0.3 mm/s.
+        """
+        nu = np.asarray(nu_r, dtype=float)
+        for _ in range(int(max_s)):
+            new = self.step(nu, inputs, 1.0, r_measured=r)
+            if not np.all(np.isfinite(new)):
+                return np.asarray(nu_r, dtype=float)
+            if np.max(np.abs(new[:2] - nu[:2])) < tolerance_m_s:
+                return new
+            nu = new
+        return nu
+
     def steady_surge(self, propeller_rad_s):
         """Water-relative surge (m/s) at which thrust balances drag in straight, level flight."""
         h = self.h

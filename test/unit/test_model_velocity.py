@@ -4,7 +4,6 @@ from dataclasses import replace
 import math
 
 import numpy as np
-import pytest
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.model_velocity import ModelVelocity, ModelVelocityConfig
@@ -107,11 +106,21 @@ def test_bad_inputs_are_counted_not_raised():
     assert all(np.all(np.isfinite(o.v)) for o in outputs) and len(outputs) == 2
 
 
-def test_start_without_a_known_velocity_is_the_steady_surge():
-    mv = ModelVelocity(REMUS)
-    mv.state(state(0.0, v_b=(0.0, 0.0, 0.0), P_v=np.eye(3) * 4.0))
-    (first,) = mv.actuators(actuator(0.0, propeller=150.0))
-    assert first.v[0] == pytest.approx(KineticModel(REMUS).steady_surge(150.0))
+def test_start_without_a_known_velocity_is_the_models_own_equilibrium():
+    """Started where it would settle, the model does not drift while it is fused.
+
+    ``steady_surge`` (thrust against surge drag alone) is 46 mm/s off REMUS's identified
+    model in straight flight; a model started there was fused for 20 s as if known to 3 mm/s.
+    """
+    mv = ModelVelocity(REMUS, ModelVelocityConfig(rate_hz=10.0))
+    outputs = []
+    for k in range(600):  # a minute with the actuators and the turn rate held
+        mv.state(state(0.1 * k, v_b=(0.0, 0.0, 0.0), P_v=np.eye(3) * 4.0))
+        outputs += mv.actuators(actuator(0.1 * k, propeller=150.0))
+    first, last = outputs[0].v, outputs[-1].v
+    assert mv.restarts == 1 and len(outputs) == 600
+    np.testing.assert_allclose(first[:2], last[:2], rtol=0, atol=2e-4)
+    assert abs(first[0] - KineticModel(REMUS).steady_surge(150.0)) > 5e-3
 
 
 def test_a_gap_restarts_and_range_excursions_are_counted():
