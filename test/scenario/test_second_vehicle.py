@@ -5,16 +5,17 @@ navigation's 3-DOF model does not have; only the simulator reads it) flies 20 mi
 trial; ``identify`` fits the navigation model to it from the owner's prior
 (``config/vehicles/lauv.yaml``) with the default held-out split. Then the lawn-mower survey:
 USBL fixes for 15 min, none for the next 30, no DVL. The filter takes the model's errors,
-overall and in turns, from what ``identify`` measured; the site file says how steady the
-simulated sea is (a 5 mm/s tide: the current's random walk over 60 h instead of 6 h). Bars
-of issue 26: max error in the outage ≤ 10 m (measured 5.2 m) and horizontal NEES per dof
-within [0.5, 2]. Only its upper side holds (measured 0.43): the filter is not overconfident,
-but the current's random walk the site file allows (about 6 mm/s per half hour, where the
-simulated tide changes the current by 1.3 mm/s) keeps its 1σ above the error. Run with ``-s``
-to see the numbers.
+overall and in turns, from what ``identify`` measured; the site file states the simulated
+sea (``hugin_dropout``'s: a steady current with a 5 mm/s M2 tide on it) as a site engineer
+would from a tidal atlas: the steady part a random walk over 6000 h, the tide a trend of
+σ A·2π/P = 7.0e-7 m/s² and correlation time P/2π. Bars of issue 26: max error in the
+outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. With the current's random walk
+over 60 h instead (about 6 mm/s per half hour where the tide changes the current by
+1.3 mm/s) the NEES was 0.43: conservative. Run with ``-s`` to see the numbers.
 """
 
 import json
+import math
 
 import yaml
 
@@ -25,13 +26,21 @@ from model_aided_nav.tools.cli import main
 
 TRIAL_S, FIXES_S, OUTAGE_S = 1200.0, 900.0, 1800.0
 PRIOR = find('config/vehicles', 'lauv')
-SITE = {'fusion': {'colored': {'current_tau_s': [216000.0, 216000.0, 3600.0]}}}
+
+
+def site(current):
+    """Return the site file of a steady current with a tide on it (``sim``'s current)."""
+    return {'fusion': {'colored': {
+        'current_tau_s': [2.16e7, 2.16e7, 3600.0],
+        'current_rate_sigma_m_s2': current.amplitude_m_s * 2.0 * math.pi / current.period_s,
+        'current_rate_tau_s': current.period_s / (2.0 * math.pi)}}}
 
 
 def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tmp_path):
     trial, _, _ = simulated('lauv_trials', duration_s=TRIAL_S)
-    survey, _, _ = simulated('lauv_survey', duration_s=FIXES_S + OUTAGE_S + 120.0,
-                             sensors={'usbl': {'outages_s': [[FIXES_S, FIXES_S + OUTAGE_S]]}})
+    no_fixes = [[FIXES_S, FIXES_S + OUTAGE_S]]
+    survey, scenario, _ = simulated('lauv_survey', duration_s=FIXES_S + OUTAGE_S + 120.0,
+                                    sensors={'usbl': {'outages_s': no_fixes}})
     vehicle, identified = tmp_path / 'lauv.yaml', tmp_path / 'identify.json'
     assert main(['identify', str(trial), '--vehicle', str(PRIOR), '--out', str(vehicle),
                  '--report', str(identified)]) == 0
@@ -43,7 +52,8 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
     assert not v['in_sample'] and v['turn_rms_m_s'] is not None
     assert load_vehicle(vehicle).model.turn_sigma_m_s == tuple(v['turn_rms_m_s'])
     config = tmp_path / 'nav.yaml'
-    config.write_text(yaml.safe_dump({'interfaces': {'vehicle': str(vehicle)}, **SITE}))
+    config.write_text(yaml.safe_dump({'interfaces': {'vehicle': str(vehicle)},
+                                      **site(scenario.current)}))
     out = tmp_path / 'run'
     assert main(['run', str(survey), '--config', str(config), '--aiding', 'model',
                  '--out', str(out)]) == 0
@@ -57,4 +67,4 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
           f"{outage['distance_m']:.0f} m, NEES per dof {outage['nees_per_dof']:.2f}, "
           f"{100 * outage['within_1sigma_ellipse']:.0f} % inside the 1σ ellipse")
     assert outage['max_m'] <= 10.0
-    assert outage['nees_per_dof'] <= 2.0
+    assert 0.5 <= outage['nees_per_dof'] <= 2.0
