@@ -49,12 +49,12 @@ L = eskf.LAYOUT
 RATE_TOLERANCE = 0.1  # relative: the IMU's rate by its stamps against imu.rate_hz
 EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
 NAVIGATION = slice(L.p.start, L.ba.stop)
+"""The states a re-initialization scales, and a restart returns to their initial covariance."""
 # A correction this large in velocity (m/s) or attitude (rad) moves the state far enough that
 # the measurement's Jacobian, taken before it, is wrong (``Fusion._iterate``).
 RELINEARIZE = (0.01, 1e-3)
 ITERATIONS = 5  # Gauss-Newton steps of one update at most
 CONVERGED = 1e-3  # a step below this share of every state's posterior σ ends them
-"""The states a re-initialization scales, and a restart returns to their initial covariance."""
 
 
 class Fusion(Timeline):

@@ -438,7 +438,10 @@ class KineticModel:
         """
         nu = np.asarray(nu_r, dtype=float)
         for _ in range(int(max_s)):
-            new = self.step(nu, inputs, 1.0, r_measured=r)
+            try:
+                new = self.step(nu, inputs, 1.0, r_measured=r)
+            except ModelInputError:  # the caller's own step says so
+                return np.asarray(nu_r, dtype=float)
             if not np.all(np.isfinite(new)):
                 return np.asarray(nu_r, dtype=float)
             if np.max(np.abs(new[:2] - nu[:2])) < tolerance_m_s:

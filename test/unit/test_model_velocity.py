@@ -148,3 +148,9 @@ def test_a_lone_actuator_stamp_far_ahead_is_dropped_and_the_model_goes_on():
     assert mv.stats['actuators'].invalid == 1 and 'ahead' in mv.last_error
     assert mv.stats['actuators'].dropped_waiting == 0 and mv.stats['actuators'].stale == 0
     assert [(o.t, o.v.tolist()) for o in outputs] == [(o.t, o.v.tolist()) for o in clean]
+
+
+def test_the_equilibrium_of_a_bad_input_is_the_guess_not_an_exception():
+    guess = np.array([1.4, 0.0, 0.0])
+    settled = KineticModel(REMUS).settled(guess, Inputs(float('nan'), (150.0,)), 0.0)
+    np.testing.assert_array_equal(settled, guess)
