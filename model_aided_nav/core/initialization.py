@@ -174,10 +174,7 @@ class Initializer:
             p = earth.ned_to_geodetic(v_n * age, earth.Datum(*p))
             if self.fix.cov_ned is not None:
                 P[L.p, L.p] = self.fix.cov_ned
-            # Carried by the velocity, the position is wrong by as much as the velocity times
-            # the age: said as a correlation, the first velocity update moves both.
             P[L.p, L.p] += P[L.v, L.v] * age ** 2
-            P[L.p, L.v] = P[L.v, L.p] = P[L.v, L.v] * age
         nav = strapdown.NavState.from_arrays(*p, v_n, frames.rotmat_to_quat(R_n_b))
         self.fusion.initialize(sample.t, nav, P)
         self.fusion.waiting = ''
