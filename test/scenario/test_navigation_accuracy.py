@@ -79,10 +79,5 @@ def test_model_aided_ins_through_a_fix_outage_without_dvl(runs):
     inside = float(np.mean(outage.horizontal <= sigma))
     print(f'model-aided, no DVL, no fixes for 10 min: max {model:.2f} m, inside 1 sigma '
           f'{inside:.0%} (traditional INS {free:.0f} m, {free / model:.0f}x)')
-    assert model <= 10.0
+    assert model <= 10.0 and free >= 20.0 * model
     assert inside >= 0.6
-    if free < 20.0 * model:  # not met since the start-up mends: the reference got better
-        pytest.xfail(f'traditional INS {free:.1f} m is {free / model:.1f}x the model-aided '
-                     f'{model:.2f} m, below 20x: the INS without velocity aiding came out '
-                     'better after the start-up mends (77.6 m before), the model-aided run '
-                     'as it was (3.70 m)')
