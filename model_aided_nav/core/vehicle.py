@@ -436,14 +436,14 @@ class KineticModel:
         model settles 46 mm/s slower and with 5.5 mm/s of sway, which a model started there
         takes 20 s to lose while it is fused as if known to 3 and 0.3 mm/s.
         """
-        nu = np.asarray(nu_r, dtype=float)
+        start = nu = np.asarray(nu_r, dtype=float)
         for _ in range(int(max_s)):
             try:
                 new = self.step(nu, inputs, 1.0, r_measured=r)
             except ModelInputError:  # the caller's own step says so
-                return np.asarray(nu_r, dtype=float)
+                return start
             if not np.all(np.isfinite(new)):
-                return np.asarray(nu_r, dtype=float)
+                return start
             if np.max(np.abs(new[:2] - nu[:2])) < tolerance_m_s:
                 return new
             nu = new
