@@ -38,16 +38,26 @@ def test_a_consistent_sensor_is_inside_the_band_and_unbiased():
 
 
 def test_a_steady_bias_inside_each_gate_is_seen_over_a_window_of_fixes():
-    """2 σ off on every sample: hardly any is gated, the window's mean shows it."""
-    window = NisWindow(10, 0.9999)
-    for _ in range(10):
-        y = sample((1.0, 0.0, 0.0))
-        window.push(float(y @ np.linalg.solve(S, y)), y, S)
-    assert window.biased() and not window.high()
+    """2 σ off on every sample: hardly any is gated, the window's mean shows it.
+
+    Over ten samples the whitened mean is 6.3 σ off, the NIS sum only 1.3 of its own σ
+    above its mean: the bias test sees it in 96 % of windows, the NIS test in 47 %.
+    """
+    rng = np.random.default_rng(11)
+    windows = []
+    for _ in range(400):
+        window = NisWindow(10, 0.9999)
+        for _ in range(10):
+            y = np.array([1.0, 0.0, 0.0]) + CHOLESKY @ rng.standard_normal(3)
+            window.push(float(y @ np.linalg.solve(S, y)), y, S)
+        windows.append(window)
+    assert np.mean([w.biased() for w in windows]) > 0.9
+    assert np.mean([w.high() for w in windows]) < 0.6
+    hidden = next(w for w in windows if w.biased() and not w.high())
     fixes = SensorConsistency(5, 10, 0.9999, bias_test=True)
     dvl = SensorConsistency(5, 10, 0.9999)
     for consistency in (fixes, dvl):
-        consistency.window = window
+        consistency.window = hidden
     assert fixes.inconsistent() == 'innovations biased over a window'
     assert dvl.inconsistent() == ''
 
