@@ -6,18 +6,23 @@
 #   2. fly the 95-min survey with the 30-min USBL outage (hugin_dropout, lauv_survey): model-
 #      aided without DVL, and the DVL failing at the outage's start under `auto` and `both`;
 #   3. evaluate: the outage's max error and horizontal NEES per dof, with the current before it.
-# Usage: scripts/vehicle_experiments.sh [OUT_DIR] [FUSION_YAML]   (default /tmp/vehicles; what
-# is there is reused). FUSION_YAML is merged into both vehicles' configuration (e.g. another
-# fusion.colored); give a new OUT_DIR with it. About 35 min on 2 cores from nothing.
+# Usage: scripts/vehicle_experiments.sh [OUT_DIR] [FUSION_YAML] [SEED]   (default /tmp/vehicles;
+# what is there is reused). FUSION_YAML is merged into both vehicles' configuration (e.g. a site
+# file's fusion.colored); SEED simulates all four missions with that seed instead of each
+# scenario's (another draw of every sensor's errors and noise, the trials included). Give a new
+# OUT_DIR with either. About 35 min on 2 cores from nothing.
 set -euo pipefail
 out=${1:-/tmp/vehicles}
 extra=${2:+$(realpath "$2")}
+seed=${3:-}
 here=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out/bags" "$out/runs"
 cd "$out"
 jobs=$(nproc)
 
-simulate() { [ -e "bags/$1" ] || model-aided-nav simulate "$1" --out "bags/$1"; }
+simulate() {
+    [ -e "bags/$1" ] || model-aided-nav simulate "$1" ${seed:+--seed "$seed"} --out "bags/$1"
+}
 for mission in speed_steps hugin_dropout lauv_trials lauv_survey; do simulate "$mission"; done
 identify() {  # OUT TRIAL [PRIOR]
     [ -e "$1.yaml" ] || model-aided-nav identify "bags/$2" ${3:+--vehicle "$3"} \
