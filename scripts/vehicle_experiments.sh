@@ -26,7 +26,7 @@ simulate() {
 for mission in speed_steps hugin_dropout lauv_trials lauv_survey; do simulate "$mission"; done
 identify() {  # OUT TRIAL [PRIOR]
     [ -e "$1.yaml" ] || model-aided-nav identify "bags/$2" ${3:+--vehicle "$3"} \
-        --out "$1.yaml" --report "$1.json" > "$1.log"
+        --out "$1.yaml" --report "$1.identify.json" > "$1.log"
 }
 identify remus speed_steps &
 identify lauv lauv_trials "$here/config/vehicles/lauv.yaml"
