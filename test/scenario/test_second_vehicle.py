@@ -8,16 +8,16 @@ USBL fixes for 15 min, none for the next 30, no DVL. The filter takes the model'
 overall and in turns, from what ``identify`` measured; the site file states the simulated
 sea (``hugin_dropout``'s: a steady current with a 5 mm/s M2 tide on it) as a site engineer
 would from a tidal atlas: the steady part a random walk over 6000 h, the tide a trend of
-σ A·2π/P = 7.0e-7 m/s² and correlation time P/2π. Bars of issue 26: max error in the
-outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 9.52 m, NEES 2.18 (28 %
-inside the 1σ ellipse): the upper side of the band is not met, and the test says so as an
-expected failure. After 15 min of fixes (a leg and a half) the current is about 6 mm/s off
-north and 3 mm/s east when the fixes stop, more than its 1σ; on the full survey (62 min of
-fixes) the same site file gives 3.41 m, NEES 0.67. With the current's random walk over 60 h
-this short run gives 10.6 m, NEES 0.78; before the start-up was mended, 5.2 m, NEES 0.43,
-and with either mend alone 5.5 m (the heading wrongly certain) and 6.0 m (the model started
-off its equilibrium): on one seed and 15 min of fixes these are draws more than merits. Run
-with ``-s`` to see the numbers.
+σ Aω/2 = 3.5e-7 m/s² per component and correlation time 1/ω (``site``). Bars of issue 26:
+max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 9.38 m,
+NEES 2.22 (26 % inside the 1σ ellipse): the upper side of the band is not met, and the test
+says so as an expected failure. After 15 min of fixes (a leg and a half) the current is
+about 6 mm/s off north and 3 mm/s east when the fixes stop, more than its 1σ; on the full
+survey (62 min of fixes) the same site file gives 4.25 m, NEES 0.90, and over four seeds of
+the whole pipeline NEES 0.70–1.50 (docs/experiments.md). With the current's random walk over
+60 h this short run gives 10.6 m, NEES 0.78; before the start-up was mended, 5.2 m, NEES
+0.43: on one seed and 15 min of fixes these are draws more than merits. Run with ``-s`` to
+see the numbers.
 """
 
 import json
@@ -36,11 +36,17 @@ PRIOR = find('config/vehicles', 'lauv')
 
 
 def site(current):
-    """Return the site file of a steady current with a tide on it (``sim``'s current)."""
+    """Return the site file of a steady current with a tide on it (``sim``'s current).
+
+    The simulated tide runs to and fro along the steady stream, ``A sin(ωt)``: its rate's
+    mean square ``(Aω)²/2`` shared by the trend's two horizontal components is ``σ = Aω/2``
+    each.
+    """
+    omega = 2.0 * math.pi / current.period_s
     return {'fusion': {'colored': {
         'current_tau_s': [2.16e7, 2.16e7, 3600.0],
-        'current_rate_sigma_m_s2': current.amplitude_m_s * 2.0 * math.pi / current.period_s,
-        'current_rate_tau_s': current.period_s / (2.0 * math.pi)}}}
+        'current_rate_sigma_m_s2': current.amplitude_m_s * omega / 2.0,
+        'current_rate_tau_s': 1.0 / omega}}}
 
 
 def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tmp_path):
