@@ -4,10 +4,11 @@
 turning 60°/h, and 25 min without bottom lock on the second leg. The filter runs ``both``
 (the DVL and the model fused together, so the current is measured before the loss) with the
 IMU's own noise figures, without and with the current's trend; the trend's σ and correlation
-time are the tide's own, ``A ω`` and ``1/ω``, not fitted to the run. Measured: max error in
-the loss 91.1 m without the trend, 57.3 m with it (2.4 % of the 2.4 km: issue 26's 0.5 % is
-not reached; the north current, learnt on a northward leg, cannot be told from the model's
-surge error there), NEES per dof 1.87 and 0.57. Run with ``-s`` to see the numbers.
+time are the tide's own, ``A ω/√2`` per component and ``1/ω``, not fitted to the run.
+Measured: max error in the loss 91.4 m without the trend, 62.6 m with it (2.6 % of the
+2.4 km: issue 26's 0.5 % is not reached; the north current, learnt on a northward leg,
+cannot be told from the model's surge error there), NEES per dof 1.86 and 0.69. Run with
+``-s`` to see the numbers.
 """
 
 import math
@@ -45,7 +46,9 @@ def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, t
     assert 24.0 <= (loss[1] - loss[0]) / 60.0 <= 26.0
     omega = math.radians(scenario.current.rotation_deg_h) / 3600.0
     speed = math.hypot(scenario.current.north_m_s, scenario.current.east_m_s)
-    trend = {'current_rate_sigma_m_s2': speed * omega, 'current_rate_tau_s': 1.0 / omega}
+    # The rate turns with the current at |rate| = A ω: (A ω)²/2 for each component.
+    trend = {'current_rate_sigma_m_s2': speed * omega / math.sqrt(2.0),
+             'current_rate_tau_s': 1.0 / omega}
     results = {}
     for name, colored in (('random walk', {}), ('with trend', trend)):
         config = tmp_path / f'{name}.yaml'
