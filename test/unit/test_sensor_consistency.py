@@ -40,8 +40,9 @@ def test_a_consistent_sensor_is_inside_the_band_and_unbiased():
 def test_a_steady_bias_inside_each_gate_is_seen_over_a_window_of_fixes():
     """2 σ off on every sample: hardly any is gated, the window's mean shows it.
 
-    Over ten samples the whitened mean is 6.3 σ off, the NIS sum only 1.3 of its own σ
-    above its mean: the bias test sees it in 96 % of windows, the NIS test in 47 %.
+    Over ten samples the NIS sum averages 70, on its threshold (69.9), while the squared
+    norm of the whitened mean averages 43, twice its own (22.6): the bias test sees the bias
+    in 96 % of windows, the NIS test in 47 % (measured over 2000).
     """
     rng = np.random.default_rng(11)
     windows = []
