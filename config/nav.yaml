@@ -300,6 +300,9 @@
         current_rate_sigma_m_s2: 0.0
         # correlation time of the current's trend [s]; range [1.0, inf]
         current_rate_tau_s: 3600.0
+        # rate at which the current's trend turns, clockwise seen from above (north to east)
+        # positive; 0: a trend that keeps its direction [deg/h]
+        current_rate_turn_deg_h: 0.0
       initial:
         # [m]; range [0.001, inf]
         position_m: 5.0

@@ -17,8 +17,8 @@ slice   size   meaning
 ``c``   3      current v_ew^n, m/s (first-order Markov, paper eqs. 16, 18)
 ``dvl`` 4      DVL scale factor error and misalignment (rad, about the DVL axes)
 ``hb``  1      compass heading offset, rad (declination error, deviation, mounting)
-``cr``  2      trend of the horizontal current, NED m/s² (first-order Markov; a rotary
-               tide turns the current steadily; held at zero unless its σ is set)
+``cr``  2      trend of the horizontal current, NED m/s² (first-order Markov, turning at
+               a rotary tide's rate if one is set; held at zero unless its σ is set)
 ======  =====  ===================================================================
 
 Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude perturbation):
@@ -26,7 +26,8 @@ Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude per
 ``δv̇ = -S(f^n) φ - (2ω_ie + ω_en) × δv - R δb_a + δg^n(δp)`` (about ``2g/R δp_D`` down);
 ``φ̇ = -ω_in × φ - δω_in(δp, δv) - R δb_g``; biases and the colored states decay with their
 correlation times, and the horizontal current also follows its trend,
-``δċ = -δc/T_c + δc_r``. Sensor noise enters ``δv̇`` and ``φ̇`` as white noise.
+``δċ = -δc/T_c + δc_r``, which turns at the tide's rate Ω: ``δċ_r = Ω k × δc_r - δc_r/T_r``
+(``k`` down). Sensor noise enters ``δv̇`` and ``φ̇`` as white noise.
 
 ``predict`` and ``correct`` are small and stateless, as in pyins: ``correct(x, P, y, H, R)``
 returns the Joseph-form update and the normalized innovation squared.
@@ -101,6 +102,7 @@ class ProcessNoise:
     compass_drift: float = 0.0  # rad, 1σ growth of the compass offset per hour
     current_rate_sigma: float = 0.0  # m/s², of the current's trend (0: no trend)
     current_rate_tau_s: float = math.inf
+    current_rate_turn: float = 0.0  # rad/s, the trend turning clockwise seen from above
 
 
 def _markov(sigma, tau):
@@ -162,6 +164,9 @@ class ProcessModel:
                 self.template[L.c.start + i, L.cr.start + i] = 1.0
                 self.template[L.cr.start + i, L.cr.start + i] = -decay
                 self.Qc[L.cr.start + i, L.cr.start + i] = q
+            # ṙ_N = -Ω r_E, ṙ_E = Ω r_N: the trend turns north to east for Ω > 0
+            self.template[L.cr.start, L.cr.start + 1] = -noise.current_rate_turn
+            self.template[L.cr.start + 1, L.cr.start] = noise.current_rate_turn
 
     def F(self, nominal, f_ib_b):
         """Continuous error dynamics at ``nominal`` with bias-corrected specific force."""

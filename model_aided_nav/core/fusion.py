@@ -57,6 +57,13 @@ ITERATIONS = 5  # Gauss-Newton steps of one update at most
 CONVERGED = 1e-3  # a step below this share of every state's posterior σ ends them
 
 
+def _turn(dt, noise):
+    """Return the trend's step over ``dt``, its Markov decay and turn: a (2, 2) matrix (NE)."""
+    a = noise.current_rate_turn * dt
+    cos, sin = math.cos(a), math.sin(a)
+    return math.exp(-dt / noise.current_rate_tau_s) * np.array([[cos, -sin], [sin, cos]])
+
+
 class Fusion(Timeline):
     """The navigation filter.
 
@@ -347,7 +354,7 @@ class Fusion(Timeline):
         """Nominal of the colored states follows their Markov means over ``dt``.
 
         The horizontal current also moves by its trend (``dt`` is far below its correlation
-        time, so ``c_r dt`` is the exact step to first order).
+        time, so ``c_r dt`` is the exact step to first order), and the trend decays and turns.
         """
         key = (dt, inflated)  # the IMU period repeats: the factors are computed once per period
         factors = self._decays.get(key)
@@ -359,12 +366,12 @@ class Fusion(Timeline):
                 math.exp(-dt / n.gyro_bias_tau_s), math.exp(-dt / n.accel_bias_tau_s),
                 np.exp(-dt / np.asarray(n.model_tau_s)),
                 np.exp(-dt / np.asarray(n.current_tau_s)),
-                math.exp(-dt / n.current_rate_tau_s) if n.current_rate_sigma else None)
+                _turn(dt, n) if n.current_rate_sigma else None)
         c = self.nominal
         current, trend = c.c * factors[3], c.cr
         if factors[4] is not None:
             current[:2] += trend * dt
-            trend = trend * factors[4]
+            trend = factors[4] @ trend
         return eskf.Nominal(nav, c.b_g * factors[0], c.b_a * factors[1], c.m * factors[2],
                             current, c.dvl, c.hb, trend)
 

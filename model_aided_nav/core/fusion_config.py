@@ -202,6 +202,12 @@ class ColoredStates:
         0.0, unit='m/s2', lo=0.0, doc="Markov σ of the horizontal current's trend; 0: none")
     current_rate_tau_s: float = param(3600.0, unit='s', lo=1.0,
                                       doc="correlation time of the current's trend")
+    # A rotary tide's rate turns with it: ċ = Ω × c about the mean current, whatever that mean
+    # is, so the trend itself turns at the tide's angular rate (M2: 360° in 12.42 h, the sense
+    # from the tidal atlas). Without the turn a trend carries the current on in a straight line.
+    current_rate_turn_deg_h: float = param(
+        0.0, unit='deg/h', doc="rate at which the current's trend turns, clockwise seen from "
+        'above (north to east) positive; 0: a trend that keeps its direction')
 
     def model_sigma(self):
         """``model_sigma_m_s``, or ``MODEL_SIGMA_M_S`` where nothing has set it."""
@@ -298,6 +304,7 @@ class FusionConfig:
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
             current_rate_sigma=c.current_rate_sigma_m_s2,
             current_rate_tau_s=c.current_rate_tau_s,
+            current_rate_turn=c.current_rate_turn_deg_h * DEG / 3600.0,
             compass_drift=self.heading.offset_drift_deg_h * DEG)
 
     def initial_covariance(self):

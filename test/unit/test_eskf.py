@@ -17,7 +17,8 @@ NOISE = eskf.ProcessNoise(
     accel_vrw=1e-4, gyro_arw=1e-6, gyro_bias_sigma=1e-7, gyro_bias_tau_s=3600.0,
     accel_bias_sigma=1e-4, accel_bias_tau_s=1800.0, model_sigma=(0.05, 0.05, 0.05),
     model_tau_s=(600.0, 600.0, 300.0), current_sigma=(0.1, 0.1, 0.01),
-    current_tau_s=(7200.0, 7200.0, 7200.0), current_rate_sigma=3e-5, current_rate_tau_s=3600.0)
+    current_tau_s=(7200.0, 7200.0, 7200.0), current_rate_sigma=3e-5, current_rate_tau_s=3600.0,
+    current_rate_turn=1e-4)
 OMEGA = np.array([0.01, -0.02, 0.15])   # rad/s, a turning vehicle
 F_MEAS = np.array([0.3, 0.5, -9.7])     # m/s²
 
@@ -52,16 +53,21 @@ def error_between(true, est):
 def propagate(state, dt):
     """Propagate the nonlinear model: strapdown with this state's biases.
 
-    Markov means decay; the current follows its trend (exactly: a pair of linear equations).
+    Markov means decay; the current follows its trend, which turns (exactly: with the
+    horizontal vectors as complex numbers north + i east, ``ż = -a z + r``, ``ṙ = (iΩ - b) r``).
     """
     sample = tuple(OMEGA - state.b_g) + tuple(F_MEAS - state.b_a)
     nav = strapdown.step(state.nav, sample, sample, sample, dt)
     decay = np.exp(-dt / np.array(NOISE.model_tau_s)), np.exp(-dt / np.array(
         NOISE.current_tau_s))
-    a, b = 1.0 / NOISE.current_tau_s[0], 1.0 / NOISE.current_rate_tau_s
-    trend = state.cr * math.exp(-b * dt)
+    a = 1.0 / NOISE.current_tau_s[0]
+    k = 1j * NOISE.current_rate_turn - 1.0 / NOISE.current_rate_tau_s
+    r = complex(*state.cr)
+    turned = r * np.exp(k * dt)
+    trend = np.array([turned.real, turned.imag])
     current = state.c * decay[1]
-    current[:2] += state.cr * (math.exp(-b * dt) - math.exp(-a * dt)) / (a - b)
+    moved = r * (np.exp(k * dt) - math.exp(-a * dt)) / (a + k)
+    current[:2] += [moved.real, moved.imag]
     return eskf.Nominal(nav, state.b_g * math.exp(-dt / NOISE.gyro_bias_tau_s),
                         state.b_a * math.exp(-dt / NOISE.accel_bias_tau_s),
                         state.m * decay[0], current, state.dvl, state.hb, trend)

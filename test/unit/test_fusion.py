@@ -517,3 +517,32 @@ def test_a_filter_started_at_rest_does_not_take_the_speed_for_a_heading(sensor):
     assert fusion.stats[sensor if sensor == 'dvl' else 'model'].applied == 30
     assert sigma > 0.5 * sigma_0, f'heading 1σ {sigma / DEG:.3f}° from a velocity alone'
     assert abs(error + yaw_error) < 3.0 * sigma
+
+
+@pytest.mark.parametrize('tide_deg_h, turn_deg_h', [(60.0, 60.0), (-29.0, -29.0), (60.0, 0.0)])
+def test_the_current_trend_turns_with_a_rotary_tide(tide_deg_h, turn_deg_h):
+    """Set on a rotary tide's current and rate, the nominal current follows the tide's circle.
+
+    The tide, speed A turning at Ω, has the rate A Ω at right angles to it. With nothing
+    measured the filter's nominal current carries on from there: on the circle when the trend
+    turns with the tide (60°/h clockwise, or M2's 29°/h anticlockwise), along the tangent
+    when it does not turn.
+    """
+    A, omega = 0.15, tide_deg_h * DEG / 3600.0
+    base = FusionConfig()
+    colored = replace(base.colored, current_tau_s=(2.16e7, 2.16e7, 3600.0),
+                      current_rate_sigma_m_s2=A * abs(omega), current_rate_tau_s=math.inf,
+                      current_rate_turn_deg_h=turn_deg_h)
+    rate = 2.0
+    fusion = started(config=replace(base, imu=replace(base.imu, rate_hz=rate), colored=colored))
+    fusion.nominal = fusion.nominal._replace(c=np.array([A, 0.0, 0.0]),
+                                             cr=np.array([0.0, A * omega]))
+    seconds = 1800.0
+    for k in range(int(seconds * rate) + 1):
+        fusion.imu(level_imu(k / rate))
+    if turn_deg_h:
+        expected = A * np.array([math.cos(omega * seconds), math.sin(omega * seconds)])
+    else:
+        expected = A * np.array([1.0, omega * seconds])
+    np.testing.assert_allclose(fusion.nominal.c[:2], expected, atol=1e-3 * A)
+    np.testing.assert_allclose(np.hypot(*fusion.nominal.cr), A * abs(omega), rtol=1e-6)
