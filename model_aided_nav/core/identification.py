@@ -2,7 +2,7 @@
 
 Data: per bag, a ``Series`` on the actuator grid: the reference water-relative velocity and yaw
 rate (truth in simulation, the DVL-aided navigation minus its current estimate otherwise),
-roll, pitch, the current in body axes, the effective rudder angle and the shaft speeds.
+roll, pitch, the effective rudder angle and the shaft speeds.
 
 Fit (output error, one row of eq. 6 at a time): the data are cut into segments of
 ``segment_s``; in each, the row's state is simulated from the measured value at the segment
@@ -83,7 +83,6 @@ class Series:
     w_r: np.ndarray
     roll: np.ndarray
     pitch: np.ndarray
-    current_b: np.ndarray
     rudder: np.ndarray
     shafts: np.ndarray
 
@@ -98,7 +97,6 @@ class Batch:
     shafts: np.ndarray    # (L, P, S)
     roll: np.ndarray      # (L, S)
     pitch: np.ndarray     # (L, S)
-    current_b: np.ndarray  # (L, 2, S)
 
     @property
     def size(self):
@@ -107,8 +105,7 @@ class Batch:
 
     def inputs(self, k):
         """Return the ``Inputs`` held over step k (arrays over segments)."""
-        return Inputs(self.rudder[k], tuple(self.shafts[k]), self.roll[k], self.pitch[k],
-                      (self.current_b[k, 0], self.current_b[k, 1]))
+        return Inputs(self.rudder[k], tuple(self.shafts[k]), self.roll[k], self.pitch[k])
 
 
 def in_flight(series, max_angle_of_attack_deg=MAX_ANGLE_OF_ATTACK_DEG,
@@ -153,7 +150,7 @@ def batch(series, length_s):
         return np.stack([getattr(s, name)[i:i + n] for s, i in cuts], axis=-1)
     return Batch(dt=dt, nu_r=stack('nu_r', L + 1), rudder=stack('rudder', L),
                  shafts=stack('shafts', L), roll=stack('roll', L),
-                 pitch=stack('pitch', L), current_b=stack('current_b', L))
+                 pitch=stack('pitch', L))
 
 
 def whole_runs(series):

@@ -1,16 +1,15 @@
 """The vehicle model as a velocity sensor: what vehicle_model_node and ``run --aiding model`` run.
 
 ``ModelVelocity`` integrates the 3-DOF model (``core.vehicle``) from one actuator sample to the
-next, with the fused attitude (roll and pitch for the restoring terms, the yaw rate measured)
-and the fused sea current (the Coriolis terms of eq. 7), and emits the water-relative body
-velocity ``[u_r, v_r, 0]`` and yaw rate at a fixed rate, with the covariance the vehicle file
-states (identification's validation error).
+next, with the fused attitude (roll and pitch for the restoring terms, the yaw rate measured),
+and emits the water-relative body velocity ``[u_r, v_r, 0]`` and yaw rate at a fixed rate,
+with the covariance the vehicle file states (identification's validation error).
 
 Deterministic whatever the arrival order: an actuator sample waits until a fused state stamped
 at or after it has arrived, and is then computed with the latest fused state stamped at or
-before it and the latest current stamped before it. A gap longer than ``max_gap_s`` (or a
-first sample) starts the model again: from the fused velocity through the water when the
-filter knows it, else from the model's equilibrium for the actuators, once the next sample
+before it. A gap longer than ``max_gap_s`` (or a first sample) starts the model again: from
+the fused velocity through the water (with the latest fused current stamped before it) when
+the filter knows it, else from the model's equilibrium for the actuators, once the next sample
 confirms the gap: a lone actuator sample stamped that far ahead is a wild stamp, dropped
 (``core.stamps``). Nothing raises: a bad sample is rejected and counted in ``stats``.
 """
@@ -175,13 +174,8 @@ class ModelVelocity:
         rudder, shafts = actuator_inputs(self.spec, sample.values)
         R_n_b = frames.quat_to_rotmat(nav.q_n_b)
         roll, pitch, _ = frames.rotmat_to_euler(R_n_b)
-        # Strictly before: a current stamped with the state that releases this sample may
-        # arrive after it (another topic), one stamped earlier came with an earlier state.
-        current = self._latest(self.currents, t, before=True)
-        c_n = np.zeros(3) if current is None else current
-        c_b = R_n_b.T @ c_n
         r = float(nav.omega_eb_b[2])
-        inputs = Inputs(rudder, shafts, roll, pitch, (float(c_b[0]), float(c_b[1])))
+        inputs = Inputs(rudder, shafts, roll, pitch)
         last = self.last
         nu_r = None
         if last is not None and t - last[0] <= self.config.max_gap_s:
@@ -193,7 +187,7 @@ class ModelVelocity:
                 self.last_error = f'model diverged at t={t:.2f}: {nu_r}'
                 nu_r = None
         if nu_r is None:
-            nu_r = self._start(nav, R_n_b, c_n, inputs, r)
+            nu_r = self._start(t, nav, R_n_b, inputs, r)
             self.restarts += 1
         self.last = (t, nu_r, inputs, r)
         self.stats['actuators'].applied += 1
@@ -205,8 +199,8 @@ class ModelVelocity:
         return VelocitySample(t=t, v=np.array([nu_r[0], nu_r[1], 0.0]), cov_v=self.cov_v,
                               omega=np.array([0.0, 0.0, r]), cov_omega=self.cov_omega)
 
-    def _start(self, nav, R_n_b, c_n, inputs, r):
-        """Return the initial ``nu_r``.
+    def _start(self, t, nav, R_n_b, inputs, r):
+        """Return the initial ``nu_r`` at ``t``.
 
         The fused velocity through the water if the filter knows it well enough (a restart
         after a gap), else the model's own equilibrium for the actuators (at start-up the
@@ -215,6 +209,10 @@ class ModelVelocity:
         P = nav.P_v_n
         if P is not None and np.all(np.isfinite(P)) and \
                 math.sqrt(max(float(np.max(np.diag(P))), 0.0)) <= self.config.start_sigma_m_s:
+            # Strictly before: a current stamped with the state that releases this sample may
+            # arrive after it (another topic), one stamped earlier came with an earlier state.
+            current = self._latest(self.currents, t, before=True)
+            c_n = np.zeros(3) if current is None else current
             v_b = R_n_b.T @ (np.asarray(nav.v_eb_n, dtype=float) - c_n)
             return np.array([v_b[0], v_b[1], r])
         guess = np.array([self.model.steady_surge(inputs.shafts()), 0.0, r])

@@ -2,14 +2,18 @@
 
 ``config/vehicles/*.yaml`` is read once, into ``VehicleParams`` (the 6-DOF simulator uses all
 of it, the navigation model a subset). The kinetic model is eq. (6) in surge, sway and yaw,
-Fossen notation, ``ν_r = [u_r, v_r, r]`` water-relative, ``ν = ν_r + [u_c, v_c, 0]`` (current
-in body axes)::
+Fossen notation, ``ν_r = [u_r, v_r, r]`` water-relative::
 
-    M ν̇_r = τ - c(ν, ν_r) - d(ν_r) ν_r - l(ν_r) - g(Θ)
+    M ν̇_r = τ - c(ν_r) - d(ν_r) ν_r - l(ν_r) - g(Θ)
 
-with ``M = M_RB + M_A`` (the paper's ν̇ ≈ ν̇_r), rigid-body Coriolis in the earth-relative ν and
-the added-mass Coriolis, damping and lift in ν_r (eq. 7; Prestero's combined coefficients
-``Y_ur``, ``N_uv`` … hold added-mass Coriolis and lift together), restoring terms from roll and
+with ``M = M_RB + M_A``, the rigid-body and added-mass Coriolis, damping and lift all in ν_r
+(Prestero's combined coefficients ``Y_ur``, ``N_uv`` … hold added-mass Coriolis and lift
+together). For an irrotational current constant in NED this is exact (Fossen 2011, Property
+10.1: the body-frame current turns with the vehicle, ``ν̇ - ν̇_r = -ω × v_c^b``, and that
+term cancels the current's part of ``C_RB(ν) ν``), so the model needs no current. The paper's
+eq. (7) keeps ``C_RB`` in the earth-relative ν with ν̇ ≈ ν̇_r, which it states for low angular
+rates or weak currents; in a 15°/s turn in a 0.15 m/s current that leaves a force
+``m r u_c`` unbalanced, 10-15 mm/s of sway error on REMUS. Restoring terms from roll and
 pitch, propeller thrust with advance-speed dependence and thrust deduction, rudder force
 ``Y_uudr u_r² δ_r`` and moment ``N_uudr u_r² δ_r``. Heave, roll and pitch are neglected (the
 paper's assumption for normal flight). ``KineticModel.step`` integrates it with RK4, open
@@ -195,15 +199,13 @@ class Inputs(NamedTuple):
 
     ``rudder_rad`` the effective rudder angle (``ModelSpec.rudder``) in the vehicle file's sign
     convention (the yaw moment is ``N_uudr u_r² δ_r``); ``propeller_rad_s`` the shaft speed, or
-    a tuple with one per propeller; ``roll_rad`` and ``pitch_rad`` (the restoring terms);
-    ``current_b`` = (u_c, v_c), the current in body axes (m/s).
+    a tuple with one per propeller; ``roll_rad`` and ``pitch_rad`` (the restoring terms).
     """
 
     rudder_rad: float
     propeller_rad_s: Any
     roll_rad: float = 0.0
     pitch_rad: float = 0.0
-    current_b: tuple = (0.0, 0.0)
 
     def shafts(self):
         """Return the shaft speeds as a tuple."""
@@ -259,7 +261,6 @@ class KineticModel:
         """Return the ``rows`` of eq. (6)'s right side in order (``sx``, ``sy``: ``gravity``)."""
         h, m, xg, yg = self.h, self.m, self.xg, self.yg
         ur, vr, r = nu_r
-        u, v = ur + inputs.current_b[0], vr + inputs.current_b[1]
         rb = self.params.rigid_body
         W, B = rb.weight_n, rb.buoyancy_n
         out = []
@@ -268,7 +269,7 @@ class KineticModel:
                 thrust = sum(self.params.propeller.thrust(w, ur) for w in inputs.shafts())
                 out.append((W - B) * sx + h['X_uu'] * ur * abs(ur) + h['X_u'] * ur
                            + h['X_vr'] * vr * r + h['X_rr'] * r * r + thrust
-                           + m * (v * r + xg * r * r))
+                           + m * (vr * r + xg * r * r))
                 continue
             delta = inputs.rudder_rad
             Y_v, Y_r, N_v, N_r = self.linear
@@ -276,12 +277,12 @@ class KineticModel:
                 out.append((W - B) * sy + h['Y_vv'] * vr * abs(vr) + h['Y_rr'] * r * abs(r)
                            + h['Y_ur'] * ur * r + h['Y_uv'] * ur * vr
                            + h['Y_uudr'] * ur * ur * delta + Y_v * vr + Y_r * r
-                           + m * (-u * r + yg * r * r))
+                           + m * (-ur * r + yg * r * r))
             else:
                 out.append((xg * W * sy - yg * W * sx) + h['N_vv'] * vr * abs(vr)
                            + h['N_rr'] * r * abs(r) + h['N_ur'] * ur * r + h['N_uv'] * ur * vr
                            + h['N_uudr'] * ur * ur * delta + N_v * vr + N_r * r
-                           + m * (-xg * u * r - yg * v * r))
+                           + m * (-xg * ur * r - yg * vr * r))
         return out
 
     def _solver(self, free):
@@ -386,8 +387,7 @@ class KineticModel:
             r0 = r1 = r_measured
         values = {'u_r': nu_r[0], 'v_r': nu_r[1], 'r': r0, 'r_end': r1,
                   'rudder_rad': inputs.rudder_rad, 'roll_rad': inputs.roll_rad,
-                  'pitch_rad': inputs.pitch_rad, 'u_c': inputs.current_b[0],
-                  'v_c': inputs.current_b[1], 'dt': dt,
+                  'pitch_rad': inputs.pitch_rad, 'dt': dt,
                   **{f'propeller_rad_s[{i}]': w for i, w in enumerate(inputs.shafts())}}
         bad = [name for name, v in values.items() if not math.isfinite(v)]
         if bad:

@@ -2,7 +2,7 @@
 
 Subscribes ``actuators/joint_states`` (through the vehicle file's joint map), fusion_node's
 ``nav/odometry`` (roll and pitch for the restoring terms, the yaw rate it follows, the velocity
-it starts from) and ``nav/current`` (the Coriolis terms of eq. 7); publishes
+it starts from) and ``nav/current`` (to take that velocity through the water); publishes
 ``model/velocity`` — ``[u_r, v_r, 0]`` and r in the body frame, with the vehicle file's
 validation error as covariance — at ``vehicle_model.rate_hz``. The computation is
 ``vehicle_model.VehicleModelIO``, the same object ``run --aiding model`` uses; the callbacks only

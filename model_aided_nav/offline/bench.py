@@ -317,7 +317,7 @@ def per_call(n=2000, bag=None):
     result['filter IMU step (strapdown + decay, no P)'] = _stats(_time_calls(imu_step, n))
     params = vehicle_model.vehicle_of(config.interfaces)
     model = KineticModel(params)
-    inputs = Inputs(0.02, 100.0, 0.0, 0.01, (0.01, 0.02))  # rad, rad/s (1.5 m/s), rad, m/s
+    inputs = Inputs(0.02, 100.0, 0.0, 0.01)  # rad, rad/s (1.5 m/s), rad, rad
     nu = np.array([1.5, 0.0, 0.0])
     result['vehicle model step (0.1 s, 2 RK4 steps)'] = _stats(_time_calls(
         lambda: model.step(nu, inputs, 0.1, r_measured=(0.0, 0.001)), max(n // 4, 10)))

@@ -2,7 +2,7 @@
 
 ``read_series(bag, vehicle, reference)`` puts one bag on its actuator grid: the shaft speeds
 and the effective rudder through the vehicle file's joint map and fin mixing, roll, pitch and
-yaw rate, the current in body axes, and the reference water-relative velocity:
+yaw rate, and the reference water-relative velocity:
 
 - ``truth`` (simulated bags): ``sim/water_velocity``, ``sim/ground_truth``, ``sim/current``;
 - ``nav`` (any bag with a DVL): the offline pipeline runs DVL-aided first, and the reference is
@@ -311,18 +311,16 @@ def to_series(streams, source, dt=None):
         c_n = np.zeros((len(t), 3))
     R_n_b = np.array([frames.euler_to_rotmat(*e) if np.all(np.isfinite(e))
                       else np.full((3, 3), np.nan) for e in euler])
-    c_b = np.einsum('nji,nj->ni', R_n_b, c_n)
     if s.water_t is not None:
         water = _interp(t, s.water_t, s.water_b, MAX_GAP_S['water'])
     else:
         v_n = _interp(t, s.state_t, s.v_eb_n, MAX_GAP_S['state'])
         water = np.einsum('nji,nj->ni', R_n_b, v_n - c_n)
     nu_r = np.column_stack([water[:, 0], water[:, 1], omega[:, 2]])
-    valid = fresh & np.all(np.isfinite(np.column_stack([nu_r, water, euler, c_b])), axis=1)
+    valid = fresh & np.all(np.isfinite(np.column_stack([nu_r, water, euler])), axis=1)
     return Series(source=str(source), t=t, dt=dt, valid=valid, nu_r=np.nan_to_num(nu_r),
                   w_r=np.nan_to_num(water[:, 2]), roll=np.nan_to_num(euler[:, 0]),
-                  pitch=np.nan_to_num(euler[:, 1]), current_b=np.nan_to_num(c_b[:, :2]),
-                  rudder=rudder, shafts=shafts)
+                  pitch=np.nan_to_num(euler[:, 1]), rudder=rudder, shafts=shafts)
 
 
 def read_series(bag_path, vehicle, reference='auto', config=None, progress=None, dt=None):

@@ -1,14 +1,15 @@
-"""A rotary tide through a DVL loss: the current's trend carries the turn on.
+"""A rotary tide through a DVL loss: the current's trend turns the current on through it.
 
 ``tactical_transit``: a tactical-grade IMU, GPS for the first 3 min only, a 0.15 m/s current
 turning 60°/h, and 25 min without bottom lock on the second leg. The filter runs ``both``
 (the DVL and the model fused together, so the current is measured before the loss) with the
-IMU's own noise figures, without and with the current's trend; the trend's σ and correlation
-time are the tide's own, ``A ω/√2`` per component and ``1/ω``, not fitted to the run.
-Measured: max error in the loss 91.4 m without the trend, 62.6 m with it (2.6 % of the
-2.4 km: issue 26's 0.5 % is not reached; the north current, learnt on a northward leg,
-cannot be told from the model's surge error there), NEES per dof 1.86 and 0.69. Run with
-``-s`` to see the numbers.
+IMU's own noise figures, once with the default random-walk current and once told the site as
+a tidal atlas would: a steady stream (a random walk over 6000 h) and a rotary tide, the trend
+with σ ``A ω/√2`` per component turning at the tide's ω, kept for a day. The vehicle file is
+the shipped one, its model errors the hand-set 0.02 m/s. Measured: max error in the loss
+92.2 m with the random walk, 48.8 m with the site (2.0 % of the 2.4 km; 16.1 m, 0.67 %, with
+REMUS identified from ``speed_steps``; issue 26's 0.5 % is not reached), NEES per dof 1.88 and
+0.61, current RMS error 4.8 and 2.7 cm/s. Run with ``-s`` to see the numbers.
 """
 
 import math
@@ -44,13 +45,15 @@ def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, t
     bag, scenario, _ = simulated('tactical_transit', LENGTH_S)
     loss = no_bottom_lock(bag)
     assert 24.0 <= (loss[1] - loss[0]) / 60.0 <= 26.0
-    omega = math.radians(scenario.current.rotation_deg_h) / 3600.0
+    turn = scenario.current.rotation_deg_h
+    omega = math.radians(turn) / 3600.0
     speed = math.hypot(scenario.current.north_m_s, scenario.current.east_m_s)
     # The rate turns with the current at |rate| = A ω: (A ω)²/2 for each component.
-    trend = {'current_rate_sigma_m_s2': speed * omega / math.sqrt(2.0),
-             'current_rate_tau_s': 1.0 / omega}
+    site = {'current_tau_s': [2.16e7, 2.16e7, 3600.0],
+            'current_rate_sigma_m_s2': speed * abs(omega) / math.sqrt(2.0),
+            'current_rate_tau_s': 86400.0, 'current_rate_turn_deg_h': turn}
     results = {}
-    for name, colored in (('random walk', {}), ('with trend', trend)):
+    for name, colored in (('random walk', {}), ('rotary tide', site)):
         config = tmp_path / f'{name}.yaml'
         config.write_text(yaml.safe_dump({'fusion': {**TACTICAL, 'colored': colored}}))
         out = tmp_path / name.replace(' ', '_')
@@ -62,8 +65,8 @@ def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, t
               f"{w['distance_m']:.0f} m ({100 * w['max_m'] / w['distance_m']:.2f} %), NEES per "
               f"dof {w['nees_per_dof']:.2f}, current RMS error "
               f"{100 * r['current']['rms_error_m_s']:.2f} cm/s")
-    without, carried = (results[k]['windows']['loss'] for k in ('random walk', 'with trend'))
+    without, carried = (results[k]['windows']['loss'] for k in ('random walk', 'rotary tide'))
     assert carried['max_m'] <= 0.7 * without['max_m']
     assert 0.5 <= carried['nees_per_dof'] <= 2.0
-    assert results['with trend']['current']['rms_error_m_s'] < \
-        results['random walk']['current']['rms_error_m_s']
+    assert results['rotary tide']['current']['rms_error_m_s'] < \
+        0.7 * results['random walk']['current']['rms_error_m_s']

@@ -25,15 +25,14 @@ def generated(params, seconds=900.0, dt=0.1, turns=True, seed=0):
     shaft = np.repeat(rng.uniform(80.0, 160.0, n // 300 + 1), 300)[:n + 1]
     rudder = (np.repeat(rng.uniform(-0.15, 0.15, n // 100 + 1), 100)[:n + 1] if turns
               else np.zeros(n + 1))
-    current = np.column_stack([0.05 * np.cos(t / 200.0), 0.03 * np.ones(n + 1)])
     nu = np.zeros((n + 1, 3))
     nu[0] = (model.steady_surge(shaft[0]), 0.0, 0.0)
     for k in range(n):
-        inputs = Inputs(rudder[k], shaft[k], 0.0, 0.0, tuple(current[k]))
+        inputs = Inputs(rudder[k], shaft[k], 0.0, 0.0)
         nu[k + 1] = model.step(nu[k], inputs, dt)
     return ident.Series(source='generated', t=t, dt=dt, valid=np.ones(n + 1, bool), nu_r=nu,
                         w_r=np.zeros(n + 1), roll=np.zeros(n + 1), pitch=np.zeros(n + 1),
-                        current_b=current, rudder=rudder, shafts=shaft[:, None])
+                        rudder=rudder, shafts=shaft[:, None])
 
 
 def perturbed(params, factor):
@@ -183,7 +182,7 @@ def flight(seconds, dt=0.1):
     zeros = np.zeros(n)
     return ident.Series(source='flight', t=dt * np.arange(n), dt=dt, valid=np.ones(n, bool),
                         nu_r=np.tile([1.5, 0.0, 0.0], (n, 1)), w_r=zeros, roll=zeros,
-                        pitch=zeros, current_b=np.zeros((n, 2)), rudder=zeros,
+                        pitch=zeros, rudder=zeros,
                         shafts=np.full((n, 1), 120.0))
 
 

@@ -82,10 +82,8 @@ def test_matches_the_kinetic_model_stepped_by_hand():
     roll, pitch, _ = frames.rotmat_to_euler(R)
     nu = np.array([1.5, 0.0, states[0].omega_eb_b[2]])  # started from the fused velocity
     for k in range(1, len(acts)):
-        # sample k-1's inputs: the current stamped before it (none before the first)
-        c_b = R.T @ (np.zeros(3) if k == 1 else currents[0].v)
         inputs = Inputs(acts[k - 1].values['rudder'], (acts[k - 1].values['propeller'],),
-                        roll, pitch, (c_b[0], c_b[1]))
+                        roll, pitch)
         nu = model.step(nu, inputs, 0.1, r_measured=(states[k - 1].omega_eb_b[2],
                                                    states[k].omega_eb_b[2]))
         np.testing.assert_allclose(outputs[k].v[:2], nu[:2], rtol=0, atol=1e-12)

@@ -58,19 +58,6 @@ def test_yaw_responds_with_the_sign_of_the_configured_rudder_moment(rudder_deg):
     assert np.sign(y[2]) == -np.sign(x[2])
 
 
-def test_coriolis_uses_the_earth_relative_velocity_as_eq_7():
-    """c(ν, ν_r): only the rigid-body part sees the current, through ν = ν_r + v_c."""
-    kinetic = model()
-    nu_r = np.array([1.5, 0.1, 0.2])
-    still = Inputs(rudder_rad=0.05, propeller_rad_s=150.0)
-    moving = still._replace(current_b=(0.3, -0.2))
-    m, xg, yg = kinetic.m, kinetic.xg, kinetic.yg
-    u_c, v_c, r = 0.3, -0.2, nu_r[2]
-    expected = np.array([m * v_c * r, -m * u_c * r, -m * xg * u_c * r - m * yg * v_c * r])
-    np.testing.assert_allclose(kinetic.forces(nu_r, moving) - kinetic.forces(nu_r, still),
-                               expected, rtol=1e-12, atol=1e-12)
-
-
 def test_finite_for_any_input_in_range():
     kinetic = model()
     rng = np.random.default_rng(4)
@@ -79,8 +66,7 @@ def test_finite_for_any_input_in_range():
     for _ in range(600):  # a minute of random actuation, held for 0.1 s each
         inputs = Inputs(rudder_rad=rng.uniform(-a.fin_limit_rad, a.fin_limit_rad),
                         propeller_rad_s=rng.uniform(0.0, a.propeller_max_rad_s),
-                        roll_rad=rng.uniform(-0.2, 0.2), pitch_rad=rng.uniform(-0.4, 0.4),
-                        current_b=tuple(rng.uniform(-0.5, 0.5, 2)))
+                        roll_rad=rng.uniform(-0.2, 0.2), pitch_rad=rng.uniform(-0.4, 0.4))
         x = kinetic.step(x, inputs, 0.1)
         assert np.all(np.isfinite(x)) and abs(x[0]) < 3.0 and abs(x[1]) < 1.0
 
@@ -92,9 +78,10 @@ def test_nan_inputs_are_rejected_by_name(field):
         model().step((1.5, 0.0, 0.0), inputs, 0.1)
 
 
-def test_the_3dof_model_follows_the_6dof_truth_in_level_manoeuvres():
-    """Same coefficients, heave/roll/pitch neglected: the paper's assumption holds to cm/s.
+def fly_heading_steps(current_n=(0.0, 0.0, 0.0), seconds=180.0):
+    """Return the 3-DOF model's water-relative (surge, sway) error against the 6-DOF truth.
 
+    At 10 Hz, heading steps of 90° every 45 s at 1.5 m/s, in a current constant in NED.
     REMUS 100 is directionally unstable, so the yaw rate comes from the (truth) gyro.
     """
     params = load_vehicle(REMUS, NEUTRAL)
@@ -104,10 +91,11 @@ def test_the_3dof_model_follows_the_6dof_truth_in_level_manoeuvres():
     x[STATE.NU] = (1.5, 0, 0, 0, 0, 0)
     x[STATE.LAT], x[STATE.H] = math.radians(59.5), -30.0
     x[STATE.Q] = frames.euler_to_quat(0.0, 0.0, 0.0)
+    x[STATE.NU][:3] += frames.quat_to_rotmat(x[STATE.Q]).T @ np.asarray(current_n)
     x[STATE.PROP] = 157.0
     nu_r = np.array([1.5, 0.0, 0.0])
     errors = []
-    for k in range(1800):  # 3 min at 10 Hz, heading steps of 90 deg every 45 s
+    for k in range(int(seconds * 10)):
         yaw_cmd = math.radians(90.0) * ((k // 450) % 2)
         roll, pitch, yaw = frames.quat_to_euler(x[STATE.Q])
         command = pilot.command(0.1, yaw_cmd, 30.0, 1.5, yaw, pitch, -x[STATE.H], x[5], x[4])
@@ -116,12 +104,33 @@ def test_the_3dof_model_follows_the_6dof_truth_in_level_manoeuvres():
         nu_r = kinetic.step(nu_r, inputs, 0.1, r_measured=x[5])
         for _ in range(10):
             x, _ = rk4_step(lambda s, command=command: truth.derivative(
-                s, command, lambda *_: ((0, 0, 0), (0, 0, 0))), x, 0.01)
+                s, command, lambda *_: (tuple(current_n), (0, 0, 0))), x, 0.01)
             x[STATE.Q] /= np.linalg.norm(x[STATE.Q])
-        errors.append(nu_r[:2] - x[[0, 1]])
-    mae = np.abs(np.array(errors)).mean(axis=0)
+        water = x[[0, 1, 2]] - frames.quat_to_rotmat(x[STATE.Q]).T @ np.asarray(current_n)
+        errors.append(nu_r[:2] - water[:2])
+    return np.array(errors)
+
+
+def test_the_3dof_model_follows_the_6dof_truth_in_level_manoeuvres():
+    """Same coefficients, heave/roll/pitch neglected: the paper's assumption holds to cm/s."""
+    mae = np.abs(fly_heading_steps()).mean(axis=0)
     print(f'3-DOF vs 6-DOF MAE: surge {mae[0]:.4f} m/s, sway {mae[1]:.4f} m/s')
     assert mae[0] < 0.02 and mae[1] < 0.02, mae
+
+
+def test_a_steady_current_does_not_change_the_models_error_in_turns():
+    """Through the water a constant current changes nothing (Fossen 2011, Property 10.1).
+
+    The same heading steps in a 0.28 m/s current: the model's error is the one without it, to
+    0.5 mm/s at every sample (measured: equal to 0.01 mm/s). With the rigid-body Coriolis terms
+    over ground (the paper's eq. 7 with ν̇ ≈ ν̇_r) it changed by up to 222 mm/s in surge and
+    16 mm/s in sway: the forces m r v_c and m r u_c left unbalanced in the turn.
+    """
+    still, moving = fly_heading_steps(seconds=60.0), fly_heading_steps((0.2, -0.2, 0.0), 60.0)
+    worst = np.abs(moving - still).max(axis=0)
+    print(f'largest change of the error in a current: surge {1000 * worst[0]:.2f}, sway '
+          f'{1000 * worst[1]:.2f} mm/s')
+    assert np.all(worst < 5e-4), worst
 
 
 def test_open_loop_yaw_of_an_unstable_hull_wanders_off():
@@ -178,8 +187,7 @@ def test_one_case_with_the_yaw_rate_measured_matches_the_array_path():
     for _ in range(20):
         nu = (rng.uniform(0.3, 2.0), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1))
         inputs = Inputs(rng.uniform(-0.2, 0.2), (rng.uniform(30.0, 160.0),),
-                        rng.uniform(-0.1, 0.1), rng.uniform(-0.2, 0.2),
-                        (rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)))
+                        rng.uniform(-0.1, 0.1), rng.uniform(-0.2, 0.2))
         r1 = nu[2] + rng.uniform(-0.02, 0.02)
         dt = rng.uniform(0.05, 0.3)
         fast = kinetic.step(nu, inputs, dt, r_measured=(nu[2], r1))
