@@ -7,7 +7,7 @@ IMU's own noise figures, once with the default random-walk current and once told
 a tidal atlas would: a steady stream (a random walk over 6000 h) and a rotary tide, the trend
 with σ ``A ω/√2`` per component turning at the tide's ω, kept for a day. The vehicle file is
 the shipped one, its model errors the hand-set 0.02 m/s. Measured: max error in the loss
-92.2 m with the random walk, 48.8 m with the site (2.0 % of the 2.4 km; 16.1 m, 0.67 %, with
+92.2 m with the random walk, 48.8 m with the site (2.0 % of the 2.4 km; 16.7 m, 0.70 %, with
 REMUS identified from ``speed_steps``; issue 26's 0.5 % is not reached), NEES per dof 1.88 and
 0.61, current RMS error 4.8 and 2.7 cm/s. Run with ``-s`` to see the numbers.
 """
