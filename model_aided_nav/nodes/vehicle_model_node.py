@@ -52,7 +52,7 @@ class VehicleModelNode(VelocitySourceNode):
         elif out_of_range > self.last_out_of_range:
             level, message = WARN, 'actuators outside the identified range'
         elif not health['current_known']:
-            level, message = WARN, 'no nav/current yet: current taken as zero'
+            level, message = WARN, 'no nav/current yet: a restart would take it as zero'
         self.last_out_of_range = out_of_range
         for topic in ('actuators/joint_states', 'nav/odometry'):
             if self.monitor.timed_out(topic, now):
