@@ -9,15 +9,16 @@ overall and in turns, from what ``identify`` measured; the site file states the 
 sea (``hugin_dropout``'s: a steady current with a 5 mm/s M2 tide on it) as a site engineer
 would from a tidal atlas: the steady part a random walk over 6000 h, the tide a trend of
 σ Aω/2 = 3.5e-7 m/s² per component and correlation time 1/ω (``site``). Bars of issue 26:
-max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 9.38 m,
-NEES 2.22 (26 % inside the 1σ ellipse): the upper side of the band is not met, and the test
-says so as an expected failure. After 15 min of fixes (a leg and a half) the current is
-about 6 mm/s off north and 3 mm/s east when the fixes stop, more than its 1σ; on the full
-survey (62 min of fixes) the same site file gives 4.25 m, NEES 0.90, and over four seeds of
-the whole pipeline NEES 0.70–1.50 (docs/experiments.md). With the current's random walk over
-60 h this short run gives 10.6 m, NEES 0.78; before the start-up was mended, 5.2 m, NEES
-0.43: on one seed and 15 min of fixes these are draws more than merits. Run with ``-s`` to
-see the numbers.
+max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 9.81 m,
+NEES 2.04 (16 % inside the 1σ ellipse; 9.38 m, 2.22 with the vehicle model of the paper's
+eq. 7): the upper side of the band is not met, and the test
+says so as an expected failure. After 15 min of fixes (a leg and a half) the current was
+about 6 mm/s off north and 3 mm/s east when the fixes stop, more than its 1σ (measured with
+eq. 7's model); on the full survey (62 min of fixes) the same site file gives 4.29 m, NEES
+0.48, and over four seeds of the whole pipeline NEES 0.41–1.11 (docs/experiments.md). With
+the current's random walk over 60 h this short run gave 10.6 m, NEES 0.78; before the
+start-up was mended, 5.2 m, NEES 0.43: on one seed and 15 min of fixes these are draws more
+than merits. Run with ``-s`` to see the numbers.
 """
 
 import json
