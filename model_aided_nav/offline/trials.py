@@ -305,15 +305,15 @@ def to_series(streams, source, dt=None):
     rudder, shafts = s.rudder[i], s.shafts[i]
     euler = _interp(t, s.state_t, s.euler, MAX_GAP_S['state'])
     omega = _interp(t, s.state_t, s.omega_b, MAX_GAP_S['state'])
-    if len(s.current_t):
-        c_n = _interp(t, s.current_t, s.current_n, MAX_GAP_S['current'])
-    else:
-        c_n = np.zeros((len(t), 3))
-    R_n_b = np.array([frames.euler_to_rotmat(*e) if np.all(np.isfinite(e))
-                      else np.full((3, 3), np.nan) for e in euler])
     if s.water_t is not None:
         water = _interp(t, s.water_t, s.water_b, MAX_GAP_S['water'])
-    else:
+    else:  # the fused velocity less the current, in body axes
+        if len(s.current_t):
+            c_n = _interp(t, s.current_t, s.current_n, MAX_GAP_S['current'])
+        else:
+            c_n = np.zeros((len(t), 3))
+        R_n_b = np.array([frames.euler_to_rotmat(*e) if np.all(np.isfinite(e))
+                          else np.full((3, 3), np.nan) for e in euler])
         v_n = _interp(t, s.state_t, s.v_eb_n, MAX_GAP_S['state'])
         water = np.einsum('nji,nj->ni', R_n_b, v_n - c_n)
     nu_r = np.column_stack([water[:, 0], water[:, 1], omega[:, 2]])
