@@ -15,8 +15,8 @@ THRESHOLD = chi_square.quantile(0.999, 3)
 CHOLESKY = np.linalg.cholesky(S)
 
 
-def sample(bias=(0.0, 0.0, 0.0)):
-    return np.asarray(bias) + CHOLESKY @ RNG.standard_normal(3)
+def sample(bias=(0.0, 0.0, 0.0), rng=RNG):
+    return np.asarray(bias) + CHOLESKY @ rng.standard_normal(3)
 
 
 def judged(consistency, innovations, t0=0.0):
@@ -49,7 +49,7 @@ def test_a_steady_bias_inside_each_gate_is_seen_over_a_window_of_fixes():
     for _ in range(400):
         window = NisWindow(10, 0.9999)
         for _ in range(10):
-            y = np.array([1.0, 0.0, 0.0]) + CHOLESKY @ rng.standard_normal(3)
+            y = sample((1.0, 0.0, 0.0), rng)
             window.push(float(y @ np.linalg.solve(S, y)), y, S)
         windows.append(window)
     assert np.mean([w.biased() for w in windows]) > 0.9
