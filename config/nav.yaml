@@ -271,19 +271,25 @@
           window: 20
           # two-sided band of the windowed NIS [-]; range [0.5, 0.999999999999]
           window_probability: 0.9999
-        # noise-level switching on rudder (Algorithm 1)
+        # noise-level switching in manoeuvres (Algorithm 1)
         switching: true
-        # [deg]; range [0.0, inf]
+        # a rudder beyond it is a manoeuvre (a turn) [deg]; range [0.0, inf]
         rudder_threshold_deg: 5.0
-        # inflated this long after a turn [s]; range [0.0, inf]
+        # a change of the effective shaft speed beyond this fraction of the speed held before is a
+        # manoeuvre (a speed step); null: not looked at; range [0.0, inf]
+        shaft_step_fraction: 0.05
+        # a pitch beyond it is a manoeuvre (a depth change); above the vehicle's trim; null: not
+        # looked at [deg]; range [0.0, inf]
+        pitch_threshold_deg: 5.0
+        # inflated this long after a manoeuvre [s]; range [0.0, inf]
         settle_s: 30.0
-        # Markov σ of Δv_wb^b in a turn; default: the vehicle file's identified error in turns
-        # (model.turn_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write [m/s]; range
-        # [0.0, inf]
+        # Markov σ of Δv_wb^b in a manoeuvre; default: the vehicle file's identified error there
+        # (model.manoeuvre_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write [m/s];
+        # range [0.0, inf]
         inflated_model_sigma_m_s: ~
-        # Markov T of Δv_wb^b in a turn [s]; range [1.0, inf]
+        # Markov T of Δv_wb^b in a manoeuvre [s]; range [1.0, inf]
         inflated_model_tau_s: [60.0, 60.0, 300.0]
-        # white noise ξ in a turn [m/s]; range [0.0001, inf]
+        # white noise ξ in a manoeuvre [m/s]; range [0.0001, inf]
         inflated_sigma_m_s: [0.06, 0.06, 0.1]
       colored:
         # Markov σ of the model's output error; default: the vehicle file's identified error

@@ -37,8 +37,6 @@ import numpy as np
 
 from model_aided_nav.core import aiding, chi_square, earth, eskf, frames, strapdown
 from model_aided_nav.core.consistency import SensorConsistency
-from model_aided_nav.core.fusion_config import DEG
-from model_aided_nav.core.noise_level import NoiseLevel
 from model_aided_nav.core.sensor_stats import ALL_REJECTED, SensorStats
 from model_aided_nav.core.sensors import AIDING, OBSERVES, SENSORS, Mount
 from model_aided_nav.core.stamps import ForwardJumps
@@ -75,14 +73,13 @@ class Fusion(Timeline):
         super().__init__(max(2, int(config.history_s * config.imu.rate_hz)))
         self.config = config
         self.noise = config.process_noise()
-        # Nominal and in-a-turn noise (Algorithm 1), keyed by "inflated"; the process models
+        # Nominal and in-a-manoeuvre noise (Algorithm 1), keyed by "inflated"; the process models
         # also by "bridged" (an IMU gap), as ``Anchor.level``.
         self.noises = {False: self.noise, True: config.process_noise(inflated=True)}
         self.processes = {(inflated, bridged): eskf.ProcessModel(config.process_noise(
             inflated=inflated, bridged=bridged)) for inflated in (False, True)
             for bridged in (False, True)}
-        m = config.model
-        self.noise_level = NoiseLevel(m.rudder_threshold_deg * DEG, m.settle_s)
+        self.noise_level = config.model.noise_level()
         self.events = deque(maxlen=1000)  # (t, sensor, level, text), as they happen
         self.event_count = 0
         self.stats = {name: SensorStats(log=partial(self._log, name), clock=lambda: self.t)
@@ -124,7 +121,7 @@ class Fusion(Timeline):
         self._map = None  # (datum, earth.NedFrame) of the last solution()
 
     def _measurement_noise(self):
-        """Build the measurement noise models, and the model's in a turn, from ``config``."""
+        """Build the measurement noise models, and the model's in a manoeuvre, from ``config``."""
         m = self.config.model
         self.noise_models = {name: sensor.config(self.config).noise()
                              for name, sensor in AIDING.items()}
@@ -326,7 +323,11 @@ class Fusion(Timeline):
         return strapdown.less_biases(values, nominal.b_g.tolist() + nominal.b_a.tolist())
 
     def _inflated(self, t):
-        return self.config.model.switching and self.noise_level.inflated(t)
+        if not self.config.model.switching:
+            return False
+        x, y, z, w = self.nominal.nav.q_n_b
+        self.noise_level.pitch(t, math.asin(max(-1.0, min(1.0, 2.0 * (w * y - x * z)))))
+        return self.noise_level.inflated(t)
 
     def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False, bridged=False):
         """One IMU step of the nominal state; the covariance when a period is full.
@@ -404,18 +405,24 @@ class Fusion(Timeline):
         self._measure(source, sample)
 
     def actuators(self, sample):
-        """Actuator positions (``ActuatorSample``); the rudder drives Algorithm 1."""
+        """Actuator positions (``ActuatorSample``); its ``rudder`` and ``shaft``: Algorithm 1.
+
+        They are the effective rudder and shaft speed (``vehicle.effective_rudder``,
+        ``effective_shaft``).
+        """
         stats = self.stats['actuators']
         stats.received += 1
-        rudder = sample.values.get('rudder')
+        rudder, shaft = sample.values.get('rudder'), sample.values.get('shaft')
         if rudder is None:
             stats.notes['no_rudder'] = stats.notes.get('no_rudder', 0) + 1
             return
-        if self.noise_level.rudder(sample.t, rudder):
+        took_rudder = self.noise_level.rudder(sample.t, rudder)
+        if (shaft is None or self.noise_level.shaft(sample.t, shaft)) and took_rudder:
             stats.accept()
             stats.last_stamp = sample.t
         else:
-            stats.reject('invalid', 'a non-finite rudder or a stamp before the previous')
+            stats.reject('invalid', 'a non-finite rudder or shaft speed, or a stamp before the '
+                                    'previous')
 
     def _model(self, name, nominal, sample):
         """Return the ``aiding.Measurement`` of ``sample`` at ``nominal`` (``core.sensors``)."""

@@ -16,6 +16,7 @@ import numpy as np
 from model_aided_nav.core import aiding, eskf
 from model_aided_nav.core.config import param
 from model_aided_nav.core.mounting import Mounting
+from model_aided_nav.core.noise_level import NoiseLevel
 
 DEG = math.pi / 180.0
 UG = 9.80665e-6  # µg in m/s²
@@ -170,8 +171,8 @@ class HeadingAiding:
 
 MODEL_SIGMA_M_S = (0.02, 0.02, 0.1)
 INFLATED_MODEL_SIGMA_M_S = (0.1, 0.1, 0.1)
-"""Markov σ of the model error (m/s, body), out of and in a turn, for a vehicle file without
-identification."""
+"""Markov σ of the model error (m/s, body), out of and in a manoeuvre, for a vehicle file
+without identification."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -226,17 +227,24 @@ class ModelAiding:
     floor_m_s: tuple[float, float, float] = param((0.0, 0.0, 0.0), unit='m/s', lo=0.0,
                                                   live=True, doc='least ξ with max')
     gate: Gate = param(Gate())
-    switching: bool = param(True, doc='noise-level switching on rudder (Algorithm 1)')
-    rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0)
-    settle_s: float = param(30.0, unit='s', lo=0.0, doc='inflated this long after a turn')
+    switching: bool = param(True, doc='noise-level switching in manoeuvres (Algorithm 1)')
+    rudder_threshold_deg: float = param(5.0, unit='deg', lo=0.0,
+                                        doc='a rudder beyond it is a manoeuvre (a turn)')
+    shaft_step_fraction: Optional[float] = param(
+        0.05, lo=0.0, doc='a change of the effective shaft speed beyond this fraction of the '
+        'speed held before is a manoeuvre (a speed step); null: not looked at')
+    pitch_threshold_deg: Optional[float] = param(
+        5.0, unit='deg', lo=0.0, doc='a pitch beyond it is a manoeuvre (a depth change); '
+        "above the vehicle's trim; null: not looked at")
+    settle_s: float = param(30.0, unit='s', lo=0.0, doc='inflated this long after a manoeuvre')
     inflated_model_sigma_m_s: Optional[Axes] = param(
         None, unit='m/s', lo=0.0, per_axis=True,
-        doc="Markov σ of Δv_wb^b in a turn; default: the vehicle file's identified error in "
-        'turns (model.turn_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write')
+        doc="Markov σ of Δv_wb^b in a manoeuvre; default: the vehicle file's identified error "
+        'there (model.manoeuvre_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write')
     inflated_model_tau_s: tuple[float, float, float] = param(
-        (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a turn')
+        (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a manoeuvre')
     inflated_sigma_m_s: tuple[float, float, float] = param(
-        (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a turn')
+        (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a manoeuvre')
 
     def inflated_model_sigma(self):
         """``inflated_model_sigma_m_s``, or ``INFLATED_MODEL_SIGMA_M_S`` where nothing set it."""
@@ -244,8 +252,14 @@ class ModelAiding:
             self.inflated_model_sigma_m_s
 
     def noise(self):
-        """Return the ``aiding.Noise`` ξ of the water velocities (m/s), out of a turn."""
+        """Return the ``aiding.Noise`` ξ of the water velocities (m/s), out of a manoeuvre."""
         return aiding.Noise(self.sigma_m_s, self.covariance, self.floor_m_s)
+
+    def noise_level(self):
+        """Return a fresh ``NoiseLevel`` with these thresholds (Algorithm 1's state)."""
+        pitch = self.pitch_threshold_deg
+        return NoiseLevel(math.radians(self.rudder_threshold_deg), self.settle_s,
+                          self.shaft_step_fraction, None if pitch is None else math.radians(pitch))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -283,7 +297,7 @@ class FusionConfig:
         'and costlier)')
 
     def process_noise(self, inflated=False, bridged=False):
-        """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a turn.
+        """Return the ``eskf.ProcessNoise`` of this configuration (SI), nominal or in a manoeuvre.
 
         ``bridged``: over the steps that bridge an IMU gap, holding the last sample, the
         motion it misses adds the ``imu.gap_*`` random walks to the IMU's own noise.

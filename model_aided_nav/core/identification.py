@@ -40,6 +40,7 @@ import math
 import numpy as np
 
 from model_aided_nav.core.fusion_config import ModelAiding
+from model_aided_nav.core.noise_level import manoeuvring
 from model_aided_nav.core.vehicle import (Inputs, KineticModel, Propeller, SURGE, SWAY,
                                           TRANSLATION, YAW)
 
@@ -504,27 +505,33 @@ def propeller_gain(series):
 
 def propeller_prediction(k_p, series):
     """Eq. (15) over a series' samples (N,)."""
-    total = np.sum(series.shafts * np.abs(series.shafts), axis=1)
-    return np.sign(total) * k_p * np.sqrt(np.abs(total))
+    return k_p * effective_shafts(series.shafts)
 
 
-def turning(rudder, dt, threshold_rad, settle_s):
-    """Mark the samples Algorithm 1 calls a turn (``core.noise_level.NoiseLevel`` on arrays).
+def effective_shafts(shafts):
+    """``vehicle.effective_shaft`` over (N, P) shaft speeds: (N,) rad/s."""
+    total = np.sum(shafts * np.abs(shafts), axis=1)
+    return np.sign(total) * np.sqrt(np.abs(total))
 
-    True where the rudder is beyond the threshold, or was less than ``settle_s`` before.
+
+def manoeuvres(series, algorithm_1):
+    """Mark the samples of a series Algorithm 1 calls a manoeuvre (``noise_level``).
+
+    From the rudder, the effective shaft speed and the pitch, through ``algorithm_1`` (a
+    ``ModelAiding``). Invalid samples count too: the fusion sees the whole mission.
     """
-    above = np.abs(rudder) > threshold_rad
-    index = np.arange(len(rudder))
-    last = np.maximum.accumulate(np.where(above, index, -1))
-    return (last >= 0) & ((index - last) * dt < settle_s)
+    return manoeuvring(algorithm_1.noise_level(), series.t, series.rudder,
+                       effective_shafts(series.shafts), series.pitch)
 
 
 def validate(params, series, segment_s=20.0, algorithm_1=None):
     """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
 
-    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, and their RMS in
-    the turns Algorithm 1 inflates the model's noise for (``algorithm_1``: the fusion's
-    ``ModelAiding``, its defaults if None; None without a turn), the yaw rate's MAE (rad/s)
+    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, their RMS in the
+    manoeuvres Algorithm 1 inflates the model's noise for (``algorithm_1``: the fusion's
+    ``ModelAiding``, its defaults if None; None without one) and out of them, in steady
+    flight (None without any), the share of the samples in manoeuvres and in turns (the rudder's
+    alone), the yaw rate's MAE (rad/s)
     when the yaw row is also integrated open loop over ``segment_s`` windows (REMUS-like hulls
     are directionally unstable, so open-loop yaw is only meaningful over short spans), the
     propeller model's surge MAE when ``params.model.propeller_gain`` is set, and the count.
@@ -532,14 +539,16 @@ def validate(params, series, segment_s=20.0, algorithm_1=None):
     model = KineticModel(params)
     series, excluded = in_flight(series)
     a1 = ModelAiding() if algorithm_1 is None else algorithm_1
-    turn = math.radians(a1.rudder_threshold_deg), a1.settle_s
-    errors, turns = [], []
+    rudder_only = replace(a1, shaft_step_fraction=None, pitch_threshold_deg=None)
+    errors, marks, turn_marks = [], [], []
     for s in series:
+        manoeuvre, turn = manoeuvres(s, a1), manoeuvres(s, rudder_only)
         for a, b, data in whole_runs(s):
             sim = simulate(model, data, TRANSLATION)
             errors.append(np.column_stack([sim[:, :2, 0] - data.nu_r[:, :2, 0], s.w_r[a:b]]))
-            turns.append(turning(s.rudder[a:b], s.dt, *turn))
-    e, in_turn = np.concatenate(errors), np.concatenate(turns)
+            marks.append(manoeuvre[a:b])
+            turn_marks.append(turn[a:b])
+    e, manoeuvre = np.concatenate(errors), np.concatenate(marks)
     try:
         segments = batch(series, segment_s)
     except IdentificationError:  # held-out runs all shorter than a segment: no yaw window
@@ -553,8 +562,12 @@ def validate(params, series, segment_s=20.0, algorithm_1=None):
            'sway_mae_m_s': float(np.mean(np.abs(e[:, 1]))),
            'surge_rms_m_s': rms(e[:, 0]), 'sway_rms_m_s': rms(e[:, 1]),
            'heave_rms_m_s': rms(e[:, 2]),
-           'turn_share': float(np.mean(in_turn)),
-           'turn_rms_m_s': [rms(e[in_turn, i]) for i in range(3)] if in_turn.any() else None,
+           'manoeuvre_share': float(np.mean(manoeuvre)),
+           'turn_share': float(np.mean(np.concatenate(turn_marks))),
+           'manoeuvre_rms_m_s': [rms(e[manoeuvre, i]) for i in range(3)]
+           if manoeuvre.any() else None,
+           'steady_rms_m_s': [rms(e[~manoeuvre, i]) for i in range(3)]
+           if not manoeuvre.all() else None,
            'yaw_rate_mae_rad_s': None if segments is None else float(np.mean(np.abs(yaw[1:]))),
            'yaw_rate_window_s': None if segments is None else
            (segments.nu_r.shape[0] - 1) * segments.dt,

@@ -128,10 +128,11 @@ class ModelSpec:
         None, unit='m/s per rad/s', lo=0.0, doc='k_p of the propeller model (eq. 15)')
     sigma_m_s: tuple[float, float, float] = param(
         (0.05, 0.05, 0.05), unit='m/s', lo=0.0,
-        doc='1σ error of the model output u_r, v_r, w_r = 0 (identify: validation error)')
-    turn_sigma_m_s: Optional[tuple[float, float, float]] = param(
-        None, unit='m/s', lo=0.0, doc='1σ error of the model output in the turns Algorithm 1 '
-        'inflates its noise for (identify: validation error there)')
+        doc='1σ error of the model output u_r, v_r, w_r = 0 in steady flight, out of '
+        "Algorithm 1's manoeuvres (identify: validation error there)")
+    manoeuvre_sigma_m_s: Optional[tuple[float, float, float]] = param(
+        None, unit='m/s', lo=0.0, doc='1σ error of the model output in the manoeuvres '
+        'Algorithm 1 inflates its noise for (identify: validation error there)')
     propeller_range_rad_s: Optional[tuple[float, float]] = param(
         None, unit='rad/s', doc='shaft speeds the model was identified over')
     rudder_range_rad: Optional[tuple[float, float]] = param(
@@ -488,7 +489,22 @@ def effective_rudder(spec, values):
     return sum(gain * values[a] for a, gain in spec.rudder.items())
 
 
+def effective_shaft(spec, values):
+    """Return the shaft speed ``sign · sqrt(Σ n|n|)`` of ``spec.propellers`` (None if one lacks).
+
+    In rad/s: the speed of a single propeller giving their thrust, for Algorithm 1.
+    """
+    if any(a not in values for a in spec.propellers):
+        return None
+    return signed_root(values[a] for a in spec.propellers)
+
+
+def signed_root(shaft_speeds):
+    """``sign · sqrt(Σ n|n|)`` of shaft speeds (rad/s)."""
+    total = sum(n * abs(n) for n in shaft_speeds)
+    return math.copysign(math.sqrt(abs(total)), total)
+
+
 def propeller_surge(k_p, shaft_speeds):
     """DL paper eq. (15): ``û = k_p sqrt(Σ n|n|)``, negative when the sum is (astern)."""
-    total = sum(n * abs(n) for n in shaft_speeds)
-    return math.copysign(k_p * math.sqrt(abs(total)), total)
+    return k_p * signed_root(shaft_speeds)

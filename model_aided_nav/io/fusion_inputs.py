@@ -15,7 +15,7 @@ import msg_adapters as ad
 from model_aided_nav.core.initialization import Initializer
 from model_aided_nav.core.sensors import AIDING
 from model_aided_nav.core.types import ActuatorSample
-from model_aided_nav.core.vehicle import effective_rudder
+from model_aided_nav.core.vehicle import effective_rudder, effective_shaft
 from model_aided_nav.io.vehicle_model import joint_map, vehicle_of
 
 
@@ -114,12 +114,14 @@ class Ingest:
                       else getattr(fusion, name) for name in INPUTS}
 
     def actuators(self, msg):
-        """Actuators through the vehicle's joint map, with the effective rudder (Algorithm 1)."""
+        """Actuators through the joint map, with the effective rudder and shaft (Algorithm 1)."""
         sample = ad.actuators_from_joint_state(msg, self.joints)
-        rudder = effective_rudder(self.vehicle.model, sample.values)
+        spec, values = self.vehicle.model, sample.values
+        rudder, shaft = effective_rudder(spec, values), effective_shaft(spec, values)
         if rudder is None:
             return sample
-        return ActuatorSample(t=sample.t, values={**sample.values, 'rudder': rudder})
+        extra = {'rudder': rudder} if shaft is None else {'rudder': rudder, 'shaft': shaft}
+        return ActuatorSample(t=sample.t, values={**values, **extra})
 
     def handle(self, sensor, msg):
         """Convert and apply one message of ``sensor`` (a name in ``ALL_SENSORS``)."""

@@ -26,9 +26,10 @@ def fusion_config(config, vehicle=None):
     """``config.fusion`` (a ``NavConfig``'s) with what it leaves to the vehicle file filled in.
 
     Unset, the model error's Markov σ (``fusion.colored.model_sigma_m_s``) and its value in a
-    turn (``fusion.model.inflated_model_sigma_m_s``, Algorithm 1) are the errors ``identify``
-    measured on held-out data, overall and in turns (the file's ``model.sigma_m_s`` and
-    ``turn_sigma_m_s``; the model nodes publish the first as their covariance). A file identify
+    manoeuvre (``fusion.model.inflated_model_sigma_m_s``, Algorithm 1) are the errors
+    ``identify`` measured on held-out data, in steady flight and in manoeuvres (the file's
+    ``model.sigma_m_s`` and ``manoeuvre_sigma_m_s``; the model nodes publish the first as their
+    covariance). A file identify
     did not write leaves them unset (the built-in values). ``vehicle``: the file's
     ``VehicleParams`` if already loaded, else ``interfaces.vehicle`` is read.
     """
@@ -42,9 +43,9 @@ def fusion_config(config, vehicle=None):
     if colored.model_sigma_m_s is None:
         fusion = replace(fusion, colored=replace(
             colored, model_sigma_m_s=tuple(vehicle.model.sigma_m_s)))
-    if model.inflated_model_sigma_m_s is None and vehicle.model.turn_sigma_m_s is not None:
+    if model.inflated_model_sigma_m_s is None and vehicle.model.manoeuvre_sigma_m_s is not None:
         fusion = replace(fusion, model=replace(
-            model, inflated_model_sigma_m_s=tuple(vehicle.model.turn_sigma_m_s)))
+            model, inflated_model_sigma_m_s=tuple(vehicle.model.manoeuvre_sigma_m_s)))
     return fusion
 
 

@@ -1,10 +1,10 @@
 """From trial bags to a vehicle file: read, fit, validate, write (``model-aided-nav identify``).
 
 ``identify_bags`` returns the fitted ``VehicleParams`` (the prior file with fitted coefficients,
-the propeller model's ``k_p``, the model's error ``sigma_m_s`` and in turns ``turn_sigma_m_s``,
-and the actuator ranges it was identified over in its ``model`` section, and an
-``identification`` summary) and the full report. ``write_vehicle`` writes it as YAML;
-``load_vehicle`` reads it back.
+the propeller model's ``k_p``, the model's error in steady flight ``sigma_m_s`` and in
+Algorithm 1's manoeuvres ``manoeuvre_sigma_m_s``, and the actuator ranges it was identified
+over in its ``model`` section, and an ``identification`` summary) and the full report.
+``write_vehicle`` writes it as YAML; ``load_vehicle`` reads it back.
 """
 
 from dataclasses import replace
@@ -126,21 +126,28 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     validation['held_out'] = how
     report['warnings'] += split_warning
     k_p = params.model.propeller_gain
-    sigma = (validation['surge_rms_m_s'], validation['sway_rms_m_s'],
-             validation['heave_rms_m_s'])
-    turn_sigma = validation['turn_rms_m_s']
-    validation['turn_in_sample'] = False
-    if turn_sigma is None and not validation['in_sample']:
+    # The model's error in steady flight is what the filter weighs it with; in Algorithm 1's
+    # manoeuvres (turns, speed steps, depth changes), what it inflates to. On REMUS's
+    # speed_steps the two are 0.8 and 8 mm/s in surge: one figure for both would be 2.9.
+    sigma = validation['steady_rms_m_s'] or (validation['surge_rms_m_s'],
+                                             validation['sway_rms_m_s'],
+                                             validation['heave_rms_m_s'])
+    manoeuvre_sigma = validation['manoeuvre_rms_m_s']
+    validation['manoeuvre_in_sample'] = False
+    if not validation['turn_share'] and not validation['in_sample']:
         # Held-out blocks that miss every turn (a trial whose turns recur with its blocks'
-        # period): the shipped model's error in the turns of all the fit data, said so.
-        turn_sigma = ident.validate(params, everything, segment_s, algorithm_1)['turn_rms_m_s']
-        if turn_sigma is not None:
-            validation.update(turn_rms_m_s=turn_sigma, turn_in_sample=True)
+        # period) would leave the sway error of turns out: the shipped model's error in the
+        # manoeuvres of all the fit data, said so.
+        manoeuvre_sigma = ident.validate(params, everything, segment_s,
+                                         algorithm_1)['manoeuvre_rms_m_s']
+        if manoeuvre_sigma is not None:
+            validation.update(manoeuvre_rms_m_s=manoeuvre_sigma, manoeuvre_in_sample=True)
             report['warnings'].append(
-                'the held-out data hold no turn: the error in turns (Algorithm 1) is measured '
-                'in sample, on the fit data')
-    params = replace(params, model=replace(params.model, sigma_m_s=sigma, turn_sigma_m_s=None
-                                           if turn_sigma is None else tuple(turn_sigma)))
+                'the held-out data hold no turn: the error in manoeuvres (Algorithm 1) is '
+                'measured in sample, on the fit data')
+    params = replace(params, model=replace(
+        params.model, sigma_m_s=tuple(sigma),
+        manoeuvre_sigma_m_s=None if manoeuvre_sigma is None else tuple(manoeuvre_sigma)))
     report.update({'propeller_model': {'k_p': k_p, 'std_error': k_p_se},
                    'validation': validation, 'data': data + data_val,
                    'prior': prior.name,

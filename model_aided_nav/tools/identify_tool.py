@@ -105,11 +105,14 @@ def print_summary(out, report):
            'open-loop windows)')
     print(f'  validation ({v["held_out"]}): surge MAE {v["surge_mae_m_s"]:.4f} m/s, sway MAE '
           f'{v["sway_mae_m_s"]:.4f} m/s, {yaw}')
-    if v['turn_rms_m_s'] is not None:
-        where = ('the fit data: none held out' if v.get('turn_in_sample') else
-                 f'{100 * v["turn_share"]:.0f} % of it')
-        print(f'  in turns ({where}): surge / sway / heave RMS '
-              + ' / '.join(f'{x:.4f}' for x in v['turn_rms_m_s']) + ' m/s (Algorithm 1)')
+    if v['steady_rms_m_s'] is not None:
+        print('  in steady flight: surge / sway / heave RMS '
+              + ' / '.join(f'{x:.4f}' for x in v['steady_rms_m_s']) + ' m/s')
+    if v['manoeuvre_rms_m_s'] is not None:
+        where = ('the fit data: none held out' if v.get('manoeuvre_in_sample') else
+                 f'{100 * v["manoeuvre_share"]:.0f} % of it')
+        print(f'  in manoeuvres ({where}): surge / sway / heave RMS '
+              + ' / '.join(f'{x:.4f}' for x in v['manoeuvre_rms_m_s']) + ' m/s (Algorithm 1)')
     if 'propeller_model_surge_mae_m_s' in v:
         print(f'  propeller model alone: surge MAE {v["propeller_model_surge_mae_m_s"]:.4f} m/s')
     for warning in report['warnings']:

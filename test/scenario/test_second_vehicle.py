@@ -63,8 +63,8 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
         lo, hi = p['bounds']
         assert lo <= p['value'] <= hi, name
     v = fitted['validation']
-    assert not v['in_sample'] and v['turn_rms_m_s'] is not None
-    assert load_vehicle(vehicle).model.turn_sigma_m_s == tuple(v['turn_rms_m_s'])
+    assert not v['in_sample'] and v['manoeuvre_rms_m_s'] is not None
+    assert load_vehicle(vehicle).model.manoeuvre_sigma_m_s == tuple(v['manoeuvre_rms_m_s'])
     config = tmp_path / 'nav.yaml'
     config.write_text(yaml.safe_dump({'interfaces': {'vehicle': str(vehicle)},
                                       **site(scenario.current)}))
@@ -75,8 +75,9 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
     outage = report(out, extra_windows=[('outage', FIXES_S, FIXES_S + OUTAGE_S)])[
         'windows']['outage']
     print(f"\nLAUV, identified (held-out surge / sway MAE {1000 * v['surge_mae_m_s']:.1f} / "
-          f"{1000 * v['sway_mae_m_s']:.1f} mm/s, in turns RMS "
-          f"{1000 * v['turn_rms_m_s'][0]:.1f} / {1000 * v['turn_rms_m_s'][1]:.1f} mm/s): "
+          f"{1000 * v['sway_mae_m_s']:.1f} mm/s, RMS steady / in manoeuvres "
+          f"{1000 * v['steady_rms_m_s'][0]:.1f} / {1000 * v['manoeuvre_rms_m_s'][0]:.1f} mm/s "
+          "surge): "
           f"30-min fix outage without DVL, max {outage['max_m']:.2f} m over "
           f"{outage['distance_m']:.0f} m, NEES per dof {outage['nees_per_dof']:.2f}, "
           f"{100 * outage['within_1sigma_ellipse']:.0f} % inside the 1σ ellipse")

@@ -133,7 +133,7 @@ def test_the_model_errors_are_the_vehicle_files_identified_ones_unless_the_confi
 
     vehicle = to_mapping(load_vehicle(find('config/vehicles', 'remus100')))
     vehicle['model']['sigma_m_s'] = [0.003, 0.0003, 0.07]
-    vehicle['model']['turn_sigma_m_s'] = [0.004, 0.002, 0.08]
+    vehicle['model']['manoeuvre_sigma_m_s'] = [0.004, 0.002, 0.08]
     (tmp_path / 'plain.yaml').write_text(yaml.safe_dump(vehicle))  # not identified
     vehicle['identification'] = {'validation': {'held_out': '25 % of the fit bags'}}
     (tmp_path / 'identified.yaml').write_text(yaml.safe_dump(vehicle))

@@ -213,6 +213,41 @@ def test_rudder_inflates_the_model_error_for_the_turn_and_the_settle_time():
     assert fusion.stats['actuators'].applied == 600
 
 
+def test_a_speed_step_and_pitched_flight_are_manoeuvres_too():
+    """Algorithm 1 beyond the rudder: speed steps and pitched flight.
+
+    A shaft-speed step over 5 % starts the inflated noise and its settle time, one of 3 % does
+    not; a pitch beyond 5 deg is a manoeuvre while it lasts.
+    """
+    from model_aided_nav.core.fusion_config import ModelAiding
+    from model_aided_nav.core.types import ActuatorSample
+    fusion = started()
+    levels = {}
+    for k in range(1, 4501):
+        t = 0.01 * k
+        if k % 10 == 0:
+            shaft = 100.0 if t < 5.0 else 103.0 if t < 10.0 else 110.0
+            fusion.actuators(ActuatorSample(t=t, values={'rudder': 0.0, 'shaft': shaft}))
+        fusion.imu(level_imu(t))
+        levels[k] = fusion.history[-1].inflated
+    assert not levels[990]  # 3 % above the speed held
+    assert levels[1000] and levels[3990] and not levels[4010]  # 10 %: 30 s from 10 s
+    assert fusion.stats['actuators'].applied == 450
+
+    def pitched(deg, config=None):
+        fusion = Fusion(config or FusionConfig())
+        fusion.initialize(0.0, strapdown.NavState.from_arrays(
+            LAT, 0.2, -30.0, [1.5, 0.0, 0.0], frames.euler_to_quat(0.0, math.radians(deg), 0.0)))
+        g, theta = 9.82, math.radians(deg)
+        for k in range(1, 101):
+            fusion.imu(ImuSample(t=0.01 * k, omega_ib_b=np.zeros(3),
+                                 f_ib_b=np.array([g * math.sin(theta), 0.0,
+                                                  -g * math.cos(theta)])))
+        return fusion.history[-1].inflated
+    assert pitched(10.0) and pitched(-10.0) and not pitched(3.0)
+    assert not pitched(10.0, FusionConfig(model=ModelAiding(pitch_threshold_deg=None)))
+
+
 @pytest.mark.parametrize('delayed', ['replay', 'transport'])
 def test_late_measurements_use_the_noise_level_each_step_had(delayed):
     """Late measurements across the turn's start and end: the result on time.

@@ -16,13 +16,18 @@ REMUS = load_vehicle(find('config/vehicles', 'remus100'))
 SPEED_STEPS_3MIN = Path(__file__).resolve().parents[2] / 'bags' / 'speed_steps_3min'
 
 
-def generated(params, seconds=900.0, dt=0.1, turns=True, seed=0):
-    """Fly the 3-DOF model open loop through speed steps (and rudder steps) into a Series."""
+def generated(params, seconds=900.0, dt=0.1, turns=True, seed=0, hold_s=30.0, speeds=None):
+    """Fly the 3-DOF model open loop through speed steps (and rudder steps) into a Series.
+
+    The shaft speed is held ``hold_s`` between steps: random, or ``speeds`` (rad/s) in turn.
+    """
     rng = np.random.default_rng(seed)
     model = KineticModel(params)
     n = int(seconds / dt)
     t = dt * np.arange(n + 1)
-    shaft = np.repeat(rng.uniform(80.0, 160.0, n // 300 + 1), 300)[:n + 1]
+    hold = int(round(hold_s / dt))
+    levels = rng.uniform(80.0, 160.0, n // hold + 1) if speeds is None else speeds
+    shaft = np.repeat(levels, hold)[:n + 1]
     rudder = (np.repeat(rng.uniform(-0.15, 0.15, n // 100 + 1), 100)[:n + 1] if turns
               else np.zeros(n + 1))
     nu = np.zeros((n + 1, 3))
@@ -205,7 +210,7 @@ def test_the_shipped_model_is_refitted_on_the_whole_trial_after_the_held_out_che
 
     from model_aided_nav.offline import identify as offline, trials
 
-    data = generated(REMUS, seconds=600.0)
+    data = generated(REMUS, seconds=600.0, turns=False, hold_s=120.0)  # steady flight too
     monkeypatch.setattr(trials, 'read_trial', lambda bags, prior, refs, config: (
         [(bags[0], SimpleNamespace(rejected_actuators=0), 'truth')], []))
     monkeypatch.setattr(trials, 'to_series', lambda streams, path, dt: data)
@@ -225,29 +230,39 @@ def test_the_shipped_model_is_refitted_on_the_whole_trial_after_the_held_out_che
     assert params.hydrodynamics['X_uu'] == -3.0  # the refit is what ships
     assert 'refitted on all of it' in report['validation']['held_out']
     assert not report['validation']['in_sample']
-    assert params.model.sigma_m_s[0] == report['validation']['surge_rms_m_s']
-    assert params.model.turn_sigma_m_s == tuple(report['validation']['turn_rms_m_s'])
+    v = report['validation']  # weighed with its error in steady flight, inflated to the other
+    assert params.model.sigma_m_s == tuple(v['steady_rms_m_s'])
+    assert params.model.manoeuvre_sigma_m_s == tuple(v['manoeuvre_rms_m_s'])
 
 
-def test_the_turns_validation_scores_are_the_ones_algorithm_1_inflates_the_noise_for():
-    from model_aided_nav.core.noise_level import NoiseLevel
+def test_the_validation_splits_the_error_where_algorithm_1_inflates_the_noise():
+    """Turns, speed steps and pitched flight are manoeuvres; the error is scored in and out."""
+    from model_aided_nav.core.fusion_config import ModelAiding
 
-    rng = np.random.default_rng(4)
-    dt = 0.1
-    rudder = np.repeat(rng.uniform(-0.2, 0.2, 60), rng.integers(5, 600, 60))
-    level = NoiseLevel(math.radians(5.0), 30.0)
-    expected = []
-    for k, angle in enumerate(rudder):
-        level.rudder(k * dt, angle)
-        expected.append(level.inflated(k * dt))
-    mask = ident.turning(rudder, dt, math.radians(5.0), 30.0)
-    assert 0.2 < mask.mean() < 0.95 and np.array_equal(mask, expected)
-    wrong = perturbed(REMUS, 1.3)
-    v = ident.validate(wrong, [generated(REMUS, seconds=300.0)])
-    surge, sway, heave = v['turn_rms_m_s']
-    assert v['turn_share'] > 0.3 and surge > 0.0 and sway > 0.0 and heave == 0.0
-    straight = ident.validate(wrong, [generated(REMUS, seconds=300.0, turns=False)])
-    assert straight['turn_share'] == 0.0 and straight['turn_rms_m_s'] is None
+    a1 = ModelAiding()
+    # Wrong in its added mass only: right in steady flight, wrong in the transients.
+    slow = ident.with_values(REMUS, {'X_udot': 20.0 * ident.value_of(REMUS, 'X_udot')})
+    # Steps at 120 s (+30 %) and 360 s (-21 %); the -2 % at 240 s is not one.
+    steps = generated(REMUS, seconds=480.0, turns=False, hold_s=120.0,
+                      speeds=[100.0, 130.0, 127.0, 100.0, 100.0])
+    marked = ident.manoeuvres(steps, a1)
+    after = ((steps.t >= 120.0) & (steps.t < 150.0)) | ((steps.t >= 360.0) & (steps.t < 390.0))
+    np.testing.assert_array_equal(marked, after)
+    v = ident.validate(slow, [steps])
+    assert v['manoeuvre_share'] == pytest.approx(marked.mean())
+    assert v['steady_rms_m_s'][0] < 0.2 * v['manoeuvre_rms_m_s'][0]  # the transient's error
+    assert v['manoeuvre_rms_m_s'][2] == 0.0  # the reference heave is 0
+    pitched = replace(steps, pitch=np.full_like(steps.pitch, math.radians(8.0)))
+    assert ident.manoeuvres(pitched, a1).all()
+    assert ident.validate(slow, [pitched])['steady_rms_m_s'] is None
+    # Off: a constant shaft, level, the rudder within 5 deg is steady flight all through.
+    level = replace(steps, shafts=np.full_like(steps.shafts, 120.0))
+    assert not ident.manoeuvres(level, a1).any()
+    assert ident.validate(slow, [level])['manoeuvre_rms_m_s'] is None
+    turns = generated(REMUS, seconds=300.0, hold_s=1e4)  # rudder steps at one shaft speed
+    v = ident.validate(perturbed(REMUS, 1.3), [turns])
+    surge, sway, heave = v['manoeuvre_rms_m_s']
+    assert v['manoeuvre_share'] > 0.3 and surge > 0.0 and sway > 0.0 and heave == 0.0
 
 
 @pytest.mark.parametrize('free', [(True, False, False), (False, True, False),
