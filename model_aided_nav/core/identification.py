@@ -527,14 +527,14 @@ def manoeuvres(series, algorithm_1):
 def validate(params, series, segment_s=20.0, algorithm_1=None):
     """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
 
-    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs, their RMS in the
+    Returns a dict: surge / sway / heave MAE and RMS (m/s) over whole runs; their RMS in the
     manoeuvres Algorithm 1 inflates the model's noise for (``algorithm_1``: the fusion's
-    ``ModelAiding``, its defaults if None; None without one) and out of them, in steady
-    flight (None without any), the share of the samples in manoeuvres and in turns (the rudder's
-    alone), the yaw rate's MAE (rad/s)
-    when the yaw row is also integrated open loop over ``segment_s`` windows (REMUS-like hulls
-    are directionally unstable, so open-loop yaw is only meaningful over short spans), the
-    propeller model's surge MAE when ``params.model.propeller_gain`` is set, and the count.
+    ``ModelAiding``, its defaults if None; None without one) and out of them, in steady flight
+    (None without any); the share of the samples in manoeuvres and in turns (the rudder's
+    alone); the yaw rate's MAE (rad/s) when the yaw row is also integrated open loop over
+    ``segment_s`` windows (REMUS-like hulls are directionally unstable, so open-loop yaw is
+    only meaningful over short spans); the propeller model's surge MAE when
+    ``params.model.propeller_gain`` is set; and the count.
     """
     model = KineticModel(params)
     series, excluded = in_flight(series)

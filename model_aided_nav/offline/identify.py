@@ -128,7 +128,7 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     k_p = params.model.propeller_gain
     # The model's error in steady flight is what the filter weighs it with; in Algorithm 1's
     # manoeuvres (turns, speed steps, depth changes), what it inflates to. On REMUS's
-    # speed_steps the two are 0.8 and 8 mm/s in surge: one figure for both would be 2.9.
+    # speed_steps, held out, the two are 0.3 and 4.9 mm/s in surge; one figure for both, 2.9.
     sigma = validation['steady_rms_m_s'] or (validation['surge_rms_m_s'],
                                              validation['sway_rms_m_s'],
                                              validation['heave_rms_m_s'])

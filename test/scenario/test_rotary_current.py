@@ -6,14 +6,17 @@ turning 60°/h, and 25 min without bottom lock on the second leg. The filter run
 IMU's own noise figures, once with the default random-walk current and once told the site as
 a tidal atlas would: a steady stream (a random walk over 6000 h) and a rotary tide, the trend
 with σ ``A ω/√2`` per component turning at the tide's ω, kept for a day. The vehicle file is
-the shipped one, its model errors the hand-set 0.02 m/s. Measured: max error in the loss
-92.2 m with the random walk, 48.8 m with the site (2.0 % of the 2.4 km; 16.7 m, 0.70 %, with
-REMUS identified from ``speed_steps``; issue 26's 0.5 % is not reached), NEES per dof 1.88 and
-0.61, current RMS error 4.8 and 2.7 cm/s. Run with ``-s`` to see the numbers.
+REMUS identified from the session's 30-min ``speed_steps`` (its model errors in steady flight
+and in manoeuvres, the dive among them). Measured: max error in the loss 78.7 m with the
+random walk, 16.1 m with the site (0.67 % of the 2.4 km; issue 26's 0.5 % is not reached),
+NEES per dof 4.12 and 1.07, current RMS error 3.5 and 1.8 cm/s. With the shipped file (model
+errors hand-set to 0.02 m/s, 0.1 in manoeuvres) the site gave 42.9 m, NEES 0.27: its 0.1 m/s
+through the dive leaves the heading loose. Run with ``-s`` to see the numbers.
 """
 
 import math
 
+from identified import FIT_S
 import numpy as np
 import yaml
 
@@ -43,6 +46,9 @@ def no_bottom_lock(bag):
 
 def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, tmp_path):
     bag, scenario, _ = simulated('tactical_transit', LENGTH_S)
+    trial, _, _ = simulated('speed_steps', duration_s=FIT_S)  # shared with identification's
+    vehicle = tmp_path / 'remus.yaml'
+    assert main(['identify', str(trial), '--out', str(vehicle)]) == 0
     loss = no_bottom_lock(bag)
     assert 24.0 <= (loss[1] - loss[0]) / 60.0 <= 26.0
     turn = scenario.current.rotation_deg_h
@@ -55,7 +61,8 @@ def test_the_current_trend_carries_a_rotary_tide_through_a_dvl_loss(simulated, t
     results = {}
     for name, colored in (('random walk', {}), ('rotary tide', site)):
         config = tmp_path / f'{name}.yaml'
-        config.write_text(yaml.safe_dump({'fusion': {**TACTICAL, 'colored': colored}}))
+        config.write_text(yaml.safe_dump({'interfaces': {'vehicle': str(vehicle)},
+                                          'fusion': {**TACTICAL, 'colored': colored}}))
         out = tmp_path / name.replace(' ', '_')
         assert main(['run', str(bag), '--config', str(config), '--aiding', 'both',
                      '--out', str(out)]) == 0
