@@ -1,11 +1,11 @@
 """fusion_node: the owner of the navigation estimate (``core.fusion.Fusion`` behind ROS).
 
-Subscribes the IMU, pressure, fixes, compass, actuators (the rudder drives the model-noise
-switching) and the aiding switch's velocities; publishes ``nav/odometry`` and ``nav/fix``
-(10 Hz), ``nav/current``, ``nav/imu_bias/*`` and ``diagnostics`` (1 Hz), stamped with the
-IMU time that produced them. Every callback converts
-and hands the message to the same objects ``model-aided-nav run`` uses (``Ingest``, ``Fusion``,
-``NavOutputs``). Without the aiding switch, remap its topic to the DVL:
+Subscribes the IMU, pressure, fixes, compass, actuators (rudder and shaft speed drive the
+model-noise switching) and the aiding switch's velocities; publishes ``nav/odometry`` and
+``nav/fix`` (10 Hz), ``nav/current``, ``nav/imu_bias/*`` and ``diagnostics`` (1 Hz), stamped
+with the IMU time that produced them. Every callback converts and hands the message to the
+same objects ``model-aided-nav run`` uses (``Ingest``, ``Fusion``, ``NavOutputs``). Without
+the aiding switch, remap its topic to the DVL:
 ``--ros-args -r aiding/ground_velocity:=dvl/twist``.
 """
 
