@@ -185,6 +185,10 @@ def load_vehicle(path, overrides=None):
     data = read_yaml(path) or {}
     if overrides:
         data = merge(data, overrides)
+    if isinstance(data.get('model'), dict) and 'turn_sigma_m_s' in data['model']:
+        raise ConfigError(f'{path}: model.turn_sigma_m_s: written by an older identify, whose '
+                          'model.sigma_m_s is the error over all flight; run identify again '
+                          '(model.sigma_m_s in steady flight, model.manoeuvre_sigma_m_s)')
     try:
         return from_mapping(VehicleParams, data)
     except ConfigError as err:

@@ -151,3 +151,8 @@ def test_the_model_errors_are_the_vehicle_files_identified_ones_unless_the_confi
         ((0.01, 0.01, 0.01), (0.004, 0.002, 0.08))  # what the configuration states wins
     assert model_sigma('identified.yaml', 'fusion: {model: {inflated_model_sigma_m_s: 0.2}}') \
         == ((0.003, 0.0003, 0.07), (0.2, 0.2, 0.2))
+    # A file of an older identify: its sigma_m_s meant all flight, so it is refused, not read.
+    vehicle['model']['turn_sigma_m_s'] = vehicle['model'].pop('manoeuvre_sigma_m_s')
+    (tmp_path / 'older.yaml').write_text(yaml.safe_dump(vehicle))
+    with pytest.raises(ConfigError, match=r'older.yaml: model.turn_sigma_m_s: .*identify again'):
+        model_sigma('older.yaml')
