@@ -46,6 +46,9 @@ def check(report, vehicle):
     assert v['surge_mae_m_s'] <= 0.02
     assert v['sway_mae_m_s'] <= 0.02
     assert vehicle.model.propeller_gain > 0.0
-    assert vehicle.model.sigma_m_s[0] == pytest.approx(v['surge_rms_m_s'])
+    # The filter's model errors: held out, in steady flight and in Algorithm 1's manoeuvres.
+    assert vehicle.model.sigma_m_s == pytest.approx(v['steady_rms_m_s'])
+    assert vehicle.model.manoeuvre_sigma_m_s == pytest.approx(v['manoeuvre_rms_m_s'])
+    assert v['steady_rms_m_s'][0] < v['manoeuvre_rms_m_s'][0]
     for name, p in report['parameters'].items():
         assert p['std_error'] > 0.0, name

@@ -131,4 +131,6 @@ def test_identify_stays_physical_and_validates_on_what_it_did_not_fit(foreign, t
         if p['on_bound']:
             assert not p['identified'], name
             assert any(w.startswith(f'{name}: ended on its') for w in report['warnings'])
-    assert load_vehicle(out).model.sigma_m_s[0] == pytest.approx(v['surge_rms_m_s'])
+    # Its held-out blocks hold no manoeuvre: steady flight's error is the whole held-out one.
+    assert load_vehicle(out).model.sigma_m_s == pytest.approx(v['steady_rms_m_s'])
+    assert v['steady_rms_m_s'][0] == pytest.approx(v['surge_rms_m_s'])
