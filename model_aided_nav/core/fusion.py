@@ -325,8 +325,9 @@ class Fusion(Timeline):
     def _inflated(self, t):
         if not self.config.model.switching:
             return False
-        x, y, z, w = self.nominal.nav.q_n_b
-        self.noise_level.pitch(t, math.asin(max(-1.0, min(1.0, 2.0 * (w * y - x * z)))))
+        nav = self.nominal.nav
+        sine = 2.0 * (nav.qw * nav.qy - nav.qx * nav.qz)
+        self.noise_level.pitch(t, math.asin(max(-1.0, min(1.0, sine))))
         return self.noise_level.inflated(t)
 
     def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False, bridged=False):

@@ -242,11 +242,11 @@ def test_the_validation_splits_the_error_where_algorithm_1_inflates_the_noise():
     a1 = ModelAiding()
     # Wrong in its added mass only: right in steady flight, wrong in the transients.
     slow = ident.with_values(REMUS, {'X_udot': 20.0 * ident.value_of(REMUS, 'X_udot')})
-    # Steps at 120 s (+30 %) and 360 s (-21 %); the -2 % at 240 s is not one.
-    steps = generated(REMUS, seconds=480.0, turns=False, hold_s=120.0,
+    # Steps at 60 s (+30 %) and 180 s (-21 %); the -2 % at 120 s is not one.
+    steps = generated(REMUS, seconds=240.0, turns=False, hold_s=60.0,
                       speeds=[100.0, 130.0, 127.0, 100.0, 100.0])
     marked = ident.manoeuvres(steps, a1)
-    after = ((steps.t >= 120.0) & (steps.t < 150.0)) | ((steps.t >= 360.0) & (steps.t < 390.0))
+    after = ((steps.t >= 60.0) & (steps.t < 90.0)) | ((steps.t >= 180.0) & (steps.t < 210.0))
     np.testing.assert_array_equal(marked, after)
     v = ident.validate(slow, [steps])
     assert v['manoeuvre_share'] == pytest.approx(marked.mean())
@@ -259,7 +259,7 @@ def test_the_validation_splits_the_error_where_algorithm_1_inflates_the_noise():
     level = replace(steps, shafts=np.full_like(steps.shafts, 120.0))
     assert not ident.manoeuvres(level, a1).any()
     assert ident.validate(slow, [level])['manoeuvre_rms_m_s'] is None
-    turns = generated(REMUS, seconds=300.0, hold_s=1e4)  # rudder steps at one shaft speed
+    turns = generated(REMUS, seconds=120.0, hold_s=1e4)  # rudder steps at one shaft speed
     v = ident.validate(perturbed(REMUS, 1.3), [turns])
     surge, sway, heave = v['manoeuvre_rms_m_s']
     assert v['manoeuvre_share'] > 0.3 and surge > 0.0 and sway > 0.0 and heave == 0.0
