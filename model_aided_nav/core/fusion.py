@@ -325,10 +325,12 @@ class Fusion(Timeline):
     def _inflated(self, t):
         if not self.config.model.switching:
             return False
-        nav = self.nominal.nav
-        sine = 2.0 * (nav.qw * nav.qy - nav.qx * nav.qz)
-        self.noise_level.pitch(t, math.asin(max(-1.0, min(1.0, sine))))
-        return self.noise_level.inflated(t)
+        level = self.noise_level
+        if level.pitch_threshold_rad is not None:  # the fused pitch, at every IMU step
+            nav = self.nominal.nav
+            sine = 2.0 * (nav.qw * nav.qy - nav.qx * nav.qz)
+            level.pitch(t, math.asin(max(-1.0, min(1.0, sine))))
+        return level.inflated(t)
 
     def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False, bridged=False):
         """One IMU step of the nominal state; the covariance when a period is full.

@@ -29,9 +29,9 @@ def fusion_config(config, vehicle=None):
     manoeuvre (``fusion.model.inflated_model_sigma_m_s``, Algorithm 1) are the errors
     ``identify`` measured on held-out data, in steady flight and in manoeuvres (the file's
     ``model.sigma_m_s`` and ``manoeuvre_sigma_m_s``; the model nodes publish the first as their
-    covariance). A file identify
-    did not write leaves them unset (the built-in values). ``vehicle``: the file's
-    ``VehicleParams`` if already loaded, else ``interfaces.vehicle`` is read.
+    covariance). A file identify did not write leaves them unset (the built-in values).
+    ``vehicle``: the file's ``VehicleParams`` if already loaded, else ``interfaces.vehicle`` is
+    read.
     """
     fusion = config.fusion
     colored, model = fusion.colored, fusion.model

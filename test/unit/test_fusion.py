@@ -22,10 +22,10 @@ def level_imu(t):
     return ImuSample(t=t, omega_ib_b=np.zeros(3), f_ib_b=np.array([0.0, 0.0, -9.82]))
 
 
-def started(t0=0.0, config=None):
+def started(t0=0.0, config=None, pitch_rad=0.0):
     fusion = Fusion(config or FusionConfig())
     fusion.initialize(t0, strapdown.NavState.from_arrays(
-        LAT, 0.2, -30.0, [1.5, 0.0, 0.0], frames.euler_to_quat(0.0, 0.0, 0.0)))
+        LAT, 0.2, -30.0, [1.5, 0.0, 0.0], frames.euler_to_quat(0.0, pitch_rad, 0.0)))
     return fusion
 
 
@@ -235,10 +235,8 @@ def test_a_speed_step_and_pitched_flight_are_manoeuvres_too():
     assert fusion.stats['actuators'].applied == 450
 
     def pitched(deg, config=None):
-        fusion = Fusion(config or FusionConfig())
-        fusion.initialize(0.0, strapdown.NavState.from_arrays(
-            LAT, 0.2, -30.0, [1.5, 0.0, 0.0], frames.euler_to_quat(0.0, math.radians(deg), 0.0)))
         g, theta = 9.82, math.radians(deg)
+        fusion = started(config=config, pitch_rad=theta)
         for k in range(1, 101):
             fusion.imu(ImuSample(t=0.01 * k, omega_ib_b=np.zeros(3),
                                  f_ib_b=np.array([g * math.sin(theta), 0.0,
