@@ -289,8 +289,12 @@
         inflated_model_sigma_m_s: ~
         # Markov T of Δv_wb^b in a manoeuvre [s]; range [1.0, inf]
         inflated_model_tau_s: [60.0, 60.0, 300.0]
-        # white noise ξ in a manoeuvre [m/s]; range [0.0001, inf]
+        # white noise ξ in a manoeuvre, scaling the model's covariance by its ratio to sigma_m_s
+        # [m/s]; range [0.0001, inf]
         inflated_sigma_m_s: [0.06, 0.06, 0.1]
+        # least white noise ξ in a manoeuvre; 0: the scaled covariance alone [m/s]; range [0.0,
+        # inf]
+        inflated_floor_m_s: [0.0, 0.0, 0.0]
       colored:
         # Markov σ of the model's output error; default: the vehicle file's identified error
         # (model.sigma_m_s, identify's held-out RMS), or 0.02, 0.02, 0.1 for a file identify did

@@ -126,6 +126,7 @@ class Fusion(Timeline):
         self.noise_models = {name: sensor.config(self.config).noise()
                              for name, sensor in AIDING.items()}
         self._white_scale = np.asarray(m.inflated_sigma_m_s) / np.asarray(m.sigma_m_s)
+        self._white_floor = np.square(m.inflated_floor_m_s)
 
     def reconfigure(self, config):
         """Take a config whose live fields changed (gates, measurement noise: ``param(live=)``).
@@ -506,7 +507,8 @@ class Fusion(Timeline):
                 stats.notes['unusable'] = stats.notes.get('unusable', 0) + 1
             return None
         if step is not None and step.inflated and AIDING[name].water:  # Algorithm 1
-            m = m._replace(R=m.R * np.outer(self._white_scale, self._white_scale))
+            R = m.R * np.outer(self._white_scale, self._white_scale)
+            m = m._replace(R=R + np.diag(np.maximum(self._white_floor - R.diagonal(), 0.0)))
         S, nis = eskf.innovation(P, m.y, m.H, m.R)
         threshold = self._threshold(gate, len(m.y))
         if count:

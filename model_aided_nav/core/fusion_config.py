@@ -244,7 +244,18 @@ class ModelAiding:
     inflated_model_tau_s: tuple[float, float, float] = param(
         (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a manoeuvre')
     inflated_sigma_m_s: tuple[float, float, float] = param(
-        (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a manoeuvre')
+        (0.06, 0.06, 0.1), unit='m/s', lo=1e-4, doc='white noise ξ in a manoeuvre, scaling '
+        "the model's covariance by its ratio to sigma_m_s")
+    # The model nodes publish the identified steady-flight error, a fraction of a mm/s on a
+    # simulated REMUS: scaled by 2 in a manoeuvre it is an eighth of the error there (4.9 mm/s),
+    # which the Markov state holds. A floor of that error, or the error shared evenly between
+    # floor and state, gated fewer model samples and shortened fix outages on two vehicles, but
+    # left the filter conservative (NEES per dof in its band in 14 and 18 of 24 outages, against
+    # 21) or, shared, overconfident through a tactical DVL loss (NEES 2.80 against 1.05;
+    # docs/experiments.md). So it is off unless set.
+    inflated_floor_m_s: Axes = param(
+        (0.0, 0.0, 0.0), unit='m/s', lo=0.0, per_axis=True,
+        doc='least white noise ξ in a manoeuvre; 0: the scaled covariance alone')
 
     def inflated_model_sigma(self):
         """``inflated_model_sigma_m_s``, or ``INFLATED_MODEL_SIGMA_M_S`` where nothing set it."""

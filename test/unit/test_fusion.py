@@ -246,6 +246,39 @@ def test_a_speed_step_and_pitched_flight_are_manoeuvres_too():
     assert not pitched(10.0, FusionConfig(model=ModelAiding(pitch_threshold_deg=None)))
 
 
+def test_in_a_manoeuvre_the_model_noise_is_no_less_than_the_floor():
+    """``inflated_floor_m_s``: a manoeuvre's white noise ξ is at least the model's error there.
+
+    A model node publishes its steady-flight error (0.1 mm/s here); doubled in a turn it would
+    gate out a 3 cm/s sway error the turn makes. With a 5 cm/s floor it is taken in the turn
+    (NIS (3/5)², the state being known far better), and still gated out of it.
+    """
+    from model_aided_nav.core.fusion_config import ColoredStates, InitialSigma, ModelAiding
+    from model_aided_nav.core.types import ActuatorSample
+    tight = (1e-4,) * 3
+
+    def model_sample(floor, rudder_deg):
+        fusion = started(config=FusionConfig(
+            initial=InitialSigma(velocity_m_s=1e-4, tilt_deg=1e-3, heading_deg=1e-3),
+            colored=ColoredStates(model_sigma_m_s=tight, current_sigma_m_s=tight),
+            model=ModelAiding(inflated_model_sigma_m_s=tight, inflated_floor_m_s=floor)))
+        for k in range(1, 201):
+            if k % 10 == 0:
+                fusion.actuators(ActuatorSample(t=0.01 * k, values={
+                    'rudder': math.radians(rudder_deg)}))
+            fusion.imu(level_imu(0.01 * k))
+        fusion.water_velocity(VelocitySample(  # level, heading north: body axes are NED's
+            t=2.0, v=fusion.nominal.nav.v_eb_n + [0.0, 0.03, 0.0], cov_v=np.eye(3) * 1e-8))
+        stats = fusion.stats['model']
+        return fusion.history[-1].inflated, stats.applied, stats.last_nis
+
+    floor = (0.05, 0.05, 0.05)
+    assert model_sample((0.0, 0.0, 0.0), 10.0)[:2] == (True, 0)  # the default: no floor
+    inflated, applied, nis = model_sample(floor, 10.0)
+    assert inflated and applied == 1 and nis == pytest.approx(0.36, rel=0.02)
+    assert model_sample(floor, 0.0)[:2] == (False, 0)
+
+
 @pytest.mark.parametrize('delayed', ['replay', 'transport'])
 def test_late_measurements_use_the_noise_level_each_step_had(delayed):
     """Late measurements across the turn's start and end: the result on time.
