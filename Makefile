@@ -33,16 +33,17 @@ surge-model: $(STAMP)
 # fixtures are built once), in the order given: the scenario files, the longest, first, and
 # the short unit files fill in after. (xdist's default reorder puts the files with most tests
 # first, so the scenario files, of a few long tests each, started last.) The tests over DDS
-# run after them, three tests at a time (not file by file: three of the longest are in one
+# run after them, four tests at a time (not file by file: three of the longest are in one
 # file, and no module fixture there is costly): they replay at real time, mostly waiting
-# (the tier takes a third of its time in CPU), and each worker's nodes are on a DDS domain of
-# their own (test/ros/conftest.py), so the replays do not mix. Beside the CPU-bound tiers a
-# replay was once late at its start, so the tiers run one after the other. Both always run.
+# (with three at a time the tier took a third of its time in CPU: four fill 1.3 of the 2
+# cores), and each worker's nodes are on a DDS domain of their own (test/ros/conftest.py), so
+# the replays do not mix. Beside the CPU-bound tiers a replay was once late at its start, so
+# the tiers run one after the other. Both always run.
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -n auto --dist loadfile --no-loadscope-reorder \
 		test/scenario test/unit; \
-	numpy=$$?; $(BIN)/python -m pytest -n 3 --dist load test/ros; dds=$$?; \
+	numpy=$$?; $(BIN)/python -m pytest -n 4 --dist load test/ros; dds=$$?; \
 	test $$numpy = 0 && test $$dds = 0
 
 lint: $(STAMP)
