@@ -337,36 +337,41 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
         # A diverging trial (an unstable parameter set) costs as much as a 10 m/s error.
         return np.nan_to_num(e, nan=10.0, posinf=10.0, neginf=-10.0).clip(-10.0, 10.0)
 
+    # The residual and its forward-difference neighbours (scipy's '2-point' with ``diff_step``)
+    # in one integration: it costs its steps' numpy calls, hardly the number of parameter sets,
+    # and scipy asks for the Jacobian at each point it accepts, right after the residual there.
     last = {}
+    inward = [False]  # the solver's: step inwards where a forward step leaves the bounds
 
-    def residual_of(theta):
-        key = theta.tobytes()
+    def evaluated(theta):
+        key = (theta.tobytes(), inward[0])
         if key not in last:
             last.clear()
-            last[key] = residuals_of(theta[None, :])[0]
+            h = DIFF_STEP * np.where(theta >= 0.0, 1.0, -1.0) * np.maximum(1.0, np.abs(theta))
+            if inward[0]:
+                h = np.where((theta + h > hi) | (theta + h < lo), -h, h)
+            h = (theta + h) - theta
+            e = residuals_of(np.vstack([theta, theta + np.diag(h)]))
+            last[key] = e[0], (e[1:] - e[0]).reshape(len(h), -1).T / h
         return last[key]
 
-    def jacobian_of(theta, inward):
-        """Forward differences as scipy's '2-point' with ``diff_step``, all in one pass."""
-        h = DIFF_STEP * np.where(theta >= 0.0, 1.0, -1.0) * np.maximum(1.0, np.abs(theta))
-        if inward:  # step inwards where the forward one would leave the bounds
-            h = np.where((theta + h > hi) | (theta + h < lo), -h, h)
-        h = (theta + h) - theta
-        stepped = residuals_of(theta + np.diag(h)) - residual_of(theta)
-        return stepped.reshape(len(h), -1).T / h
+    def residual_of(theta):
+        return evaluated(theta)[0]
 
     def solve(objective, jacobian, theta, bounded):
         # Unbounded first: bounded solvers step short near a bound even when the optimum is
         # far from it (TRF took 3× the evaluations on REMUS); the bounds then only decide an
         # unphysical fit, with dogbox (active set: converged where TRF ran out of evaluations).
         if not bounded:
-            result = least_squares(objective, theta, jac=lambda th: jacobian(th, False),
-                                   method='trf', x_scale=1.0, max_nfev=max_nfev)
+            inward[0] = False
+            result = least_squares(objective, theta, jac=jacobian, method='trf', x_scale=1.0,
+                                   max_nfev=max_nfev)
             if np.all((result.x >= lo) & (result.x <= hi)):
                 return result, False
+        inward[0] = True
         return least_squares(objective, np.clip(theta if bounded else result.x, lo, hi),
-                             jac=lambda th: jacobian(th, True), method='dogbox', x_scale=1.0,
-                             bounds=(lo, hi), max_nfev=max_nfev), True
+                             jac=jacobian, method='dogbox', x_scale=1.0, bounds=(lo, hi),
+                             max_nfev=max_nfev), True
 
     e0 = residual_of(np.zeros(len(names)))
     sigma = max(float(np.sqrt(np.mean(e0 * e0))), 1e-6)
@@ -376,8 +381,8 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
         def objective(th, noise=sigma * weight):
             return np.concatenate([residual_of(th).ravel() / noise, th / PRIOR_SIGMA])
 
-        def jacobian(th, inward, noise=sigma * weight):
-            return np.vstack([jacobian_of(th, inward) / noise,
+        def jacobian(th, noise=sigma * weight):
+            return np.vstack([evaluated(th)[1] / noise,
                               np.eye(len(th)) / PRIOR_SIGMA])
         result, bounded = solve(objective, jacobian, theta, bounded)
         theta = result.x
