@@ -17,18 +17,27 @@ ONLY_IMU = {'dvl': {'enabled': False}, 'pressure': {'enabled': False},
             'compass': {'enabled': False}, 'actuators': {'enabled': False}}
 
 
-def read(path, topics):
-    """{topic: [(t_recv_s, msg), ...]} for relative topic names."""
+MISSION = {'imu': {'grade': 'ideal'}, **{name: {'enabled': False} for name in (
+    'dvl', 'pressure', 'compass', 'actuators')}}
+"""The whole 95-min hugin_dropout with a noise-free IMU and the fixes only: one bag for the
+strapdown's hour and for the mission's length and fix gap (a minute and a half less
+simulation than two bags)."""
+HOUR_S = 3600.0
+
+
+def read(path, topics, stop_s=None):
+    """{topic: [(t_recv_s, msg), ...]} for relative topic names, up to ``stop_s`` in the bag."""
     out = {t: [] for t in topics}
     with BagReader(path) as bag:
-        for record in bag.records(topics):
+        stop_ns = None if stop_s is None else bag.start_ns + int(stop_s * 1e9)
+        for record in bag.records(topics, stop_ns=stop_ns):
             out[record.topic.lstrip('/')].append((record.t_recv_ns * 1e-9, record.msg))
     return out
 
 
-def truth_table(path):
-    """Truth geodetic fixes and odometry keyed by stamp (ns)."""
-    data = read(path, ['sim/ground_truth_fix', 'sim/ground_truth'])
+def truth_table(path, stop_s=None):
+    """Truth geodetic fixes and odometry keyed by stamp (ns), up to ``stop_s`` in the bag."""
+    data = read(path, ['sim/ground_truth_fix', 'sim/ground_truth'], stop_s)
     fixes = {ad.stamp_to_ns(m.header.stamp): ad.fix_from_navsat(m)
              for _, m in data['sim/ground_truth_fix']}
     odometry = {ad.stamp_to_ns(m.header.stamp): ad.nav_solution_from_odometry(m)
@@ -38,11 +47,10 @@ def truth_table(path):
 
 @pytest.mark.slow
 def test_noise_free_imu_reproduces_the_truth_for_an_hour(simulated):
-    path, scenario, seconds = simulated('hugin_dropout', 3600.0, sensors={
-        'imu': {'grade': 'ideal'}, **ONLY_IMU})
-    imu = [ad.imu_from_msg(m) for _, m in read(path, ['imu/data_raw'])['imu/data_raw']]
+    path, _, _ = simulated('hugin_dropout', sensors=MISSION)
+    imu = [ad.imu_from_msg(m) for _, m in read(path, ['imu/data_raw'], HOUR_S)['imu/data_raw']]
     t = np.array([s.t for s in imu])
-    fixes, odometry = truth_table(path)
+    fixes, odometry = truth_table(path, HOUR_S)
     first = min(fixes)
     fix0, nav0 = fixes[first], odometry[first]
     assert abs(fix0.t - t[0]) < 1e-6
@@ -64,7 +72,7 @@ def test_noise_free_imu_reproduces_the_truth_for_an_hour(simulated):
     p_truth = earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
     horizontal = np.hypot(*(p_ins - p_truth)[:, :2].T)
     print(f'noise-free IMU, 1 h of hugin_dropout: max horizontal {horizontal.max():.3f} m, '
-          f'final {horizontal[-1]:.3f} m (bag simulated in {seconds:.0f} s)')
+          f'final {horizontal[-1]:.3f} m over {t[-1] - t[0]:.0f} s')
     assert horizontal.max() < 2.0
 
 
@@ -266,7 +274,7 @@ def test_bad_scenario_names_the_key(tmp_path, body, message):
 
 @pytest.mark.slow
 def test_full_hugin_dropout_mission(simulated):
-    path, scenario, seconds = simulated('hugin_dropout')
+    path, scenario, seconds = simulated('hugin_dropout', sensors=MISSION)
     size_mb = sum(p.stat().st_size for p in path.iterdir()) / 1e6
     print(f'hugin_dropout: {scenario.duration_s / 60:.0f} min simulated in {seconds:.0f} s, '
           f'{size_mb:.0f} MB')
