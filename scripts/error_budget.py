@@ -8,7 +8,9 @@ The earth velocity's error splits exactly into three parts, ``v̂ - v = (ĉ - c)
 w + (v̂ - ĉ - R(δψ) w)`` with ``w = v - c`` the true water-relative velocity: the current's
 error, the heading's (the true water velocity turned by the heading error), and what is left,
 the water-relative velocity's own error in the body (the model's, or the DVL's). Each is
-integrated over the window and printed at the time the error had grown most since its start.
+integrated over the window and printed at the time the error had grown most since its start,
+with what the integral does not explain: the updates' corrections of the position (a
+measurement of velocity or current moves the position too, through their correlation).
 """
 
 import sys
@@ -72,6 +74,11 @@ def budget(run, start_s, end_s):
         print(f'  {name:14s} N {grown[0]:+7.2f}  E {grown[1]:+7.2f}  |{np.hypot(*grown):6.2f}| m;'
               f'  velocity error mean N {100 * e[:, 0].mean():+.2f} E {100 * e[:, 1].mean():+.2f}'
               f' cm/s, RMS {100 * np.sqrt(np.mean(np.sum(e * e, axis=1))):.2f} cm/s')
+    # What the velocity does not explain: the updates' corrections of the position itself
+    # (a velocity or current measurement moves the position through their correlation).
+    rest = error[k] - error[0] - grown
+    print(f'  {"corrections":14s} N {rest[0]:+7.2f}  E {rest[1]:+7.2f}  |{np.hypot(*rest):6.2f}| m'
+          ' (the position updated through its correlations, not integrated)')
     print(f'  heading error: {np.degrees(d_psi[0]):+.3f} deg at the start, mean '
           f'{np.degrees(d_psi).mean():+.3f}, {np.degrees(d_psi[-1]):+.3f} at the end')
 
