@@ -41,8 +41,8 @@ import numpy as np
 
 from model_aided_nav.core.fusion_config import ModelAiding
 from model_aided_nav.core.noise_level import manoeuvring
-from model_aided_nav.core.vehicle import (Inputs, KineticModel, Propeller, SURGE, SWAY,
-                                          TRANSLATION, YAW)
+from model_aided_nav.core.vehicle import (Inputs, KineticModel, LINEAR_DAMPING, Propeller,
+                                          SURGE, SWAY, TRANSLATION, YAW)
 
 ROWS = {
     'surge': (SURGE, ('X_udot', 'X_uu', 'X_u', 'propeller.thrust_coefficient',
@@ -60,7 +60,11 @@ MIN_SURGE_M_S = 0.3     # m/s: below this the vehicle is not in flight (hydrodyn
 HOLD_OUT_BLOCKS = (2.0, 5.0)  # held-out blocks last 2 to 5 segments (shorter on short trials)
 GRAVITY_M_S2 = 9.81     # m/s²: the displaced mass from the buoyancy
 DIFF_STEP = 1e-4        # finite-difference step of the fit's Jacobian (relative, as scipy's)
-DISSIPATIVE = ('X_uu', 'X_u', 'Y_vv', 'N_rr', 'Y_uv')
+LINEAR_TERMS = {'surge': (), 'sway': ('Y_v', 'Y_r'), 'yaw': ('N_v', 'N_r')}
+"""Linear damping, fitted in its row when the prior names it (0 asks for it, with no prior
+weight): a hull whose published model carries it (the LAUV's) is flown badly without it, the
+fit making up for it with the fin's side force. REMUS's model has none."""
+DISSIPATIVE = ('X_uu', 'X_u', 'Y_vv', 'N_rr', 'Y_uv', 'Y_v', 'N_r')
 FIN_TERMS = ('Y_uudr', 'N_uudr')
 
 
@@ -255,11 +259,21 @@ def physical_bounds(params, name):
     return -math.inf, math.inf, 'not bounded'
 
 
+def row_names(params, row):
+    """Return the coefficients fitted in ``row``: ``ROWS``' and the ``LINEAR_TERMS`` named."""
+    return ROWS[row][1] + tuple(n for n in LINEAR_TERMS[row] if n in params.hydrodynamics)
+
+
+def unweighted(params, name):
+    """Whether ``name``'s prior carries no weight: a linear term the prior names at 0."""
+    return name in LINEAR_DAMPING and value_of(params, name) == 0.0
+
+
 def check_prior(params, rows):
     """``IdentificationError`` naming a prior value outside its physical bounds."""
     bad = []
     for row in rows:
-        for name in ROWS[row][1]:
+        for name in row_names(params, row):
             lo, hi, why = physical_bounds(params, name)
             value = value_of(params, name)
             if not lo <= value <= hi:
@@ -327,6 +341,7 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
     scale = np.array([scale_of(prior, n) for n in names])
     bounds = np.array([physical_bounds(prior, n)[:2] for n in names])
     lo, hi = (bounds[:, 0] - base) / scale, (bounds[:, 1] - base) / scale
+    weight = np.array([0.0 if unweighted(prior, n) else 1.0 / PRIOR_SIGMA for n in names])
 
     def residuals_of(thetas):
         """Residuals of K parameter sets (K, P) in one integration: (K, L, S)."""
@@ -375,20 +390,19 @@ def fit_row(prior, data, row, names, free, max_nfev=60):
 
     e0 = residual_of(np.zeros(len(names)))
     sigma = max(float(np.sqrt(np.mean(e0 * e0))), 1e-6)
-    weight = 1.0
+    correlated = 1.0
     theta, bounded = np.zeros(len(names)), False
     for _ in range(2):  # the second pass weights the prior with the first pass's residuals
-        def objective(th, noise=sigma * weight):
-            return np.concatenate([residual_of(th).ravel() / noise, th / PRIOR_SIGMA])
+        def objective(th, noise=sigma * correlated):
+            return np.concatenate([residual_of(th).ravel() / noise, th * weight])
 
-        def jacobian(th, noise=sigma * weight):
-            return np.vstack([evaluated(th)[1] / noise,
-                              np.eye(len(th)) / PRIOR_SIGMA])
+        def jacobian(th, noise=sigma * correlated):
+            return np.vstack([evaluated(th)[1] / noise, np.diag(weight)])
         result, bounded = solve(objective, jacobian, theta, bounded)
         theta = result.x
         e = residual_of(theta)
         sigma = max(float(np.sqrt(np.mean(e * e))), 1e-9)
-        weight = math.sqrt(correlation_time(e))
+        correlated = math.sqrt(correlation_time(e))
     J = result.jac
     cov = np.linalg.pinv(J.T @ J)
     se_theta = np.sqrt(np.clip(np.diag(cov), 0.0, None))
@@ -430,7 +444,7 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
               'excluded': excluded, 'excitation': span,
               'segments': {'count': data.size, 'length_s': (data.nu_r.shape[0] - 1) * data.dt}}
     for i, row in enumerate(rows):
-        index, names = ROWS[row]
+        index, names = ROWS[row][0], row_names(prior, row)
         if row in skip:
             report['warnings'].append(f'{row}: not fitted, kept at priors: {skip[row]}')
             continue
@@ -440,6 +454,8 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
         for k, name in enumerate(names):
             lo, hi, why = physical_bounds(prior, name)
             rel, bound = float(fit.relative[k]), fit.on_bound[k]
+            if unweighted(prior, name):  # no prior to be a fraction of: the value's
+                rel = float(fit.std_errors[k] / max(abs(fit.values[k]), 1e-12))
             identified = bool(rel < IDENTIFIED_BELOW) and bound is None
             others = {names[j]: round(float(fit.correlation[k, j]), 3)
                       for j in range(len(names)) if j != k and abs(fit.correlation[k, j]) > 0.9}
@@ -457,8 +473,9 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
             elif not identified:
                 report['warnings'].append(
                     f'{name}: weakly determined by the data (standard error '
-                    f'{fit.std_errors[k]:.3g}, {100 * rel:.0f} % of its prior); the fit leans '
-                    'on the prior')
+                    f'{fit.std_errors[k]:.3g}, {100 * rel:.0f} % of its '
+                    + ('value)' if unweighted(prior, name) else 'prior); the fit leans on the '
+                       'prior'))
         e = fit.residuals
         report['residuals'][row] = {'rms': float(np.sqrt(np.mean(e * e))),
                                     'mae': float(np.mean(np.abs(e)))}

@@ -60,6 +60,29 @@ def test_recovers_the_generating_model_from_a_prior_30_percent_off():
     assert report['warnings'] == [w for w in report['warnings'] if 'weakly' in w]
 
 
+def test_linear_damping_the_prior_names_at_zero_is_fitted_from_the_data_alone():
+    """A hull with linear sway and yaw damping (the LAUV's published model has it, REMUS's not).
+
+    Named at 0 in the prior, ``Y_v`` and ``N_r`` are fitted with no prior weight and a
+    dissipative bound; not named, they are not fitted, and the sway and yaw rows make up for
+    them as well as they can.
+    """
+    truth = ident.with_values(REMUS, {'Y_v': -20.0, 'N_r': -8.0})
+    data, check = generated(truth, seed=2), [generated(truth, seconds=300.0, seed=5)]
+    params, report = ident.identify(ident.with_values(REMUS, {'Y_v': 0.0, 'N_r': 0.0}), [data])
+    for name, true in (('Y_v', -20.0), ('N_r', -8.0)):
+        p = report['parameters'][name]
+        assert p['prior'] == 0.0 and p['bounds'][1] == 0.0, name
+        assert p['value'] == pytest.approx(true, rel=0.1), name
+        assert params.hydrodynamics[name] == p['value']
+    without, plain = ident.identify(REMUS, [data])
+    assert 'Y_v' not in plain['parameters'] and 'Y_v' not in without.hydrodynamics
+    fitted, missing = (ident.validate(p, check) for p in (params, without))
+    print(f"sway MAE with the linear terms {1000 * fitted['sway_mae_m_s']:.3f} mm/s, without "
+          f"{1000 * missing['sway_mae_m_s']:.3f}")
+    assert fitted['sway_mae_m_s'] < 0.5 * missing['sway_mae_m_s']
+
+
 def test_no_turns_leaves_sway_and_yaw_at_the_prior_and_says_why():
     prior = perturbed(REMUS, 1.3)
     params, report = ident.identify(prior, [generated(REMUS, seconds=600.0, turns=False)])
