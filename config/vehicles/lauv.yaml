@@ -6,9 +6,7 @@
 # cube, drag and lift per the coefficient's units), with the fins' signs for this vehicle's
 # rudder convention: positive rudder turns the nose to starboard (heading increases), so the
 # yaw moment N_uudr is positive and the stern's side force Y_uudr negative. Thrust from the
-# thruster's datasheet, T = 8.0e-4 n|n| - 0.02 |n| u_r (n in rad/s). The published models of
-# this class carry linear sway and yaw damping, which REMUS's has not: Y_v and N_r are named
-# at 0 for `identify` to fit from the trial (a 0 has no prior weight). Navigation only: the
+# thruster's datasheet, T = 8.0e-4 n|n| - 0.02 |n| u_r (n in rad/s). Navigation only: the
 # 6-DOF simulator needs the full coefficient set (remus100.yaml). FRD, SI, radians.
 name: lauv
 
@@ -35,13 +33,11 @@ hydrodynamics:
   Y_ur: 2.8
   Y_uv: -25.2
   Y_uudr: -6.36
-  Y_v: 0.0                       # linear sway damping: fitted
   N_vv: -1.7
   N_rr: -33.2
   N_ur: -0.87
   N_uv: -12.9
   N_uudr: 3.29
-  N_r: 0.0                       # linear yaw damping: fitted
 
 propeller:
   diameter_m: 0.10               # m (datasheet)
