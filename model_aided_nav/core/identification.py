@@ -62,8 +62,9 @@ GRAVITY_M_S2 = 9.81     # m/s²: the displaced mass from the buoyancy
 DIFF_STEP = 1e-4        # finite-difference step of the fit's Jacobian (relative, as scipy's)
 LINEAR_TERMS = {'surge': (), 'sway': ('Y_v', 'Y_r'), 'yaw': ('N_v', 'N_r')}
 """Linear damping, fitted in its row when the prior names it (0 asks for it, with no prior
-weight): a hull whose published model carries it (the LAUV's) is flown badly without it, the
-fit making up for it with the fin's side force. REMUS's model has none."""
+weight), for a hull whose published model carries it: without it the fit makes up for it with
+the fin's side force. REMUS's model has none; no shipped prior names it (on the simulated
+LAUV it mended a short trial's run and not the long one's: docs/experiments.md)."""
 DISSIPATIVE = ('X_uu', 'X_u', 'Y_vv', 'N_rr', 'Y_uv', 'Y_v', 'N_r')
 FIN_TERMS = ('Y_uudr', 'N_uudr')
 
