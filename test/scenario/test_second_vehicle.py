@@ -12,10 +12,13 @@ of σ Aω/2 = 3.5e-7 m/s² per component and correlation time 1/ω (``site``). B
 max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 7.51 m,
 NEES 3.19 (5 % inside the 1σ ellipse; 9.81 m, 2.04 with one model error for all flight; 9.38 m,
 2.22 with the vehicle model of the paper's eq. 7): the upper side of the band is not met, and
-the test says so as an expected failure. The 20-min trial gives a model whose held-out surge
-error is 7.3 mm/s RMS in steady flight (3.9 from the 40-min trial). After 15 min of fixes (a
-leg and a half) the current was about 6 mm/s off north and 3 mm/s east when the fixes stop,
-more than its 1σ (measured with eq. 7's model); on the full survey (62 min of fixes, the 40-min
+the test says so as an expected failure. Most of the error is single model samples in the
+survey's turns moving the position 4-6 m (their sway 5 mm/s off, where the trial's turns said
+1.7: the model lacks the hull's linear damping); docs/experiments.md follows it. The 20-min
+trial gives a model whose held-out surge error is 7.3 mm/s RMS in steady flight (3.9 from the
+40-min trial). After 15 min of fixes (a leg and a half) the current was about 6 mm/s off
+north and 3 mm/s east when the fixes stop, more than its 1σ (measured with eq. 7's model); on
+the full survey (62 min of fixes, the 40-min
 trial) the same site file gives 2.93–5.10 m, NEES 0.58–1.43, over four seeds of the whole
 pipeline (docs/experiments.md). With the current's random walk over 60 h this short run gave
 10.6 m, NEES 0.78; before the start-up was mended, 5.2 m, NEES 0.43: on one seed and 15 min of
@@ -85,5 +88,5 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
     assert outage['max_m'] <= 10.0
     assert outage['nees_per_dof'] >= 0.5
     if outage['nees_per_dof'] > 2.0:  # the band's upper side is not met yet (see the module)
-        pytest.xfail(f"NEES per dof {outage['nees_per_dof']:.2f} > 2: after 15 min of fixes "
-                     'the current is about 6 mm/s off, more than the filter admits')
+        pytest.xfail(f"NEES per dof {outage['nees_per_dof']:.2f} > 2: model samples in the "
+                     "survey's turns, 5 mm/s off in sway, move the position metres at once")
