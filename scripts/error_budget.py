@@ -18,34 +18,22 @@ import sys
 import numpy as np
 
 from model_aided_nav.core import frames
-from model_aided_nav.io.bagio import BagReader
-import msg_adapters as ad
 from model_aided_nav.offline import evaluation
+from model_aided_nav.offline.evaluation import interpolated as at
 
 
-def odometry(path, topic):
-    """Stamps (s), NED velocity (N, 3) and yaw (rad) of an Odometry topic."""
-    t, v, yaw = [], [], []
-    with BagReader(path) as bag:
-        for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
-            nav = ad.nav_solution_from_odometry(record.msg)
-            t.append(nav.t)
-            v.append(nav.v_eb_n)
-            yaw.append(frames.quat_to_euler(nav.q_n_b)[2])
-    return np.array(t), np.array(v), np.unwrap(np.array(yaw))
-
-
-def at(t, ts, x):
-    """``x`` (N, k), sampled at ``ts``, interpolated at ``t``."""
-    return np.column_stack([np.interp(t, ts, x[:, i]) for i in range(x.shape[1])])
+def headings(path, topic):
+    """Stamps (s), NED velocity (N, 3) and unwrapped yaw (rad) of an Odometry topic."""
+    t, v, q, _ = evaluation.odometry(path, topic)
+    return t, v, np.unwrap([frames.quat_to_euler(x)[2] for x in q])
 
 
 def budget(run, start_s, end_s):
     """Print the split of the error grown in the window (see the module)."""
     truth_bag = evaluation.truth_of(run)
     track = evaluation.track(run)
-    t_e, v_e, yaw_e = odometry(run, 'nav/odometry')
-    t_t, v_t, yaw_t = odometry(truth_bag, 'sim/ground_truth')
+    t_e, v_e, yaw_e = headings(run, 'nav/odometry')
+    t_t, v_t, yaw_t = headings(truth_bag, 'sim/ground_truth')
     currents = evaluation.current_errors(run)
     if currents is None:
         raise SystemExit(f'{run}: no estimated current (or no sim/current in {truth_bag})')
@@ -76,7 +64,7 @@ def budget(run, start_s, end_s):
               f' cm/s, RMS {100 * np.sqrt(np.mean(np.sum(e * e, axis=1))):.2f} cm/s')
     # What the velocity does not explain: the updates' corrections of the position itself
     # (a velocity or current measurement moves the position through their correlation).
-    rest = error[k] - error[0] - grown
+    rest = error[k] - error[0] - np.sum(parts['all'][:k + 1] * dt[:k + 1, None], axis=0)
     print(f'  {"corrections":14s} N {rest[0]:+7.2f}  E {rest[1]:+7.2f}  |{np.hypot(*rest):6.2f}| m'
           ' (the position updated through its correlations, not integrated)')
     print(f'  heading error: {np.degrees(d_psi[0]):+.3f} deg at the start, mean '

@@ -123,12 +123,12 @@ def _track(estimate_bag, truth_bag):
                          f'{truth_bag}')
     keep = (t >= t_ref[0]) & (t <= t_ref[-1])
     t, est, cov = t[keep], est[keep], cov[keep]
-    truth = np.column_stack([np.interp(t, t_ref, ref[:, i]) for i in range(3)])
+    truth = interpolated(t, t_ref, ref)
     datum = earth.Datum(float(truth[0, 0]), float(truth[0, 1]), 0.0)
     truth_ned = earth.geodetic_to_ned(truth[:, 0], truth[:, 1], truth[:, 2], datum)
     offset = truth_translation(estimate_bag)
     if offset.any():
-        t_q, q = _attitudes(truth_bag, 'sim/ground_truth')
+        t_q, _, q, _ = odometry(truth_bag, 'sim/ground_truth')
         R_n_b = frames.quat_to_rotmat(q[np.clip(np.searchsorted(t_q, t), 0, len(t_q) - 1)])
         truth_ned = truth_ned - R_n_b @ (frames.R_FLU_FRD @ offset)
     error = earth.geodetic_to_ned(est[:, 0], est[:, 1], est[:, 2], datum) - truth_ned
@@ -136,25 +136,22 @@ def _track(estimate_bag, truth_bag):
                  cov[:, :2, :2]), cov
 
 
-def _attitudes(path, topic):
-    t, q = [], []
-    with BagReader(path) as bag:
-        for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
-            nav = ad.nav_solution_from_odometry(record.msg)
-            t.append(nav.t)
-            q.append(nav.q_n_b)
-    return np.array(t), np.array(q)
-
-
-def _odometry(path, topic):
-    t, v, P = [], [], []
+def odometry(path, topic):
+    """Stamps (s), NED velocity, ``q_n_b`` and velocity covariance of an Odometry topic."""
+    t, v, q, P = [], [], [], []
     with BagReader(path) as bag:
         for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
             nav = ad.nav_solution_from_odometry(record.msg)
             t.append(nav.t)
             v.append(nav.v_eb_n)
+            q.append(nav.q_n_b)
             P.append(nav.P_v_n)
-    return np.array(t), np.array(v), np.array(P)
+    return np.array(t), np.array(v), np.array(q), np.array(P)
+
+
+def interpolated(t, t_ref, x):
+    """``x`` (N, k), sampled at ``t_ref``, interpolated column by column at ``t``."""
+    return np.column_stack([np.interp(t, t_ref, x[:, i]) for i in range(x.shape[1])])
 
 
 @dataclass
@@ -178,12 +175,12 @@ def consistency(estimate_bag, truth_bag=None):
     errors, P = _track(estimate_bag, truth_bag)
     e = errors.error_ned
     nees_p = np.einsum('ki,kij,kj->k', e, np.linalg.inv(P), e)
-    t_v, v, P_v = _odometry(estimate_bag, 'nav/odometry')
-    t_ref, v_ref, _ = _odometry(truth_bag, 'sim/ground_truth')
+    t_v, v, _, P_v = odometry(estimate_bag, 'nav/odometry')
+    t_ref, v_ref, _, _ = odometry(truth_bag, 'sim/ground_truth')
     index = np.searchsorted(t_v, errors.t)
     index = np.clip(index, 0, len(t_v) - 1)
     v, P_v = v[index], P_v[index]
-    truth_v = np.column_stack([np.interp(errors.t, t_ref, v_ref[:, i]) for i in range(3)])
+    truth_v = interpolated(errors.t, t_ref, v_ref)
     dv = v - truth_v
     nees_v = np.einsum('ki,kij,kj->k', dv, np.linalg.inv(P_v), dv)
     sigma_h = np.sqrt(P[:, 0, 0] + P[:, 1, 1])
@@ -261,8 +258,7 @@ def current_errors(estimate_bag, truth_bag=None):
         return None
     keep = (t >= t_ref[0]) & (t <= t_ref[-1])
     t, c = t[keep], c[keep]
-    truth = np.column_stack([np.interp(t, t_ref, c_ref[:, i]) for i in range(3)])
-    return t, c, truth
+    return t, c, interpolated(t, t_ref, c_ref)
 
 
 def direction_deg(c_ned):
