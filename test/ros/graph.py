@@ -1,10 +1,12 @@
 """Run node executables on a replayed bag and record what they publish (for the ROS tests)."""
 
 from contextlib import contextmanager
+import math
 import subprocess
 import threading
 import time
 
+import numpy as np
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -27,11 +29,33 @@ def odometry_positions(messages):
 
 
 def offline_outputs(bag_path):
-    """nav/odometry positions and diagnostics by stamp of an offline output bag."""
+    """nav/odometry positions and horizontal 1σ, and diagnostics, by stamp of an output bag."""
     with BagReader(bag_path) as bag:
-        return {'nav': odometry_positions(r.msg for r in bag.records(['nav/odometry'])),
+        odometry = [r.msg for r in bag.records(['nav/odometry'])]
+        return {'nav': odometry_positions(odometry),
+                'sigma': {ad.stamp_to_ns(m.header.stamp): math.sqrt(
+                    m.pose.covariance[0] + m.pose.covariance[7]) for m in odometry},
                 'diagnostics': {r.t_stamp_ns: statuses(r.msg)
                                 for r in bag.records(['diagnostics'])}}
+
+
+def off_by(nav, offline):
+    """``(stamps, distances)``: the outputs in both, and how far apart (m)."""
+    common = sorted(set(nav) & set(offline['nav']))
+    return common, np.array([np.linalg.norm(np.subtract(nav[t], offline['nav'][t]))
+                             for t in common])
+
+
+def worst(common, errors, offline):
+    """Say where the outputs are furthest apart, and how well the filter knew it there.
+
+    Over DDS a measurement can reach the node after an output it came before offline; that
+    output then differs by the measurement's correction, which the next one holds. In the
+    filter's first seconds one fix moves the state by metres.
+    """
+    i = int(np.argmax(errors))
+    return (f'{errors[i]:.3f} m at {(common[i] - common[0]) * 1e-9:.1f} s after the first '
+            f"output, where the offline horizontal 1σ is {offline['sigma'][common[i]]:.2f} m")
 
 
 @contextmanager

@@ -10,8 +10,8 @@ yet hold it; once applied, it is applied at its stamp) with every IMU sample app
 
 from pathlib import Path
 
-from graph import last_stamp, odometry_positions, offline_outputs, replay_through, \
-    statuses
+from graph import last_stamp, odometry_positions, off_by, offline_outputs, \
+    replay_through, statuses, worst
 import numpy as np
 import pytest
 
@@ -79,13 +79,11 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_co
 
     assert [m.data for m in recorder.messages('aiding/source')] == sources
     assert sources == [source, 'dvl', source, 'dvl']
-    nav = odometry_positions(recorder.messages('nav/odometry'))
-    common = sorted(set(nav) & set(offline['nav']))
+    common, errors = off_by(odometry_positions(recorder.messages('nav/odometry')), offline)
     assert len(common) >= 0.99 * len(offline['nav'])
-    errors = np.array([np.linalg.norm(np.subtract(nav[t], offline['nav'][t])) for t in common])
-    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, '
-          f'max {errors.max():.4f} m')
-    assert errors.max() < 0.5
+    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, max '
+          f'{worst(common, errors, offline)}')
+    assert errors.max() < 0.5, worst(common, errors, offline)
     last = [m for m in recorder.messages('diagnostics')
             if any(s.name == 'fusion: imu' for s in m.status)][-1]
     node, off = statuses(last), offline['diagnostics'][ad.stamp_to_ns(last.header.stamp)]

@@ -10,8 +10,8 @@ the settle below times out).
 
 from pathlib import Path
 
-from graph import last_stamp, odometry_positions, offline_outputs, replay_through, \
-    statuses
+from graph import last_stamp, odometry_positions, off_by, offline_outputs, \
+    replay_through, statuses, worst
 import numpy as np
 
 from model_aided_nav.io.bagio import BagReader, BagWriter
@@ -51,20 +51,19 @@ def test_a_second_replay_restarts_every_node(tmp_path, ros_context, launch):
     bag = tmp_path / 'in'
     thirty_seconds(bag)
     run_offline(bag, tmp_path / 'out', NavConfig(), aiding='auto')
-    offline = offline_outputs(tmp_path / 'out')['nav']
+    offline = offline_outputs(tmp_path / 'out')
 
     recorder, _, _ = replay_through(
         ros_context, launch,
         {'nav_bringup': [*datum_args(bag), '-p', 'ros.output_depth:=20000']}, bag, INPUTS,
         INPUTS, OUTPUTS, 2.0,  # waits for every input: no first fix lost
-        done=last_stamp('nav/odometry', max(offline)), times=2)
+        done=last_stamp('nav/odometry', max(offline['nav'])), times=2)
 
     for replay in (0, 1):
-        nav = odometry_positions(recorder.messages('nav/odometry', replay))
-        common = sorted(set(nav) & set(offline))
-        assert len(common) >= 0.99 * len(offline), (replay, len(common), len(offline))
-        errors = [np.linalg.norm(np.subtract(nav[t], offline[t])) for t in common]
-        assert max(errors) < 0.5, (replay, max(errors))
+        common, errors = off_by(
+            odometry_positions(recorder.messages('nav/odometry', replay)), offline)
+        assert len(common) >= 0.99 * len(offline['nav']), (replay, len(common))
+        assert errors.max() < 0.5, (replay, worst(common, errors, offline))
         assert len(recorder.messages('ins/odometry', replay)) > 0.8 * 100 * LENGTH_S
     restarts = restarts_of(recorder, 1)
     assert sorted(restarts) == sorted(f'{node}: time' for node in NODES)
