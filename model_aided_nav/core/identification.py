@@ -455,7 +455,8 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
         for k, name in enumerate(names):
             lo, hi, why = physical_bounds(prior, name)
             rel, bound = float(fit.relative[k]), fit.on_bound[k]
-            if unweighted(prior, name):  # no prior to be a fraction of: the value's
+            no_prior = unweighted(prior, name)
+            if no_prior:  # no prior to be a fraction of: the value's
                 rel = float(fit.std_errors[k] / max(abs(fit.values[k]), 1e-12))
             identified = bool(rel < IDENTIFIED_BELOW) and bound is None
             others = {names[j]: round(float(fit.correlation[k, j]), 3)
@@ -475,8 +476,7 @@ def identify(prior, series, segment_s=20.0, rows=tuple(ROWS), progress=None):
                 report['warnings'].append(
                     f'{name}: weakly determined by the data (standard error '
                     f'{fit.std_errors[k]:.3g}, {100 * rel:.0f} % of its '
-                    + ('value)' if unweighted(prior, name) else 'prior); the fit leans on the '
-                       'prior'))
+                    + ('value)' if no_prior else 'prior); the fit leans on the prior'))
         e = fit.residuals
         report['residuals'][row] = {'rms': float(np.sqrt(np.mean(e * e))),
                                     'mae': float(np.mean(np.abs(e)))}

@@ -61,7 +61,7 @@ HYDRO_COEFFICIENTS = (
 LINEAR_DAMPING = ('Y_v', 'Y_r', 'N_v', 'N_r', 'Z_w', 'Z_q', 'M_w', 'M_q')
 """Optional linear damping (kg/s, kg m/s, kg m2/s), 0 when absent: Prestero's model has none,
 other published models (the LAUV's) do. The navigation model uses the sway and yaw ones if a
-vehicle file gives them; ``identify`` does not fit them."""
+vehicle file gives them; ``identify`` fits those a prior names (``LINEAR_TERMS``)."""
 
 
 @dataclass(frozen=True, kw_only=True)

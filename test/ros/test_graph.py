@@ -81,9 +81,9 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_co
     assert sources == [source, 'dvl', source, 'dvl']
     common, errors = off_by(odometry_positions(recorder.messages('nav/odometry')), offline)
     assert len(common) >= 0.99 * len(offline['nav'])
-    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, max '
-          f'{worst(common, errors, offline)}')
-    assert errors.max() < 0.5, worst(common, errors, offline)
+    where = worst(common, errors, offline)
+    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, max {where}')
+    assert errors.max() < 0.5, where
     last = [m for m in recorder.messages('diagnostics')
             if any(s.name == 'fusion: imu' for s in m.status)][-1]
     node, off = statuses(last), offline['diagnostics'][ad.stamp_to_ns(last.header.stamp)]
