@@ -412,21 +412,31 @@ class Fusion(Timeline):
         """Actuator positions (``ActuatorSample``); its ``rudder`` and ``shaft``: Algorithm 1.
 
         They are the effective rudder and shaft speed (``vehicle.effective_rudder``,
-        ``effective_shaft``).
+        ``effective_shaft``). Each is taken on its own: a message counts as applied when one
+        of them was, and the other's being ignored (non-finite, stamped before the last) is
+        counted in the notes (``rudder_ignored``, ``shaft_ignored``), as a missing rudder is.
         """
         stats = self.stats['actuators']
         stats.received += 1
         rudder, shaft = sample.values.get('rudder'), sample.values.get('shaft')
-        if rudder is None:
+        if rudder is None:  # the vehicle file maps no rudder
             stats.notes['no_rudder'] = stats.notes.get('no_rudder', 0) + 1
-            return
-        took_rudder = self.noise_level.rudder(sample.t, rudder)
-        if (shaft is None or self.noise_level.shaft(sample.t, shaft)) and took_rudder:
+            if shaft is None:
+                return
+        taken = False
+        for name, value, take in (('rudder', rudder, self.noise_level.rudder),
+                                  ('shaft', shaft, self.noise_level.shaft)):
+            if value is None:
+                continue
+            if take(sample.t, value):
+                taken = True
+            else:
+                stats.notes[f'{name}_ignored'] = stats.notes.get(f'{name}_ignored', 0) + 1
+        if taken:
             stats.accept()
             stats.last_stamp = sample.t
         else:
-            stats.reject('invalid', 'a non-finite rudder or shaft speed, or a stamp before the '
-                                    'previous')
+            stats.reject('invalid', 'no finite rudder or shaft speed stamped after the previous')
 
     def _model(self, name, nominal, sample):
         """Return the ``aiding.Measurement`` of ``sample`` at ``nominal`` (``core.sensors``)."""

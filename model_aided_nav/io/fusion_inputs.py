@@ -114,14 +114,17 @@ class Ingest:
                       else getattr(fusion, name) for name in INPUTS}
 
     def actuators(self, msg):
-        """Actuators through the joint map, with the effective rudder and shaft (Algorithm 1)."""
+        """Actuators through the joint map, with the effective rudder and shaft (Algorithm 1).
+
+        Either may be missing: a driver that publishes the fins and the thruster in messages
+        of their own gives the rudder in one and the shaft in the other.
+        """
         sample = ad.actuators_from_joint_state(msg, self.joints)
         spec, values = self.vehicle.model, sample.values
-        rudder, shaft = effective_rudder(spec, values), effective_shaft(spec, values)
-        if rudder is None:
-            return sample
-        extra = {'rudder': rudder} if shaft is None else {'rudder': rudder, 'shaft': shaft}
-        return ActuatorSample(t=sample.t, values={**values, **extra})
+        extra = {name: value for name, value in (
+            ('rudder', effective_rudder(spec, values)), ('shaft', effective_shaft(spec, values)))
+            if value is not None}
+        return ActuatorSample(t=sample.t, values={**values, **extra}) if extra else sample
 
     def handle(self, sensor, msg):
         """Convert and apply one message of ``sensor`` (a name in ``ALL_SENSORS``)."""

@@ -246,6 +246,46 @@ def test_a_speed_step_and_pitched_flight_are_manoeuvres_too():
     assert not pitched(10.0, FusionConfig(model=ModelAiding(pitch_threshold_deg=None)))
 
 
+def test_fins_and_thruster_in_messages_of_their_own_both_reach_algorithm_1():
+    """A driver may publish the fins and the thruster apart: each message's part is used.
+
+    Through ``Ingest`` and the vehicle file's joint map (REMUS: the rudder, the stern plane
+    and the propeller), a thruster-only message's 10 % speed step is a manoeuvre. (A JointState
+    with a NaN joint is rejected whole by the adapter.) A sample whose rudder is NaN still gives
+    its shaft speed and counts as applied, noted; one with nothing usable is rejected.
+    """
+    import msg_adapters as ad
+    from model_aided_nav.core.types import ActuatorSample
+    from model_aided_nav.io.fusion_inputs import Ingest
+    from model_aided_nav.io.settings import NavConfig
+
+    kit = ad.bag_kit()
+    fusion = started()
+    ingest = Ingest(fusion, NavConfig())
+
+    def publish(t, **values):
+        ingest.handle('actuators', ad.actuators_to_joint_state(
+            kit, ActuatorSample(t=t, values=values), ingest.joints))
+
+    levels = {}
+    for k in range(1, 1001):
+        t = 0.01 * k
+        if k % 10 == 0:
+            publish(t, rudder=0.0, stern_plane=0.0)
+        if k % 10 == 5:
+            publish(t, propeller=100.0 if t < 5.0 else 110.0)
+        fusion.imu(level_imu(t))
+        levels[k] = fusion.history[-1].inflated
+    assert not levels[490] and levels[520]
+    stats = fusion.stats['actuators']
+    assert stats.applied == 200 and stats.rejected_invalid == 0
+    fusion.actuators(ActuatorSample(t=10.05, values={'rudder': float('nan'), 'shaft': 110.0}))
+    assert stats.applied == 201 and stats.notes['rudder_ignored'] == 1
+    publish(9.99, rudder=0.0, stern_plane=0.0, propeller=110.0)  # before the last of each
+    assert stats.applied == 201 and stats.rejected_invalid == 1
+    assert stats.notes['rudder_ignored'] == 2 and stats.notes['shaft_ignored'] == 1
+
+
 def test_in_a_manoeuvre_the_model_noise_is_no_less_than_the_floor():
     """``inflated_floor_m_s``: a manoeuvre's white noise ξ is at least the model's error there.
 
