@@ -65,6 +65,8 @@ LINEAR_TERMS = {'surge': (), 'sway': ('Y_v', 'Y_r'), 'yaw': ('N_v', 'N_r')}
 weight), for a hull whose published model carries it: without it the fit makes up for it with
 the fin's side force. REMUS's model has none; no shipped prior names it (on the simulated
 LAUV it mended a short trial's run and not the long one's: docs/experiments.md)."""
+_LINEAR_FITTED = frozenset(n for names in LINEAR_TERMS.values() for n in names)
+assert _LINEAR_FITTED <= set(LINEAR_DAMPING)  # the vehicle model's terms
 DISSIPATIVE = ('X_uu', 'X_u', 'Y_vv', 'N_rr', 'Y_uv', 'Y_v', 'N_r')
 FIN_TERMS = ('Y_uudr', 'N_uudr')
 
@@ -267,7 +269,7 @@ def row_names(params, row):
 
 def unweighted(params, name):
     """Whether ``name``'s prior carries no weight: a linear term the prior names at 0."""
-    return name in LINEAR_DAMPING and value_of(params, name) == 0.0
+    return name in _LINEAR_FITTED and value_of(params, name) == 0.0
 
 
 def check_prior(params, rows):
