@@ -28,6 +28,9 @@
       # vehicle file (config/vehicles name, or a path, relative to the navigation YAML's folder):
       # actuator joint names and fin mixing, and the 3-DOF model
       vehicle: "remus100"
+      # the fins and the thruster in messages of their own: an actuator's latest value completes
+      # another's message within this time [s]; range [0.0, inf]
+      actuator_hold_s: 1.0
       # the point a log's truth (sim/ground_truth) refers to, in base_link (FLU): for
       # --init-from-truth and evaluation [m]
       truth_translation_m: [0.0, 0.0, 0.0]

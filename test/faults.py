@@ -1,4 +1,4 @@
-"""A bag with every fault real sensors produce, derived from the committed ``hugin_3min``.
+"""Bags with the faults real sensors produce, derived from the committed ``hugin_3min``.
 
 Shared by the offline robustness test and the node's: each fault sits at its own time, so one
 run shows each counted.
@@ -7,6 +7,8 @@ run shows each counted.
 import copy
 import math
 from pathlib import Path
+
+import numpy as np
 
 import msg_adapters as ad
 from model_aided_nav.io.bagio import BagReader, BagWriter
@@ -94,4 +96,26 @@ def rewrite(path, edit, source=FIXTURE):
             msg = edit(r.topic, (r.t_recv_ns - bag.start_ns) / NS, r.msg)
             if msg is not None:
                 out.write(r.topic, r.t_recv_ns, msg)
+    return path
+
+
+def split_joint_states(path, source=FIXTURE, lag_s=0.02):
+    """Write ``source`` with each JointState split as two drivers on one topic publish it.
+
+    The fins' message first, the propeller's ``lag_s`` later.
+    """
+    with BagReader(source) as bag, BagWriter(path, custom_data=bag.custom_data) as out:
+        for r in bag.records(list(bag.topics)):
+            if r.topic != '/actuators/joint_states':
+                out.write(r.topic, r.t_recv_ns, r.msg)
+                continue
+            for names, lag in ((('rudder', 'stern_plane'), 0.0), (('propeller',), lag_s)):
+                part = copy.deepcopy(r.msg)
+                keep = [i for i, name in enumerate(r.msg.name) if name in names]
+                part.name = [r.msg.name[i] for i in keep]
+                part.position, part.velocity = (np.asarray(getattr(r.msg, f))[keep]
+                                                for f in ('position', 'velocity'))
+                if lag:
+                    part = shifted_stamp(part, lag)
+                out.write(r.topic, r.t_recv_ns + int(lag * NS), part)
     return path

@@ -467,12 +467,17 @@ class KineticModel:
         return 0.5 * (lo + hi)
 
 
+def model_actuators(spec):
+    """Return the actuators a ``ModelSpec``'s model reads: its propellers and rudder fins."""
+    return (*spec.propellers, *spec.rudder)
+
+
 def actuator_inputs(spec, values):
     """``(rudder_rad, shaft speeds)`` of an actuator-value mapping through a ``ModelSpec``.
 
     Raises ``ModelInputError`` naming an actuator the mapping lacks or has non-finite.
     """
-    require_actuators(values, (*spec.propellers, *spec.rudder))
+    require_actuators(values, model_actuators(spec))
     return effective_rudder(spec, values), tuple(values[a] for a in spec.propellers)
 
 

@@ -27,6 +27,7 @@ from typing import Literal, Optional
 
 import msg_adapters as ad
 from model_aided_nav.core import earth
+from model_aided_nav.core.actuators import HOLD_S
 from model_aided_nav.core.config import ConfigError, from_mapping, merge, param, read_yaml
 from model_aided_nav.core.fusion_config import FusionConfig
 from model_aided_nav.core.initialization import InitConfig
@@ -52,6 +53,9 @@ class Interfaces:
     vehicle: str = param('remus100', doc='vehicle file (config/vehicles name, or a path, '
                          "relative to the navigation YAML's folder): actuator joint names "
                          'and fin mixing, and the 3-DOF model')
+    actuator_hold_s: float = param(
+        HOLD_S, unit='s', lo=0.0, doc='the fins and the thruster in messages of their own: '
+        "an actuator's latest value completes another's message within this time")
     truth_translation_m: tuple[float, float, float] = param(
         (0.0, 0.0, 0.0), unit='m', doc="the point a log's truth (sim/ground_truth) refers "
         'to, in base_link (FLU): for --init-from-truth and evaluation')

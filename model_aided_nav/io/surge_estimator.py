@@ -9,6 +9,7 @@ message that cannot be converted is counted as invalid for its input and nothing
 """
 
 import msg_adapters as ad
+from model_aided_nav.core.actuators import ActuatorHold, actuator_parts
 from model_aided_nav.core.surge_net import FeatureSpec, SurgeEstimator, SurgeNet
 from model_aided_nav.io.resources import find
 from model_aided_nav.io.vehicle_model import joint_map
@@ -35,6 +36,7 @@ class SurgeIO:
         spec = FeatureSpec.of_vehicle(vehicle, self.net.metadata['propeller_gain'])
         self.core = SurgeEstimator(self.net, spec, config)
         self.joints = joint_map(vehicle)
+        self.hold = ActuatorHold((*spec.fins, *spec.propellers), interfaces.actuator_hold_s)
         self.convention = conv = interfaces.convention()
         self.frame_id = conv.body_frame
         self.invalid = dict.fromkeys(INPUTS, 0)
@@ -45,7 +47,8 @@ class SurgeIO:
         """Apply one input message; return the ``dl/velocity`` messages now due."""
         try:
             if topic == 'actuators/joint_states':
-                outputs = self.core.actuators(ad.actuators_from_joint_state(msg, self.joints))
+                sample = self.hold(ad.actuators_from_joint_state(msg, self.joints))
+                outputs = [] if sample is None else self.core.actuators(sample)
             else:
                 outputs = self.core.state(ad.nav_solution_from_odometry(msg,
                                                                         self.convention.name))
@@ -61,6 +64,7 @@ class SurgeIO:
         """Counters for diagnostics."""
         out = self.core.health()
         out.update({f'{topic}.unreadable': n for topic, n in self.invalid.items()})
+        out.update(actuator_parts(self.hold))
         out['published'] = self.published
         out['model'] = str(self.path)
         if self.last_error:

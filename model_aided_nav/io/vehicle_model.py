@@ -9,8 +9,9 @@ invalid for its input and nothing raises.
 from dataclasses import replace
 
 import msg_adapters as ad
+from model_aided_nav.core.actuators import ActuatorHold, actuator_parts
 from model_aided_nav.core.model_velocity import ModelVelocity
-from model_aided_nav.core.vehicle import load_vehicle
+from model_aided_nav.core.vehicle import load_vehicle, model_actuators
 from model_aided_nav.io.resources import find
 
 INPUTS = ('actuators/joint_states', 'nav/odometry', 'nav/current')
@@ -61,6 +62,7 @@ class VehicleModelIO:
         self.kit = kit
         self.core = ModelVelocity(vehicle, config)
         self.joints = joint_map(vehicle)
+        self.hold = ActuatorHold(model_actuators(vehicle.model), interfaces.actuator_hold_s)
         self.convention = conv = interfaces.convention()
         self.frame_id = conv.body_frame
         self.invalid = {topic: 0 for topic in INPUTS}
@@ -72,7 +74,9 @@ class VehicleModelIO:
         conv = self.convention
         try:
             if topic == 'actuators/joint_states':
-                sample = ad.actuators_from_joint_state(msg, self.joints)
+                sample = self.hold(ad.actuators_from_joint_state(msg, self.joints))
+                if sample is None:  # a part, not completed yet: counted by the hold
+                    return []
             elif topic == 'nav/odometry':
                 sample = ad.nav_solution_from_odometry(msg, conv.name)
             else:
@@ -91,6 +95,7 @@ class VehicleModelIO:
         """Counters for diagnostics."""
         out = self.core.health()
         out.update({f'{topic}.unreadable': n for topic, n in self.invalid.items()})
+        out.update(actuator_parts(self.hold))
         out['published'] = self.published
         if self.last_error:
             out['last_unreadable'] = self.last_error

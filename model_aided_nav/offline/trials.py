@@ -27,8 +27,9 @@ import numpy as np
 import msg_adapters as ad
 from model_aided_nav.core import frames
 from model_aided_nav.core import identification as ident
+from model_aided_nav.core.actuators import HOLD_S, ActuatorHold
 from model_aided_nav.core.identification import IdentificationError, Series
-from model_aided_nav.core.vehicle import ModelInputError, actuator_inputs
+from model_aided_nav.core.vehicle import ModelInputError, actuator_inputs, model_actuators
 from model_aided_nav.io import topics
 from model_aided_nav.io.bagio import BagReader
 from model_aided_nav.io.vehicle_model import joint_map
@@ -57,15 +58,24 @@ class Streams:
     rejected_actuators: int = 0
     last_actuator_error: str = ''
     actuator_values: list = None  # every mapped actuator's value per sample (dicts, core names)
+    actuator_period_s: float = None  # median interval of the slowest actuator's messages
 
 
-def _actuators(bag, vehicle):
+def _actuators(bag, vehicle, hold_s):
     joints = joint_map(vehicle)
+    hold = ActuatorHold(model_actuators(vehicle.model), hold_s)
     t, rudder, shafts, values = [], [], [], []
+    carried = {name: [] for name in hold.names}  # stamps of the messages carrying each
     rejected, error = 0, ''
     for record in bag.records({'actuators/joint_states': topics.INPUTS['actuators/joint_states']}):
         try:
-            sample = ad.actuators_from_joint_state(record.msg, joints)
+            part = ad.actuators_from_joint_state(record.msg, joints)
+            for name in hold.names:
+                if name in part.values:
+                    carried[name].append(part.t)
+            sample = hold(part)
+            if sample is None:  # a part, waiting for the others
+                continue
             r, s = actuator_inputs(vehicle.model, sample.values)
         except (ad.MessageError, ModelInputError, ValueError) as err:
             rejected, error = rejected + 1, str(err)
@@ -80,8 +90,12 @@ def _actuators(bag, vehicle):
                                   f'{detail}; the vehicle file maps joints '
                                   f'{sorted(j.joint for j in vehicle.joints.values())}')
     order = np.argsort(t, kind='stable')
+    # Parts of one sample in messages of their own (``ActuatorHold``) come more often than
+    # each actuator: the grid is the slowest actuator's.
+    period = max((float(np.median(np.diff(np.sort(s)))) for s in carried.values()
+                  if len(s) > 1), default=None)
     return (np.asarray(t)[order], np.asarray(rudder)[order], np.asarray(shafts)[order],
-            rejected, error, [values[i] for i in order])
+            rejected, error, [values[i] for i in order], period)
 
 
 def _states(bag, topic):
@@ -114,7 +128,8 @@ def _read(bag_path, vehicle, reference, config, progress):
         if reference in ('nav', 'dvl') and topics.resolve('dvl/twist') not in bag.topics:
             raise IdentificationError(f'{bag_path}: identification needs a DVL (dvl/twist) '
                                       'or simulator truth; the bag has neither')
-        t_a, rudder, shafts, rejected, error, values = _actuators(bag, vehicle)
+        t_a, rudder, shafts, rejected, error, values, period = _actuators(
+            bag, vehicle, HOLD_S if config is None else config.interfaces.actuator_hold_s)
         current = (np.zeros(0), np.zeros((0, 3)))
         water = (None, None)
         if reference == 'truth':
@@ -124,7 +139,8 @@ def _read(bag_path, vehicle, reference, config, progress):
     if reference in ('nav', 'dvl'):
         state = _navigate(bag_path, config, progress)
     return {'actuators': (t_a, rudder, shafts), 'state': state, 'current': current,
-            'water': water, 'rejected': (rejected, error), 'values': values}, reference
+            'water': water, 'rejected': (rejected, error), 'values': values,
+            'period': period}, reference
 
 
 def _streams(parts, current_ne=None):
@@ -134,7 +150,7 @@ def _streams(parts, current_ne=None):
         t = parts['state'][0]
         current = (t, np.tile([current_ne[0], current_ne[1], 0.0], (len(t), 1)))
     return Streams(*parts['actuators'], *parts['state'], *current, *parts['water'],
-                   *parts['rejected'], parts['values'])
+                   *parts['rejected'], parts['values'], parts['period'])
 
 
 def read_streams(bag_path, vehicle, reference='auto', config=None, progress=None):
@@ -279,7 +295,12 @@ def _interp(t, t_src, values, max_gap):
 
 
 def actuator_interval(streams):
-    """Return the actuators' median interval (s): their rate, whatever their stamps' jitter."""
+    """Return the actuators' median interval (s): their rate, whatever their stamps' jitter.
+
+    Actuators published in messages of their own: the slowest one's.
+    """
+    if streams.actuator_period_s is not None:
+        return streams.actuator_period_s
     return float(np.median(np.diff(streams.actuator_t))) if len(streams.actuator_t) > 1 \
         else float('nan')
 

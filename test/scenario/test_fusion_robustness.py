@@ -11,11 +11,12 @@ import math
 import numpy as np
 import pytest
 
-from faults import FIXTURE, faulty_bag, rewrite, shifted_stamp
+from faults import FIXTURE, faulty_bag, rewrite, shifted_stamp, split_joint_states
 import msg_adapters as ad
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import override
 from model_aided_nav.io.bagio import BagReader, BagWriter
+from model_aided_nav.core.switch import SwitchConfig
 from model_aided_nav.io.settings import NavConfig
 from model_aided_nav.offline.evaluation import track
 from model_aided_nav.offline.pipeline import run_offline
@@ -327,3 +328,43 @@ def test_imu_samples_before_the_first_truth_sample_are_not_integrated(tmp_path):
     errors = track(tmp_path / 'out')
     assert errors.horizontal.max() < 0.5
     assert np.mean(errors.horizontal <= np.hypot(*errors.sigma_ned[:, :2].T)) > 0.6
+
+
+def model_velocities(path, topic):
+    with BagReader(path) as bag:
+        return {ad.stamp_to_ns(r.msg.header.stamp): ad.velocity_from_twist(r.msg).v
+                for r in bag.records([topic])}
+
+
+@pytest.mark.parametrize('source,topic,health,bound', [
+    ('kinetic', 'model/velocity', 'vehicle_model', 2e-3),
+    ('dl', 'dl/velocity', 'surge_estimator', 5e-3)])
+def test_fins_and_thruster_published_apart_give_the_model_its_velocities(tmp_path, source,
+                                                                          topic, health, bound):
+    """Two actuator drivers on one topic, the thruster's message 20 ms after the fins'.
+
+    Every message lacked an actuator the vehicle model (or the surge network) needs and was
+    rejected, so there was no model velocity at all. Each part is now completed with the
+    other's latest value: as many velocities as from whole messages and close to them (the
+    held thruster speed is up to one 10-Hz period old): the model's within 2 mm/s (measured
+    0.03), the network's within 5 mm/s, a quarter of its held-out error (measured 2.9: its
+    1-Hz window sees the parts' samples, twice as many), and Algorithm 1 sees every part.
+    """
+    config = NavConfig(switch=SwitchConfig(model_source=source))
+    whole = run_offline(FIXTURE, tmp_path / 'whole', config, aiding='auto',
+                        init_from_truth=True)
+    parts = run_offline(split_joint_states(tmp_path / 'split'), tmp_path / 'out', config,
+                        aiding='auto', init_from_truth=True)
+    model = model_velocities(tmp_path / 'out', topic)
+    reference = model_velocities(tmp_path / 'whole', topic)
+    common = sorted(set(model) & set(reference))
+    assert len(model) >= len(reference) - 1 and len(common) >= len(reference) - 1
+    worst = max(float(np.abs(model[t] - reference[t]).max()) for t in common)
+    print(f'{topic} from parts: {len(model)} ({len(reference)} whole), '
+          f'worst {1000 * worst:.3f} mm/s')
+    assert worst < bound
+    applied = whole['stats']['actuators']['applied']
+    assert parts[health]['actuators/joint_states.parts_completed'] >= 2 * applied - 2
+    assert parts['stats']['actuators']['applied'] == 2 * applied
+    assert track(tmp_path / 'out').horizontal.max() < 1.5 * track(
+        tmp_path / 'whole').horizontal.max()

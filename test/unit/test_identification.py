@@ -127,6 +127,24 @@ def test_a_bag_without_the_mapped_propeller_joint_is_named(tmp_path):
         read_series(SPEED_STEPS_3MIN, vehicle)
 
 
+def test_fins_and_propeller_published_apart_are_read_as_one_trial(tmp_path):
+    """Each part completed by the other's latest value, on the grid of whole messages.
+
+    The fins' message at t completes with the propeller's speed of the message before; the
+    propeller's, 20 ms later, with the fins of t: the whole message of t.
+    """
+    from faults import split_joint_states
+    whole, _, w = read_series(SPEED_STEPS_3MIN, REMUS)
+    parts, _, p = read_series(split_joint_states(tmp_path / 'split', SPEED_STEPS_3MIN), REMUS)
+    assert p.rejected_actuators == 0 and parts.dt == whole.dt
+    assert len(p.actuator_t) == 2 * len(w.actuator_t) - 1  # the first fins' waited
+    np.testing.assert_allclose(p.actuator_t[::2] - 0.02, w.actuator_t, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(p.rudder[::2], w.rudder)
+    np.testing.assert_array_equal(p.shafts[::2], w.shafts)
+    np.testing.assert_array_equal(p.rudder[1::2], w.rudder[1:])
+    np.testing.assert_array_equal(p.shafts[1::2], w.shafts[:-1])
+
+
 def test_the_current_is_fitted_from_the_headings_flown():
     """DVL-aided ground velocity on reciprocal legs at several speeds: current and speed map."""
     t = np.arange(0.0, 1200.0, 0.1)
