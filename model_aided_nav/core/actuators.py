@@ -20,7 +20,8 @@ class ActuatorHold:
     """Complete the partial actuator samples of ``names`` from the values held.
 
     A value is held only from a sample stamped at or after the one it replaces. ``completed``
-    and ``incomplete`` count the partial samples.
+    and ``incomplete`` count the partial samples; ``lacking`` names what the last incomplete
+    one lacked.
     """
 
     def __init__(self, names, max_age_s=HOLD_S):
@@ -29,6 +30,7 @@ class ActuatorHold:
         self.held = {}  # name -> (t, value)
         self.completed = 0
         self.incomplete = 0
+        self.lacking = ()
 
     def __call__(self, sample):
         """Return ``sample`` whole, or None while one of ``names`` cannot complete it.
@@ -50,6 +52,7 @@ class ActuatorHold:
             return ActuatorSample(t=t, values={**values, **{
                 name: self.held[name][1] for name in missing}})
         self.incomplete += 1
+        self.lacking = tuple(missing)
         return None
 
 
@@ -57,5 +60,10 @@ def actuator_parts(hold):
     """Return a hold's counters for diagnostics (none while every message came whole)."""
     if not (hold.completed or hold.incomplete):
         return {}
-    return {'actuators/joint_states.parts_completed': hold.completed,
-            'actuators/joint_states.parts_incomplete': hold.incomplete}
+    out = {'actuators/joint_states.parts_completed': hold.completed,
+           'actuators/joint_states.parts_incomplete': hold.incomplete}
+    if hold.lacking:
+        out['actuators/joint_states.parts_lacking'] = (
+            f'{", ".join(hold.lacking)} (none within {hold.max_age_s:g} s: '
+            'interfaces.actuator_hold_s)')
+    return out

@@ -85,11 +85,15 @@ def test_bad_messages_are_counted_and_a_missing_vehicle_file_named(ros_context):
         lacking = kit.new('sensor_msgs/msg/JointState', header=kit.header(2, ''),
                           name=['rudder'], position=[0.0], velocity=[], effort=[])
         node.on_input('actuators/joint_states', nan)
-        node.on_input('actuators/joint_states', lacking)
-        node.on_input('nav/odometry', lacking)  # the wrong type altogether
         health = node.io.health()
-        assert health['actuators/joint_states.unreadable'] + health['actuators.invalid'] == 2
-        assert health['nav/odometry.unreadable'] + node.errors == 1
-        assert 'propeller' in health['last_error'] + health.get('last_unreadable', '')
+        assert health['actuators/joint_states.unreadable'] == 1
+        assert 'propeller' in health['last_unreadable']
+        # a part (the fins' driver's) waits for a propeller speed, and says so
+        node.on_input('actuators/joint_states', lacking)
+        health = node.io.health()
+        assert health['actuators/joint_states.parts_incomplete'] == 1
+        assert 'propeller' in health['actuators/joint_states.parts_lacking']
+        node.on_input('nav/odometry', lacking)  # the wrong type altogether
+        assert node.io.health()['nav/odometry.unreadable'] + node.errors == 1
     finally:
         node.destroy_node()

@@ -25,7 +25,7 @@ def test_a_part_is_completed_from_the_latest_values_within_the_hold():
     assert hold(sample(0.9, propeller=153.0)) is None  # the rudder held is 0.6 s old
     assert hold(sample(math.nan, propeller=1.0)) is None
     assert hold(sample(0.95, rudder=0.4)).values == {'rudder': 0.4, 'propeller': 153.0}
-    assert (hold.completed, hold.incomplete) == (5, 3)
+    assert (hold.completed, hold.incomplete) == (5, 3) and hold.lacking == ('rudder',)
 
 
 def test_other_actuators_pass_through_and_are_not_required():
