@@ -15,8 +15,8 @@ from faults import FIXTURE, faulty_bag, rewrite, shifted_stamp, split_joint_stat
 import msg_adapters as ad
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import override
-from model_aided_nav.io.bagio import BagReader, BagWriter
 from model_aided_nav.core.switch import SwitchConfig
+from model_aided_nav.io.bagio import BagReader, BagWriter
 from model_aided_nav.io.settings import NavConfig
 from model_aided_nav.offline.evaluation import track
 from model_aided_nav.offline.pipeline import run_offline
