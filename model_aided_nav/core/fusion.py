@@ -419,7 +419,7 @@ class Fusion(Timeline):
         stats = self.stats['actuators']
         stats.received += 1
         rudder, shaft = sample.values.get('rudder'), sample.values.get('shaft')
-        if rudder is None:  # the vehicle file maps no rudder
+        if rudder is None:  # a message without the fins (a thruster's own), or none mapped
             stats.notes['no_rudder'] = stats.notes.get('no_rudder', 0) + 1
             if shaft is None:
                 return

@@ -58,7 +58,7 @@ class Streams:
     rejected_actuators: int = 0
     last_actuator_error: str = ''
     actuator_values: list = None  # every mapped actuator's value per sample (dicts, core names)
-    actuator_period_s: float = None  # median interval of the slowest actuator's messages
+    actuator_period_s: float = None  # sent in parts: the slowest actuator's median interval
 
 
 def _actuators(bag, vehicle, hold_s):
@@ -91,9 +91,9 @@ def _actuators(bag, vehicle, hold_s):
                                   f'{sorted(j.joint for j in vehicle.joints.values())}')
     order = np.argsort(t, kind='stable')
     # Parts of one sample in messages of their own (``ActuatorHold``) come more often than
-    # each actuator: the grid is the slowest actuator's.
+    # each actuator: the grid is the slowest actuator's. Whole messages keep their own.
     period = max((float(np.median(np.diff(np.sort(s)))) for s in carried.values()
-                  if len(s) > 1), default=None)
+                  if len(s) > 1), default=None) if hold.completed else None
     return (np.asarray(t)[order], np.asarray(rudder)[order], np.asarray(shafts)[order],
             rejected, error, [values[i] for i in order], period)
 
