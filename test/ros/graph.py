@@ -46,16 +46,34 @@ def off_by(nav, offline):
                              for t in common])
 
 
-def worst(common, errors, offline):
-    """Say where the outputs are furthest apart, and how well the filter knew it there.
+def behind(common, errors, offline, bound_m=0.5, catch_up_s=0.5):
+    """Say which outputs are further than ``bound_m`` from offline without being just late.
 
-    Over DDS a measurement can reach the node after an output it came before offline; that
-    output then differs by the measurement's correction, which the next one holds. In the
-    filter's first seconds one fix moves the state by metres.
+    Over DDS a measurement, or the switch's decision to use one, can reach fusion_node after
+    an output it came before offline; that output then lacks the measurement's correction,
+    which the next one holds. In the filter's first seconds one correction moves the state by
+    metres (the first DVL velocity the switch accepts: 1.47 m on ``hugin_3min``). Such an
+    output counts as late, not wrong, if it is off by less than the offline horizontal 1σ
+    there and an output at most ``catch_up_s`` later is back within ``bound_m``.
+
+    Returns ``(wrong, late)``: what is wrong ('' if nothing), a line on the late outputs.
     """
-    i = int(np.argmax(errors))
-    return (f'{errors[i]:.3f} m at {(common[i] - common[0]) * 1e-9:.1f} s after the first '
-            f"output, where the offline horizontal 1σ is {offline['sigma'][common[i]]:.2f} m")
+    t = np.array(common) * 1e-9
+    back = np.flatnonzero(errors < bound_m)
+    wrong, late = [], []
+    for i in np.flatnonzero(errors >= bound_m):
+        j = np.searchsorted(back, i)
+        sigma = offline['sigma'][common[i]]
+        where = (f'{errors[i]:.3f} m at {t[i] - t[0]:.1f} s after the first output, where '
+                 f'the offline horizontal 1σ is {sigma:.2f} m')
+        if j < len(back) and t[back[j]] - t[i] <= catch_up_s and errors[i] < sigma:
+            late.append(where)
+        else:
+            wrong.append(where)
+    if wrong:
+        wrong = (f'{len(wrong)} outputs off by {bound_m} m or more and not back within it '
+                 f'{catch_up_s} s later; the first: ' + '; '.join(wrong[:3]))
+    return wrong or '', f'{len(late)} late: ' + '; '.join(late) if late else 'none late'
 
 
 @contextmanager

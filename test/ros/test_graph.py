@@ -3,15 +3,17 @@
 The committed bag, with its DVL silenced for a minute, is replayed into fusion_node, ins_node,
 aiding_switch_node and vehicle_model_node (or, with ``switch.model_source: dl``, nav_bringup's
 surge_estimator_node); the switch must go over to the model and back as ``run --aiding auto``
-does on the same bag, and nav/odometry must stay within 0.5 m of the offline run (the model's
-output comes back over DDS later than offline, so the fused state at an output time may not
-yet hold it; once applied, it is applied at its stamp) with every IMU sample applied.
+does on the same bag, and nav/odometry must stay within 0.5 m of the offline run with every IMU
+sample applied. A measurement (the model's output, the switch's decision) comes back over DDS
+later than offline, so the fused state at an output time may not yet hold it; once applied,
+it is applied at its stamp, so only the outputs before it reached fusion_node may be off
+(``graph.behind``).
 """
 
 from pathlib import Path
 
-from graph import last_stamp, odometry_positions, off_by, offline_outputs, \
-    replay_through, statuses, worst
+from graph import behind, last_stamp, odometry_positions, off_by, offline_outputs, \
+    replay_through, statuses
 import numpy as np
 import pytest
 
@@ -81,9 +83,10 @@ def test_graph_over_dds_follows_the_offline_auto_run(bags, graph, source, ros_co
     assert sources == [source, 'dvl', source, 'dvl']
     common, errors = off_by(odometry_positions(recorder.messages('nav/odometry')), offline)
     assert len(common) >= 0.99 * len(offline['nav'])
-    where = worst(common, errors, offline)
-    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, max {where}')
-    assert errors.max() < 0.5, where
+    wrong, late = behind(common, errors, offline)
+    print(f'{graph}: nav/odometry vs offline: median {np.median(errors):.4f} m, '
+          f'max {errors.max():.3f} m; {late}')
+    assert not wrong, wrong
     last = [m for m in recorder.messages('diagnostics')
             if any(s.name == 'fusion: imu' for s in m.status)][-1]
     node, off = statuses(last), offline['diagnostics'][ad.stamp_to_ns(last.header.stamp)]

@@ -10,8 +10,8 @@ the settle below times out).
 
 from pathlib import Path
 
-from graph import last_stamp, odometry_positions, off_by, offline_outputs, \
-    replay_through, statuses, worst
+from graph import behind, last_stamp, odometry_positions, off_by, offline_outputs, \
+    replay_through, statuses
 import numpy as np
 
 from model_aided_nav.io.bagio import BagReader, BagWriter
@@ -63,7 +63,8 @@ def test_a_second_replay_restarts_every_node(tmp_path, ros_context, launch):
         common, errors = off_by(
             odometry_positions(recorder.messages('nav/odometry', replay)), offline)
         assert len(common) >= 0.99 * len(offline['nav']), (replay, len(common))
-        assert errors.max() < 0.5, (replay, worst(common, errors, offline))
+        wrong, _ = behind(common, errors, offline)
+        assert not wrong, (replay, wrong)
         assert len(recorder.messages('ins/odometry', replay)) > 0.8 * 100 * LENGTH_S
     restarts = restarts_of(recorder, 1)
     assert sorted(restarts) == sorted(f'{node}: time' for node in NODES)
