@@ -319,8 +319,10 @@ def to_series(streams, source, dt=None):
         raise IdentificationError(f'{source}: actuator stamps do not advance')
     t = s.actuator_t[0] + dt * np.arange(int(math.floor((s.actuator_t[-1] - s.actuator_t[0])
                                                         / dt + 1e-6)) + 1)
-    # Actuators: the latest sample at or before each grid point, if it is recent.
-    i = np.searchsorted(s.actuator_t, t + 1e-6 * dt, side='right') - 1
+    # Actuators: each grid point's sample, the latest less than half an interval after it (a
+    # grid of the median interval drifts from the stamps: float seconds near 1.6e9 are
+    # quantized to 0.24 µs, 0.17 ms in 3 min at 10 Hz; and stamps jitter), if it is recent.
+    i = np.searchsorted(s.actuator_t, t + 0.5 * dt, side='left') - 1
     fresh = (i >= 0) & (t - s.actuator_t[np.clip(i, 0, None)] < 1.5 * dt)
     i = np.clip(i, 0, None)
     rudder, shafts = s.rudder[i], s.shafts[i]

@@ -143,6 +143,21 @@ def test_fins_and_propeller_published_apart_are_read_as_one_trial(tmp_path):
     np.testing.assert_array_equal(p.shafts[::2], w.shafts)
     np.testing.assert_array_equal(p.rudder[1::2], w.rudder[1:])
     np.testing.assert_array_equal(p.shafts[1::2], w.shafts[:-1])
+    # On the grid, 20 ms after the whole messages' stamps, the actuators of the whole bag.
+    np.testing.assert_array_equal(parts.rudder, whole.rudder)
+    np.testing.assert_array_equal(parts.shafts, whole.shafts)
+
+
+def test_each_grid_point_holds_the_actuators_stamped_there():
+    """Not the sample before it, though the grid drifts from the stamps.
+
+    The median interval of stamps in float seconds is 0.0999999 s here: by the end of 3 min
+    the grid is 0.17 ms behind the stamps.
+    """
+    series, _, streams = read_series(SPEED_STEPS_3MIN, REMUS)
+    assert series.dt < 0.1 and len(series.t) == len(streams.actuator_t)
+    np.testing.assert_array_equal(series.rudder, streams.rudder)
+    np.testing.assert_array_equal(series.shafts, streams.shafts)
 
 
 def test_the_current_is_fitted_from_the_headings_flown():
