@@ -7,9 +7,9 @@ IMU's own noise figures, once with the default random-walk current and once told
 a tidal atlas would: a steady stream (a random walk over 6000 h) and a rotary tide, the trend
 with σ ``A ω/√2`` per component turning at the tide's ω, kept for a day. The vehicle file is
 REMUS identified from the session's 30-min ``speed_steps`` (its model errors in steady flight
-and in manoeuvres, the dive among them). Measured: max error in the loss 78.7 m with the
-random walk, 16.1 m with the site (0.67 % of the 2.4 km; issue 26's 0.5 % is not reached),
-NEES per dof 4.12 and 1.07, current RMS error 3.5 and 1.8 cm/s. With the shipped file (model
+and in manoeuvres, the dive among them). Measured: max error in the loss 77.5 m with the
+random walk, 17.3 m with the site (0.72 % of the 2.4 km; issue 26's 0.5 % is not reached),
+NEES per dof 3.95 and 1.33, current RMS error 3.5 and 1.8 cm/s. With the shipped file (model
 errors hand-set to 0.02 m/s, 0.1 in manoeuvres) the site gave 42.9 m, NEES 0.27: its 0.1 m/s
 through the dive leaves the heading loose. Run with ``-s`` to see the numbers.
 """

@@ -9,13 +9,14 @@ steady flight and in manoeuvres, from what ``identify`` measured; the site file 
 simulated sea (``hugin_dropout``'s: a steady current with a 5 mm/s M2 tide on it) as a site
 engineer would from a tidal atlas: the steady part a random walk over 6000 h, the tide a trend
 of σ Aω/2 = 3.5e-7 m/s² per component and correlation time 1/ω (``site``). Bars of issue 26:
-max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 7.51 m,
-NEES 3.19 (5 % inside the 1σ ellipse; 9.81 m, 2.04 with one model error for all flight; 9.38 m,
-2.22 with the vehicle model of the paper's eq. 7): the upper side of the band is not met, and
+max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 7.56 m,
+NEES 3.23 (5 % inside the 1σ ellipse; 7.51 m, 3.19 with identify's 0.1-s actuator lag, 9.81 m,
+2.04 then with one model error for all flight; 9.38 m, 2.22 with the vehicle model of the
+paper's eq. 7): the upper side of the band is not met, and
 the test says so as an expected failure. Most of the error is single model samples in the
 survey's turns moving the position 4-6 m (their sway 5 mm/s off, where the trial's turns said
 1.7: the model lacks the hull's linear damping); docs/experiments.md follows it. The 20-min
-trial gives a model whose held-out surge error is 7.3 mm/s RMS in steady flight (3.9 from the
+trial gives a model whose held-out surge error is 6.8 mm/s RMS in steady flight (3.6 from the
 40-min trial). After 15 min of fixes (a leg and a half) the current was about 6 mm/s off
 north and 3 mm/s east when the fixes stop, more than its 1σ (measured with eq. 7's model); on
 the full survey (62 min of fixes, the 40-min
