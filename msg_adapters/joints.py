@@ -3,7 +3,9 @@
 The map says, for each core actuator name (``propeller``, ``rudder``, ``stern_plane``, or any
 other the vehicle YAML declares), which joint carries it, in which field, and with which scale
 (sign, gear ratio). Joints absent from a message are absent from the sample: drivers often
-publish the propeller and the fins in separate messages.
+publish the propeller and the fins in separate messages. A mapped joint whose value is not
+finite (a fin encoder that dropped out) is left out too and named in the sample's
+``non_finite``: the other joints of the message are still good.
 """
 
 from dataclasses import dataclass
@@ -45,17 +47,20 @@ DEFAULT_JOINTS = {
 def actuators_from_joint_state(msg, joint_map=None):
     """``ActuatorSample`` of the mapped joints present in a JointState.
 
+    A mapped joint with a non-finite value is left out and named in ``non_finite``.
+
     Raises
     ------
     MessageError
         A ``position``/``velocity`` array whose length differs from ``name`` while a mapped
-        joint needs it, or a non-finite value of a mapped joint.
+        joint needs it, or mapped joints whose values are all non-finite.
     """
     joint_map = DEFAULT_JOINTS if joint_map is None else joint_map
     names = list(msg.name)
     index = {name: i for i, name in enumerate(names)}
     arrays = {}
     values = {}
+    non_finite = {}  # actuator -> 'field[joint]'
     for actuator, spec in joint_map.items():
         i = index.get(spec.joint)
         if i is None:
@@ -67,9 +72,13 @@ def actuators_from_joint_state(msg, joint_map=None):
             arrays[spec.field] = array
         value = arrays[spec.field][i]
         if not np.isfinite(value):
-            raise MessageError(f'{spec.field}[{spec.joint}]', f'non-finite value {value}')
+            non_finite[actuator] = f'{spec.field}[{spec.joint}]'
+            continue
         values[actuator] = spec.scale * float(value)
-    return ActuatorSample(t=stamp_to_sec(msg.header.stamp), values=values)
+    if non_finite and not values:
+        raise MessageError(', '.join(non_finite.values()), 'non-finite value')
+    return ActuatorSample(t=stamp_to_sec(msg.header.stamp), values=values,
+                          non_finite=tuple(non_finite))
 
 
 def actuators_to_joint_state(kit, sample, joint_map=None):

@@ -119,3 +119,26 @@ def split_joint_states(path, source=FIXTURE, lag_s=0.02):
                     part = shifted_stamp(part, lag)
                 out.write(r.topic, r.t_recv_ns + int(lag * NS), part)
     return path
+
+
+def non_finite_joints(path, every, source=FIXTURE):
+    """Write ``source`` with joints' values NaN; return how many messages had one.
+
+    ``every`` maps a joint to n: its value is NaN in the n-th JointState, the 2n-th, ...
+    """
+    count, k = 0, 0
+    with BagReader(source) as bag, BagWriter(path, custom_data=bag.custom_data) as out:
+        for r in bag.records(list(bag.topics)):
+            msg = r.msg
+            if r.topic == '/actuators/joint_states':
+                nan = [joint for joint, n in every.items()
+                       if k % n == n - 1 and joint in msg.name]
+                if nan:
+                    msg = copy.deepcopy(msg)
+                    for field in ('position', 'velocity'):
+                        values = np.array(getattr(msg, field), dtype=float)
+                        values[[list(msg.name).index(joint) for joint in nan]] = math.nan
+                        setattr(msg, field, values)
+                count, k = count + bool(nan), k + 1
+            out.write(r.topic, r.t_recv_ns, msg)
+    return count

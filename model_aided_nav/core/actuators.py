@@ -4,7 +4,10 @@ A vehicle's drivers often publish the fins and the thruster apart: two nodes on 
 ``actuators/joint_states`` topic, or one message per joint. The vehicle model and the surge
 network need every actuator they read at once, so ``ActuatorHold`` holds the latest value of
 each, with its stamp, and completes a partial sample from them. A sample that already holds
-every actuator passes as it is (the held values are updated from it).
+every actuator passes as it is (the held values are updated from it). An actuator the message
+had but not finite (``ActuatorSample.non_finite``) is missing like one it did not have: a fin
+encoder's dropout costs the samples until its value is older than the hold, not the
+propeller's and the other fins' with them.
 """
 
 import math
@@ -21,7 +24,8 @@ class ActuatorHold:
 
     A value is held only from a sample stamped at or after the one it replaces. ``completed``
     and ``incomplete`` count the partial samples; ``lacking`` names what the last incomplete
-    one lacked.
+    one lacked. ``non_finite`` counts the samples with a non-finite actuator (any, needed or
+    not), ``non_finite_names`` names the last one's.
     """
 
     def __init__(self, names, max_age_s=HOLD_S):
@@ -31,6 +35,8 @@ class ActuatorHold:
         self.completed = 0
         self.incomplete = 0
         self.lacking = ()
+        self.non_finite = 0
+        self.non_finite_names = ()
 
     def __call__(self, sample):
         """Return ``sample`` whole, or None while one of ``names`` cannot complete it.
@@ -39,6 +45,9 @@ class ActuatorHold:
         ``max_age_s`` from the sample; the sample keeps its own stamp.
         """
         values, t = sample.values, sample.t
+        if sample.non_finite:
+            self.non_finite += 1
+            self.non_finite_names = sample.non_finite
         if math.isfinite(t):
             for name in self.names:
                 if name in values and (name not in self.held or t >= self.held[name][0]):
@@ -58,12 +67,15 @@ class ActuatorHold:
 
 def actuator_parts(hold):
     """Return a hold's counters for diagnostics (none while every message came whole)."""
-    if not (hold.completed or hold.incomplete):
-        return {}
-    out = {'actuators/joint_states.parts_completed': hold.completed,
-           'actuators/joint_states.parts_incomplete': hold.incomplete}
+    out = {}
+    if hold.completed or hold.incomplete:
+        out = {'actuators/joint_states.parts_completed': hold.completed,
+               'actuators/joint_states.parts_incomplete': hold.incomplete}
     if hold.lacking:
         out['actuators/joint_states.parts_lacking'] = (
             f'{", ".join(hold.lacking)} (none within {hold.max_age_s:g} s: '
             'interfaces.actuator_hold_s)')
+    if hold.non_finite:
+        out['actuators/joint_states.non_finite'] = hold.non_finite
+        out['actuators/joint_states.non_finite_last'] = ', '.join(hold.non_finite_names)
     return out

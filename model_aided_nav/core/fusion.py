@@ -414,10 +414,14 @@ class Fusion(Timeline):
         They are the effective rudder and shaft speed (``vehicle.effective_rudder``,
         ``effective_shaft``). Each is taken on its own: a message counts as applied when one
         of them was, and the other's being ignored (non-finite, stamped before the last) is
-        counted in the notes (``rudder_ignored``, ``shaft_ignored``), as a missing rudder is.
+        counted in the notes (``rudder_ignored``, ``shaft_ignored``), as a missing rudder is
+        (``no_rudder``); so is a message with a non-finite joint, which the adapter left out
+        (``non_finite``).
         """
         stats = self.stats['actuators']
         stats.received += 1
+        if sample.non_finite:
+            stats.notes['non_finite'] = stats.notes.get('non_finite', 0) + 1
         rudder, shaft = sample.values.get('rudder'), sample.values.get('shaft')
         if rudder is None:  # a message without the fins (a thruster's own), or none mapped
             stats.notes['no_rudder'] = stats.notes.get('no_rudder', 0) + 1

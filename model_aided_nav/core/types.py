@@ -93,10 +93,15 @@ class RangeSample:
 
 @dataclass(frozen=True, slots=True)
 class ActuatorSample:
-    """Actuator values by core name (``propeller`` rad/s, fins rad) after sign/scale mapping."""
+    """Actuator values by core name (``propeller`` rad/s, fins rad) after sign/scale mapping.
+
+    ``non_finite`` names the actuators whose value the message had but not finite (left out
+    of ``values``).
+    """
 
     t: float
     values: Mapping[str, float] = field(default_factory=dict)
+    non_finite: tuple = ()
 
 
 @dataclass(frozen=True, slots=True)

@@ -124,7 +124,8 @@ class Ingest:
         extra = {name: value for name, value in (
             ('rudder', effective_rudder(spec, values)), ('shaft', effective_shaft(spec, values)))
             if value is not None}
-        return ActuatorSample(t=sample.t, values={**values, **extra}) if extra else sample
+        return ActuatorSample(t=sample.t, values={**values, **extra},
+                              non_finite=sample.non_finite) if extra else sample
 
     def handle(self, sensor, msg):
         """Convert and apply one message of ``sensor`` (a name in ``ALL_SENSORS``)."""

@@ -70,6 +70,9 @@ def _actuators(bag, vehicle, hold_s):
     for record in bag.records({'actuators/joint_states': topics.INPUTS['actuators/joint_states']}):
         try:
             part = ad.actuators_from_joint_state(record.msg, joints)
+            unread = [name for name in part.non_finite if name in hold.names]
+            if unread:  # a fit takes no held value for a dropout, only for a part
+                raise ad.MessageError(', '.join(unread), 'non-finite value')
             for name in hold.names:
                 if name in part.values:
                     carried[name].append(part.t)

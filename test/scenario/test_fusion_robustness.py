@@ -368,3 +368,33 @@ def test_fins_and_thruster_published_apart_give_the_model_its_velocities(tmp_pat
     assert parts['stats']['actuators']['applied'] == 2 * applied
     assert track(tmp_path / 'out').horizontal.max() < 1.5 * track(
         tmp_path / 'whole').horizontal.max()
+
+
+def test_a_dead_fin_encoder_costs_its_own_value_not_the_whole_message(tmp_path):
+    """The stern plane NaN in every JointState, the rudder in every fifth.
+
+    The adapter rejected a message with any non-finite mapped joint, so a dead elevator
+    encoder, which the 3-DOF model does not read, left it without a velocity. Now the joint
+    is left out and counted: the model's velocities are as many as from the clean bag and the
+    same, but where the rudder was NaN (completed from the one 0.1 s before, within 2 mm/s),
+    and Algorithm 1 still takes every message's shaft speed.
+    """
+    from faults import non_finite_joints
+    config = NavConfig()
+    whole = run_offline(FIXTURE, tmp_path / 'whole', config, aiding='auto',
+                        init_from_truth=True)
+    bag = tmp_path / 'nan'
+    n = non_finite_joints(bag, {'stern_plane': 1, 'rudder': 5})
+    out = run_offline(bag, tmp_path / 'out', config, aiding='auto', init_from_truth=True)
+    model = model_velocities(tmp_path / 'out', 'model/velocity')
+    reference = model_velocities(tmp_path / 'whole', 'model/velocity')
+    assert set(model) == set(reference)
+    worst = max(float(np.abs(model[t] - reference[t]).max()) for t in reference)
+    print(f'model velocities with NaN joints: {len(model)} ({len(reference)} clean), '
+          f'worst {1000 * worst:.3f} mm/s')
+    assert worst < 2e-3
+    health = out['vehicle_model']
+    assert health['actuators/joint_states.non_finite'] == n
+    assert health['actuators/joint_states.unreadable'] == 0
+    stats, clean = out['stats']['actuators'], whole['stats']['actuators']
+    assert stats['applied'] == clean['applied'] and stats['notes']['non_finite'] == n

@@ -35,3 +35,17 @@ def test_other_actuators_pass_through_and_are_not_required():
     out = hold(sample(1.1, stern_plane=-0.2))
     assert out.values == {'propeller': 100.0, 'stern_plane': -0.2}
     assert np.isclose(out.t, 1.1)
+
+
+def test_a_non_finite_actuator_is_missing_and_counted():
+    hold = ActuatorHold(('propeller', 'rudder'), max_age_s=0.5)
+    assert hold(sample(0.0, propeller=150.0, rudder=0.1)) is not None
+    fins_out = ActuatorSample(t=0.1, values={'propeller': 151.0}, non_finite=('rudder',))
+    assert hold(fins_out).values == {'propeller': 151.0, 'rudder': 0.1}
+    unneeded = ActuatorSample(t=0.2, values={'propeller': 152.0, 'rudder': 0.2},
+                              non_finite=('stern_plane',))
+    assert hold(unneeded) is unneeded
+    fins_out = ActuatorSample(t=0.75, values={'propeller': 153.0}, non_finite=('rudder',))
+    assert hold(fins_out) is None  # the rudder held is 0.55 s old
+    assert (hold.non_finite, hold.non_finite_names) == (3, ('rudder',))
+    assert (hold.completed, hold.incomplete, hold.lacking) == (1, 1, ('rudder',))

@@ -382,6 +382,13 @@ def test_joint_state_mapping(kit):
                   position=np.array([]), velocity=np.array([]), effort=np.array([]))
     with pytest.raises(ad.MessageError, match='position'):
         ad.actuators_from_joint_state(bad)
+    # a non-finite joint is left out and named; the others are kept
+    msg.velocity[0] = float('nan')
+    back = ad.actuators_from_joint_state(msg, joint_map)
+    assert back.values == pytest.approx({'rudder': 0.1}) and back.non_finite == ('propeller',)
+    msg.position[1] = float('inf')
+    with pytest.raises(ad.MessageError, match=r'velocity\[thruster_0\], position\[fin_upper\]'):
+        ad.actuators_from_joint_state(msg, joint_map)
     with pytest.raises(ValueError, match="joint 'x': field"):
         ad.JointSpec('x', 'effort')
 

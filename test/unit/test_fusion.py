@@ -250,9 +250,10 @@ def test_fins_and_thruster_in_messages_of_their_own_both_reach_algorithm_1():
     """A driver may publish the fins and the thruster apart: each message's part is used.
 
     Through ``Ingest`` and the vehicle file's joint map (REMUS: the rudder, the stern plane
-    and the propeller), a thruster-only message's 10 % speed step is a manoeuvre. (A JointState
-    with a NaN joint is rejected whole by the adapter.) A sample whose rudder is NaN still gives
-    its shaft speed and counts as applied, noted; one with nothing usable is rejected.
+    and the propeller), a thruster-only message's 10 % speed step is a manoeuvre. A sample whose
+    rudder is NaN still gives its shaft speed and counts as applied, noted, whether the NaN
+    came in the sample or in the JointState (the adapter leaves the joint out and names it);
+    one with nothing usable is rejected.
     """
     import msg_adapters as ad
     from model_aided_nav.core.types import ActuatorSample
@@ -284,6 +285,8 @@ def test_fins_and_thruster_in_messages_of_their_own_both_reach_algorithm_1():
     publish(9.99, rudder=0.0, stern_plane=0.0, propeller=110.0)  # before the last of each
     assert stats.applied == 201 and stats.rejected_invalid == 1
     assert stats.notes['rudder_ignored'] == 2 and stats.notes['shaft_ignored'] == 1
+    publish(10.1, rudder=float('nan'), stern_plane=0.0, propeller=110.0)
+    assert stats.applied == 202 and stats.notes['non_finite'] == 1
 
 
 def test_in_a_manoeuvre_the_model_noise_is_no_less_than_the_floor():

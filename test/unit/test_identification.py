@@ -148,6 +148,20 @@ def test_fins_and_propeller_published_apart_are_read_as_one_trial(tmp_path):
     np.testing.assert_array_equal(parts.shafts, whole.shafts)
 
 
+def test_a_trial_takes_no_held_value_for_a_dead_joint(tmp_path):
+    """A NaN rudder rejects its message (named); a NaN stern plane, unused, costs nothing."""
+    from faults import non_finite_joints
+    _, _, w = read_series(SPEED_STEPS_3MIN, REMUS)
+    assert non_finite_joints(tmp_path / 'nan', {'stern_plane': 1, 'rudder': 10},
+                             source=SPEED_STEPS_3MIN) == len(w.actuator_t)
+    _, _, s = read_series(tmp_path / 'nan', REMUS)
+    kept = np.ones(len(w.actuator_t), bool)
+    kept[9::10] = False
+    assert s.rejected_actuators == np.sum(~kept) and 'rudder' in s.last_actuator_error
+    np.testing.assert_array_equal(s.actuator_t, w.actuator_t[kept])
+    np.testing.assert_array_equal(s.rudder, w.rudder[kept])
+
+
 def test_each_grid_point_holds_the_actuators_stamped_there():
     """Not the sample before it, though the grid drifts from the stamps.
 
