@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 import msg_adapters as ad
-from model_aided_nav.core import earth, frames
+from model_aided_nav.core import chi_square, earth, frames
 from model_aided_nav.io import topics
 from model_aided_nav.io.bagio import BagReader
 
@@ -42,22 +42,61 @@ class Track:
         return Track(self.t[keep], self.error_ned[keep], self.sigma_ned[keep],
                      *(None if x is None else x[keep] for x in (self.truth_ned, self.cov_ne)))
 
-    def horizontal_nees(self):
-        """``e_NEᵀ P_NE⁻¹ e_NE`` per stamp: χ²(2) for a consistent filter.
-
-        NaN where the estimate gave no positive definite covariance; None where it gave none.
-        """
+    def _usable(self):
+        """Stamps with a positive definite horizontal covariance (None without any)."""
         if self.cov_ne is None:
             return None
         P = self.cov_ne
         usable = np.all(np.isfinite(P), axis=(1, 2)) & (P[:, 0, 0] > 0.0) & (
             np.linalg.det(np.where(np.isfinite(P), P, 0.0)) > 0.0)
-        if not usable.any():
+        return usable if usable.any() else None
+
+    def horizontal_nees(self):
+        """``e_NEᵀ P_NE⁻¹ e_NE`` per stamp: χ²(2) for a consistent filter.
+
+        NaN where the estimate gave no positive definite covariance; None where it gave none.
+        """
+        usable = self._usable()
+        if usable is None:
             return None
-        nees = np.full(len(P), np.nan)
+        nees = np.full(len(self.t), np.nan)
         e = self.error_ned[usable, :2]
-        nees[usable] = np.einsum('ki,kij,kj->k', e, np.linalg.inv(P[usable]), e)
+        nees[usable] = np.einsum('ki,kij,kj->k', e, np.linalg.inv(self.cov_ne[usable]), e)
         return nees
+
+    def nees_spread(self):
+        """``(ν, lo, hi)``: how far from 1 a consistent filter's NEES per dof strays here.
+
+        The stamps of a window are not independent draws: a position error lasts as long as
+        its cause (a current or a heading error). For a consistent filter the error whitened
+        by its own covariance, ``z = L⁻¹ e`` with ``P = L Lᵀ``, is a unit Gaussian process,
+        and the mean of ``z_j²`` over a window of length T has the variance ``2 ∫ρ_j² / T``
+        (``ρ_j`` the autocorrelation of ``z_j``, over all lags): that of ``χ²_ν / ν`` with
+        ``ν = Σ_j T / ∫ρ_j²``, the effective degrees of freedom. ``lo``, ``hi``: the 95 %
+        interval of ``χ²_ν / ν``. ``ρ`` is estimated from the run's own ``z`` (the biased
+        estimate, summed to its first zero), which makes ``ν`` too large when the error
+        lasts as long as the window: on simulated Gauss-Markov errors 93-95 % of the windows
+        fall inside the interval for a correlation time up to a ninth of the window, 90 % at a
+        third, 80 % at 1.7 windows. None without a covariance or with fewer than 3 stamps.
+        """
+        usable = self._usable()
+        if usable is None or usable.sum() < 3:
+            return None
+        L = np.linalg.cholesky(self.cov_ne[usable])
+        z = np.linalg.solve(L, self.error_ned[usable, :2, None])[..., 0]
+        n = len(z)
+        dt = float(np.median(np.diff(self.t[usable])))
+        nu = 0.0
+        for x in z.T:
+            spectrum = np.fft.rfft(x, 2 * n)  # zero-padded: the linear autocorrelation
+            ac = np.fft.irfft(spectrum * np.conj(spectrum), 2 * n)[:n]
+            if not ac[0] > 0.0:
+                return None
+            rho = ac / ac[0]
+            first_zero = int(np.argmax(rho < 0.0)) or n
+            integral = dt * (2.0 * np.sum(rho[:first_zero] ** 2) - 1.0)
+            nu += n * dt / max(integral, dt)
+        return nu, chi_square.quantile(0.025, nu) / nu, chi_square.quantile(0.975, nu) / nu
 
 
 def source_of(bag):
@@ -196,14 +235,18 @@ def summary(track):
     ``within_Nsigma`` is the share of stamps whose horizontal error is inside N times the
     horizontal bound ``sqrt(σ_N² + σ_E²)``. ``nees_per_dof`` is the mean horizontal NEES
     over 2 (1 for a consistent filter), ``within_1sigma_ellipse`` the share inside the 2-D
-    1σ ellipse (39 % for a consistent filter).
+    1σ ellipse (39 % for a consistent filter), ``nees_dof`` its effective degrees of freedom
+    and ``nees_per_dof_95`` the interval a consistent filter's would fall in
+    (``Track.nees_spread``).
     """
     h = track.horizontal
     if len(h) == 0:
         return {'max_m': None, 'rms_m': None, 'final_m': None, 'distance_m': 0.0,
                 'within_1sigma': None, 'within_2sigma': None, 'nees_per_dof': None,
-                'within_1sigma_ellipse': None, 'n': 0}
+                'within_1sigma_ellipse': None, 'nees_dof': None, 'nees_per_dof_95': None,
+                'n': 0}
     nees = track.horizontal_nees()
+    spread = track.nees_spread()
     bound = np.hypot(track.sigma_ned[:, 0], track.sigma_ned[:, 1])
     steps = np.diff(track.truth_ned[:, :2], axis=0) if track.truth_ned is not None else []
     return {'max_m': float(h.max()), 'rms_m': float(np.sqrt(np.mean(h ** 2))),
@@ -214,6 +257,8 @@ def summary(track):
             'nees_per_dof': None if nees is None else float(np.nanmean(nees) / 2.0),
             'within_1sigma_ellipse': None if nees is None else float(
                 np.mean(nees[np.isfinite(nees)] <= 1.0)),
+            'nees_dof': None if spread is None else float(spread[0]),
+            'nees_per_dof_95': None if spread is None else [float(x) for x in spread[1:]],
             'n': int(len(h))}
 
 

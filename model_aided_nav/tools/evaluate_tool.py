@@ -42,10 +42,18 @@ def _fmt(value, spec):
     return '—' if value is None else format(value, spec)
 
 
+def _interval(bounds):
+    return f"{'—':>10}" if bounds is None else f'{bounds[0]:4.2f}–{bounds[1]:<5.2f}'
+
+
 def table(results):
-    """Text table: one row per run and window."""
+    """Text table: one row per run and window.
+
+    ``consistent``: the 95 % interval of NEES per dof for a consistent filter with the
+    run's error correlation there (``Track.nees_spread``).
+    """
     lines = [f"{'run':<12} {'window':<14} {'max m':>9} {'RMS m':>9} {'final m':>9} "
-             f"{'in 1σ':>6} {'in 2σ':>6} {'NEES/dof':>8} {'dist km':>8}"]
+             f"{'in 1σ':>6} {'in 2σ':>6} {'NEES/dof':>8} {'consistent':>10} {'dist km':>8}"]
     for r in results:
         rows = [('overall', r['overall'])] + list(r['windows'].items())
         for name, m in rows:
@@ -54,7 +62,8 @@ def table(results):
                 f"{_fmt(m['rms_m'], '9.2f')} {_fmt(m['final_m'], '9.2f')} "
                 f"{_fmt(m['within_1sigma'] and 100 * m['within_1sigma'], '5.0f')}% "
                 f"{_fmt(m['within_2sigma'] and 100 * m['within_2sigma'], '5.0f')}% "
-                f"{_fmt(m.get('nees_per_dof'), '8.2f')} {m['distance_m'] / 1000:8.2f}")
+                f"{_fmt(m.get('nees_per_dof'), '8.2f')} {_interval(m.get('nees_per_dof_95'))} "
+                f"{m['distance_m'] / 1000:8.2f}")
         c = r['current']['rms_error_m_s']
         if c is not None:  # a run that estimated the current, against a truth
             lines.append(f'{label_of(r):<12} current RMS error {100 * c:.2f} cm/s')
