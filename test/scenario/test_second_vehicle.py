@@ -10,9 +10,10 @@ simulated sea (``hugin_dropout``'s: a steady current with a 5 mm/s M2 tide on it
 engineer would from a tidal atlas: the steady part a random walk over 6000 h, the tide a trend
 of σ Aω/2 = 3.5e-7 m/s² per component and correlation time 1/ω (``site``). Bars of issue 26:
 max error in the outage ≤ 10 m and horizontal NEES per dof within [0.5, 2]. Measured: 7.56 m,
-NEES 3.23 (5 % inside the 1σ ellipse; 7.51 m, 3.19 with identify's 0.1-s actuator lag, 9.81 m,
-2.04 then with one model error for all flight; 9.38 m, 2.22 with the vehicle model of the
-paper's eq. 7): the upper side of the band is not met, and
+NEES 3.23 (5 % inside the 1σ ellipse; a consistent filter's would be within 0.26-2.24 here,
+``evaluate``'s interval, so this is overconfidence, not a draw; 7.51 m, 3.19 with identify's
+0.1-s actuator lag, 9.81 m, 2.04 then with one model error for all flight; 9.38 m, 2.22 with
+the vehicle model of the paper's eq. 7): the upper side of the band is not met, and
 the test says so as an expected failure. Most of the error is single model samples in the
 survey's turns moving the position 4-6 m (their sway 5 mm/s off, where the trial's turns said
 1.7: the model lacks the hull's linear damping); docs/experiments.md follows it. The 20-min
@@ -84,7 +85,8 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
           f"{1000 * v['steady_rms_m_s'][0]:.1f} / {1000 * v['manoeuvre_rms_m_s'][0]:.1f} mm/s "
           "surge): "
           f"30-min fix outage without DVL, max {outage['max_m']:.2f} m over "
-          f"{outage['distance_m']:.0f} m, NEES per dof {outage['nees_per_dof']:.2f}, "
+          f"{outage['distance_m']:.0f} m, NEES per dof {outage['nees_per_dof']:.2f} (a "
+          "consistent filter's 95 %: {:.2f}-{:.2f}), ".format(*outage['nees_per_dof_95']) +
           f"{100 * outage['within_1sigma_ellipse']:.0f} % inside the 1σ ellipse")
     assert outage['max_m'] <= 10.0
     assert outage['nees_per_dof'] >= 0.5
