@@ -549,6 +549,19 @@ def manoeuvres(series, algorithm_1):
                        effective_shafts(series.shafts), series.pitch)
 
 
+def _manoeuvre_kinds(algorithm_1):
+    """Algorithm 1 on each of its triggers alone: ``{kind: ModelAiding}``, those it has on.
+
+    Each kind keeps its settle time, as the fusion inflates for. The rudder is always on.
+    """
+    off = {'rudder_threshold_deg': math.inf, 'shaft_step_fraction': None,
+           'pitch_threshold_deg': None}
+    kinds = {'turn': 'rudder_threshold_deg', 'speed_step': 'shaft_step_fraction',
+             'pitch': 'pitch_threshold_deg'}
+    return {kind: replace(algorithm_1, **{k: v for k, v in off.items() if k != field})
+            for kind, field in kinds.items() if getattr(algorithm_1, field) is not None}
+
+
 def validate(params, series, segment_s=20.0, algorithm_1=None):
     """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
 
@@ -556,24 +569,29 @@ def validate(params, series, segment_s=20.0, algorithm_1=None):
     manoeuvres Algorithm 1 inflates the model's noise for (``algorithm_1``: the fusion's
     ``ModelAiding``, its defaults if None; None without one) and out of them, in steady flight
     (None without any); the share of the samples in manoeuvres and in turns (the rudder's
-    alone); the yaw rate's MAE (rad/s) when the yaw row is also integrated open loop over
-    ``segment_s`` windows (REMUS-like hulls are directionally unstable, so open-loop yaw is
+    alone); each kind of manoeuvre on its own, its share and RMS (``manoeuvre_kinds``: turn,
+    speed_step, pitch, those Algorithm 1 looks at), which the pooled RMS averages; the yaw
+    rate's MAE (rad/s) when the yaw row is also integrated open loop over ``segment_s``
+    windows (REMUS-like hulls are directionally unstable, so open-loop yaw is
     only meaningful over short spans); the propeller model's surge MAE when
     ``params.model.propeller_gain`` is set; and the count.
     """
     model = KineticModel(params)
     series, excluded = in_flight(series)
     a1 = ModelAiding() if algorithm_1 is None else algorithm_1
-    rudder_only = replace(a1, shaft_step_fraction=None, pitch_threshold_deg=None)
-    errors, marks, turn_marks = [], [], []
+    kinds = _manoeuvre_kinds(a1)
+    errors, marks, kind_marks = [], [], {kind: [] for kind in kinds}
     for s in series:
-        manoeuvre, turn = manoeuvres(s, a1), manoeuvres(s, rudder_only)
+        manoeuvre = manoeuvres(s, a1)
+        of_kind = {kind: manoeuvres(s, alone) for kind, alone in kinds.items()}
         for a, b, data in whole_runs(s):
             sim = simulate(model, data, TRANSLATION)
             errors.append(np.column_stack([sim[:, :2, 0] - data.nu_r[:, :2, 0], s.w_r[a:b]]))
             marks.append(manoeuvre[a:b])
-            turn_marks.append(turn[a:b])
+            for kind, marked in of_kind.items():
+                kind_marks[kind].append(marked[a:b])
     e, manoeuvre = np.concatenate(errors), np.concatenate(marks)
+    kind_marks = {kind: np.concatenate(m) for kind, m in kind_marks.items()}
     try:
         segments = batch(series, segment_s)
     except IdentificationError:  # held-out runs all shorter than a segment: no yaw window
@@ -588,9 +606,13 @@ def validate(params, series, segment_s=20.0, algorithm_1=None):
            'surge_rms_m_s': rms(e[:, 0]), 'sway_rms_m_s': rms(e[:, 1]),
            'heave_rms_m_s': rms(e[:, 2]),
            'manoeuvre_share': float(np.mean(manoeuvre)),
-           'turn_share': float(np.mean(np.concatenate(turn_marks))),
+           'turn_share': float(np.mean(kind_marks['turn'])),
            'manoeuvre_rms_m_s': [rms(e[manoeuvre, i]) for i in range(3)]
            if manoeuvre.any() else None,
+           'manoeuvre_kinds': {kind: {'share': float(np.mean(m)),
+                                      'rms_m_s': [rms(e[m, i]) for i in range(3)]
+                                      if m.any() else None}
+                               for kind, m in kind_marks.items()},
            'steady_rms_m_s': [rms(e[~manoeuvre, i]) for i in range(3)]
            if not manoeuvre.all() else None,
            'yaw_rate_mae_rad_s': None if segments is None else float(np.mean(np.abs(yaw[1:]))),

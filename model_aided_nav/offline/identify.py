@@ -138,13 +138,15 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
         # Held-out blocks that miss every turn (a trial whose turns recur with its blocks'
         # period) would leave the sway error of turns out: the shipped model's error in the
         # manoeuvres of all the fit data, said so.
-        manoeuvre_sigma = ident.validate(params, everything, segment_s,
-                                         algorithm_1)['manoeuvre_rms_m_s']
+        in_sample = ident.validate(params, everything, segment_s, algorithm_1)
+        manoeuvre_sigma = in_sample['manoeuvre_rms_m_s']
         if manoeuvre_sigma is not None:
-            validation.update(manoeuvre_rms_m_s=manoeuvre_sigma, manoeuvre_in_sample=True)
+            validation.update(manoeuvre_rms_m_s=manoeuvre_sigma, manoeuvre_in_sample=True,
+                              manoeuvre_kinds=in_sample['manoeuvre_kinds'])
             report['warnings'].append(
                 'the held-out data hold no turn: the error in manoeuvres (Algorithm 1) is '
                 'measured in sample, on the fit data')
+    report['warnings'] += pooled_warnings(validation)
     params = replace(params, model=replace(
         params.model, sigma_m_s=tuple(sigma),
         manoeuvre_sigma_m_s=None if manoeuvre_sigma is None else tuple(manoeuvre_sigma)))
@@ -166,6 +168,36 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     if progress is not None:
         progress(1.0)
     return replace(params, identification=summary), report
+
+
+AXES = ('surge', 'sway', 'heave')
+KINDS = {'turn': 'turns', 'speed_step': 'speed steps', 'pitch': 'pitched flight'}
+POOLED_RATIO = 1.5
+"""A kind of manoeuvre whose error exceeds the pooled one by this factor is warned of."""
+
+
+def pooled_warnings(validation):
+    """Warn where one kind of manoeuvre's error is well above the pooled figure that ships.
+
+    The vehicle file holds one error for all of Algorithm 1's manoeuvres, and the fusion
+    inflates to it in each: a kind whose own error is larger (on the LAUV's trial, the turns'
+    sway: 3.2 mm/s against 1.76 pooled) is weighted as better known than it is.
+    """
+    pooled = validation.get('manoeuvre_rms_m_s')
+    if pooled is None:
+        return []
+    out = []
+    for kind, k in validation['manoeuvre_kinds'].items():
+        if k['rms_m_s'] is None:
+            continue
+        for axis, own, all_kinds in zip(AXES, k['rms_m_s'], pooled, strict=True):
+            if all_kinds > 0.0 and own > POOLED_RATIO * all_kinds:
+                out.append(f"in {KINDS[kind]} the model's {axis} error is "
+                           f'{1000 * own:.2f} mm/s RMS, {own / all_kinds:.1f}x the '
+                           f'{1000 * all_kinds:.2f} mm/s of all manoeuvres that the vehicle '
+                           'file gives the filter: there the filter trusts the model more than '
+                           'it should')
+    return out
 
 
 def write_vehicle(params, path, force=False):

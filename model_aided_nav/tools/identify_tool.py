@@ -7,7 +7,7 @@ from model_aided_nav.core.identification import IdentificationError
 from model_aided_nav.core.vehicle import load_vehicle
 from model_aided_nav.io.resources import find
 from model_aided_nav.io.settings import load_nav_config
-from model_aided_nav.offline.identify import HOLD_OUT, identify_bags, write_vehicle
+from model_aided_nav.offline.identify import HOLD_OUT, KINDS, identify_bags, write_vehicle
 from model_aided_nav.offline.trials import REFERENCES
 from model_aided_nav.tools.errors import ToolError
 from model_aided_nav.tools.progress import Progress
@@ -113,6 +113,11 @@ def print_summary(out, report):
                  f'{100 * v["manoeuvre_share"]:.0f} % of it')
         print(f'  in manoeuvres ({where}): surge / sway / heave RMS '
               + ' / '.join(f'{x:.4f}' for x in v['manoeuvre_rms_m_s']) + ' m/s (Algorithm 1)')
+        for kind, k in v['manoeuvre_kinds'].items():
+            if k['rms_m_s'] is not None:
+                print(f'    {KINDS[kind]} alone ({100 * k["share"]:.0f} % of the flight, with '
+                      'the settle time): '
+                      + ' / '.join(f'{x:.4f}' for x in k['rms_m_s']) + ' m/s')
     if 'propeller_model_surge_mae_m_s' in v:
         print(f'  propeller model alone: surge MAE {v["propeller_model_surge_mae_m_s"]:.4f} m/s')
     for warning in report['warnings']:

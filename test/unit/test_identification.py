@@ -335,6 +335,47 @@ def test_the_validation_splits_the_error_where_algorithm_1_inflates_the_noise():
     assert v['manoeuvre_share'] > 0.3 and surge > 0.0 and sway > 0.0 and heave == 0.0
 
 
+def test_each_kind_of_manoeuvre_is_scored_on_its_own():
+    """The pooled error in manoeuvres is split into turns, speed steps and pitched flight."""
+    slow = ident.with_values(REMUS, {'X_udot': 20.0 * ident.value_of(REMUS, 'X_udot')})
+    steps = generated(REMUS, seconds=240.0, turns=False, hold_s=60.0,
+                      speeds=[100.0, 130.0, 127.0, 100.0, 100.0])
+    v = ident.validate(slow, [steps])
+    kinds = v['manoeuvre_kinds']
+    assert set(kinds) == {'turn', 'speed_step', 'pitch'}
+    assert kinds['turn'] == {'share': 0.0, 'rms_m_s': None}  # no rudder beyond 5 deg
+    assert kinds['pitch']['rms_m_s'] is None
+    # The speed steps are all the manoeuvres there are: their figures are the pooled ones.
+    assert kinds['speed_step']['share'] == v['manoeuvre_share']
+    assert kinds['speed_step']['rms_m_s'] == v['manoeuvre_rms_m_s']
+    turns = generated(REMUS, seconds=240.0, hold_s=60.0,
+                      speeds=[100.0, 130.0, 127.0, 100.0, 100.0])
+    v = ident.validate(perturbed(REMUS, 1.3), [turns])
+    kinds = v['manoeuvre_kinds']
+    assert kinds['turn']['share'] == v['turn_share'] > 0.0
+    assert kinds['speed_step']['share'] > 0.0
+    # Shares overlap (a step in a turn is both), but no kind is more than all of them.
+    for k in kinds.values():
+        assert k['share'] <= v['manoeuvre_share']
+    # Algorithm 1 without pitch (off in the fusion's config): no pitch kind.
+    from model_aided_nav.core.fusion_config import ModelAiding
+    off = ident.validate(slow, [steps], algorithm_1=ModelAiding(pitch_threshold_deg=None))
+    assert set(off['manoeuvre_kinds']) == {'turn', 'speed_step'}
+
+
+def test_a_kind_of_manoeuvre_well_above_the_pooled_error_is_warned_of():
+    from model_aided_nav.offline import identify as offline
+
+    pooled = [0.0167, 0.00176, 0.0354]
+    kinds = {'turn': {'share': 0.09, 'rms_m_s': [0.0195, 0.0032, 0.0237]},
+             'speed_step': {'share': 0.08, 'rms_m_s': [0.0241, 0.00016, 0.0367]},
+             'pitch': {'share': 0.0, 'rms_m_s': None}}
+    warnings = offline.pooled_warnings({'manoeuvre_rms_m_s': pooled, 'manoeuvre_kinds': kinds})
+    assert len(warnings) == 1  # the turns' sway (1.8x); the steps' surge is 1.44x
+    assert warnings[0].startswith("in turns the model's sway error is 3.20 mm/s RMS, 1.8x")
+    assert offline.pooled_warnings({'manoeuvre_rms_m_s': None}) == []
+
+
 @pytest.mark.parametrize('free', [(True, False, False), (False, True, False),
                                   (False, False, True), (True, True, False)])
 def test_parameter_sets_integrated_together_equal_each_integrated_alone(free):
