@@ -181,7 +181,8 @@ def pooled_warnings(validation):
 
     The vehicle file holds one error for all of Algorithm 1's manoeuvres, and the fusion
     inflates to it in each: a kind whose own error is larger (on the LAUV's trial, the turns'
-    sway: 3.2 mm/s against 1.76 pooled) is weighted as better known than it is.
+    sway: 3.2 mm/s against 1.76 pooled) is weighted with less error than it was measured to
+    have.
     """
     pooled = validation.get('manoeuvre_rms_m_s')
     if pooled is None:
@@ -194,9 +195,8 @@ def pooled_warnings(validation):
             if all_kinds > 0.0 and own > POOLED_RATIO * all_kinds:
                 out.append(f"in {KINDS[kind]} the model's {axis} error is "
                            f'{1000 * own:.2f} mm/s RMS, {own / all_kinds:.1f}x the '
-                           f'{1000 * all_kinds:.2f} mm/s of all manoeuvres that the vehicle '
-                           'file gives the filter: there the filter trusts the model more than '
-                           'it should')
+                           f'{1000 * all_kinds:.2f} mm/s of all manoeuvres, which the vehicle '
+                           'file gives the filter for every kind of manoeuvre')
     return out
 
 
