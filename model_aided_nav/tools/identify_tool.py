@@ -72,6 +72,11 @@ def run(args):
     return 0
 
 
+def _axes(rms):
+    """``surge / sway / heave`` figures (m/s) as the summary prints them."""
+    return ' / '.join(f'{x:.4f}' for x in rms) + ' m/s'
+
+
 def print_summary(out, report):
     """Print the fit in a few lines."""
     data = [d for d in report['data'] if 'left_out' not in d]
@@ -106,18 +111,16 @@ def print_summary(out, report):
     print(f'  validation ({v["held_out"]}): surge MAE {v["surge_mae_m_s"]:.4f} m/s, sway MAE '
           f'{v["sway_mae_m_s"]:.4f} m/s, {yaw}')
     if v['steady_rms_m_s'] is not None:
-        print('  in steady flight: surge / sway / heave RMS '
-              + ' / '.join(f'{x:.4f}' for x in v['steady_rms_m_s']) + ' m/s')
+        print('  in steady flight: surge / sway / heave RMS ' + _axes(v['steady_rms_m_s']))
     if v['manoeuvre_rms_m_s'] is not None:
         where = ('the fit data: none held out' if v.get('manoeuvre_in_sample') else
                  f'{100 * v["manoeuvre_share"]:.0f} % of it')
         print(f'  in manoeuvres ({where}): surge / sway / heave RMS '
-              + ' / '.join(f'{x:.4f}' for x in v['manoeuvre_rms_m_s']) + ' m/s (Algorithm 1)')
+              + _axes(v['manoeuvre_rms_m_s']) + ' (Algorithm 1)')
         for kind, k in v['manoeuvre_kinds'].items():
             if k['rms_m_s'] is not None:
                 print(f'    {KINDS[kind]} alone ({100 * k["share"]:.0f} % of the flight, with '
-                      'the settle time): '
-                      + ' / '.join(f'{x:.4f}' for x in k['rms_m_s']) + ' m/s')
+                      f'the settle time): {_axes(k["rms_m_s"])}')
     if 'propeller_model_surge_mae_m_s' in v:
         print(f'  propeller model alone: surge MAE {v["propeller_model_surge_mae_m_s"]:.4f} m/s')
     for warning in report['warnings']:
