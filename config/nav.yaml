@@ -290,6 +290,14 @@
         # (model.manoeuvre_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write [m/s];
         # range [0.0, inf]
         inflated_model_sigma_m_s: ~
+        # the manoeuvre's error as a Markov state of its own beside the steady one, its variance
+        # added at the onset and driven only in a manoeuvre (the steady state keeps its σ and T);
+        # false: the one state takes the manoeuvre's σ and T there (Algorithm 1)
+        transient: false
+        # Markov T of the manoeuvre's own error state (transient); default: the vehicle file's
+        # identified correlation time there (model.manoeuvre_tau_s), or inflated_model_tau_s for a
+        # file without one [s]; range [1.0, inf]
+        transient_tau_s: ~
         # Markov T of Δv_wb^b in a manoeuvre [s]; range [1.0, inf]
         inflated_model_tau_s: [60.0, 60.0, 300.0]
         # white noise ξ in a manoeuvre, scaling the model's covariance by its ratio to sigma_m_s

@@ -99,13 +99,14 @@ def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, noise):
     return Measurement('dvl', sample.v - predicted, H, noise.R(sample.cov_v))
 
 
-def water_velocity(nominal, sample, noise, name='model'):
+def water_velocity(nominal, sample, noise, name='model', transient=False):
     """Water-relative body velocity from the vehicle model or the network (paper eqs. 10-14).
 
     ``z = v_wb^b`` (heave output 0), predicted ``R_b_n (v_eb^n - v_ew^n) - Δv_wb^b``. The paper
     writes the innovation in n (eq. 14, ``δv - S(v)φ - R δv_wb - δv_ew``); this is the same
     relation resolved in b, so the heave row stays the model's own (its Markov state estimates
-    the heave velocity, as in the paper).
+    the heave velocity, as in the paper). ``transient``: the model's error in a manoeuvre is
+    a state of its own, ``Δv_t``, beside the steady one (``- Δv_t`` in the prediction too).
     """
     if not np.all(np.isfinite(sample.v)):
         return None
@@ -113,11 +114,15 @@ def water_velocity(nominal, sample, noise, name='model'):
     R_b_n = nav.R_n_b.T
     relative_n = nav.v_eb_n - nominal.c
     predicted = R_b_n @ relative_n - nominal.m
+    if transient:
+        predicted = predicted - nominal.mt
     H = _H(3)
     H[:, LAYOUT.v] = R_b_n
     H[:, LAYOUT.att] = R_b_n @ frames.skew(relative_n)
     H[:, LAYOUT.c] = -R_b_n
     H[:, LAYOUT.m] = -np.eye(3)
+    if transient:
+        H[:, LAYOUT.mt] = -np.eye(3)
     return Measurement(name, sample.v - predicted, H, noise.R(sample.cov_v))
 
 

@@ -3,7 +3,7 @@
 Nominal state (``Nominal``): the strapdown ``NavState`` plus gyro and accelerometer biases,
 the vehicle model's output error ``m`` (Δv_wb^b, body, m/s) and the sea current ``c``
 (v_ew^n, NED, m/s) and its trend, the DVL's scale and misalignment and the compass offset.
-Error state, 28 entries in named slices (``LAYOUT``):
+Error state, 31 entries in named slices (``LAYOUT``):
 
 ======  =====  ===================================================================
 slice   size   meaning
@@ -19,6 +19,9 @@ slice   size   meaning
 ``hb``  1      compass heading offset, rad (declination error, deviation, mounting)
 ``cr``  2      trend of the horizontal current, NED m/s² (first-order Markov, turning at
                a rotary tide's rate if one is set; held at zero unless its σ is set)
+``mt``  3      the model's error in a manoeuvre beside ``m``, m/s (first-order Markov
+               driven only in manoeuvres; held at zero unless
+               ``fusion.model.transient`` is set)
 ======  =====  ===================================================================
 
 Continuous error dynamics (Groves 2013 §14.2.4, NED, with the left attitude perturbation):
@@ -56,7 +59,7 @@ class Layout:
 
 
 LAYOUT = Layout([('p', 3), ('v', 3), ('att', 3), ('bg', 3), ('ba', 3), ('m', 3), ('c', 3),
-                 ('dvl', 4), ('hb', 1), ('cr', 2)])
+                 ('dvl', 4), ('hb', 1), ('cr', 2), ('mt', 3)])
 # ``ProcessModel.F`` writes the navigation blocks by index.
 assert [LAYOUT.slices[k].start for k in ('p', 'v', 'att', 'bg', 'ba')] == [0, 3, 6, 9, 12]
 
@@ -77,6 +80,7 @@ class Nominal(NamedTuple):
     dvl: np.ndarray
     hb: np.ndarray = np.zeros(1)  # never modified in place: inject builds a new one
     cr: np.ndarray = np.zeros(2)
+    mt: np.ndarray = np.zeros(3)
 
 
 @dataclass(frozen=True)
@@ -103,6 +107,8 @@ class ProcessNoise:
     current_rate_sigma: float = 0.0  # m/s², of the current's trend (0: no trend)
     current_rate_tau_s: float = math.inf
     current_rate_turn: float = 0.0  # rad/s, the trend turning clockwise seen from above
+    transient_sigma: tuple = (0.0, 0.0, 0.0)  # m/s per body axis (0: not driven)
+    transient_tau_s: tuple = (60.0, 60.0, 300.0)  # s per body axis
 
 
 def _markov(sigma, tau):
@@ -149,8 +155,11 @@ class ProcessModel:
                 decay, q = _markov(float(s), tau)
                 self.template[block.start + i, block.start + i] = -decay
                 self.Qc[block.start + i, block.start + i] = q
-        for block, sigmas, taus in ((L.m, noise.model_sigma, noise.model_tau_s),
-                                    (L.c, noise.current_sigma, noise.current_tau_s)):
+        colored = [(L.m, noise.model_sigma, noise.model_tau_s),
+                   (L.c, noise.current_sigma, noise.current_tau_s)]
+        if any(noise.transient_sigma):  # else not estimated: nothing moves it
+            colored.append((L.mt, noise.transient_sigma, noise.transient_tau_s))
+        for block, sigmas, taus in colored:
             for i, (sigma, tau) in enumerate(zip(sigmas, taus, strict=True)):
                 decay, q = _markov(sigma, tau)
                 self.template[block.start + i, block.start + i] = -decay
@@ -311,4 +320,4 @@ def inject(nominal, dx):
         nav.h - dp[2], nav.v_eb_n + dv, q)
     return Nominal(new_nav, nominal.b_g + dx[L.bg], nominal.b_a + dx[L.ba],
                    nominal.m + dx[L.m], nominal.c + dx[L.c], nominal.dvl + dx[L.dvl],
-                   nominal.hb + dx[L.hb], nominal.cr + dx[L.cr])
+                   nominal.hb + dx[L.hb], nominal.cr + dx[L.cr], nominal.mt + dx[L.mt])

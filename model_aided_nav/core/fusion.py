@@ -80,6 +80,12 @@ class Fusion(Timeline):
             inflated=inflated, bridged=bridged)) for inflated in (False, True)
             for bridged in (False, True)}
         self.noise_level = config.model.noise_level()
+        # With the manoeuvre's error a state of its own, it appears with the manoeuvre: its
+        # variance is added at the onset, uncorrelated with the rest (``_advance``).
+        self._onset = None
+        if config.model.transient:
+            self._onset = np.zeros((L.size, L.size))
+            self._onset[L.mt, L.mt] = np.diag(np.square(config.model.transient_sigma(True)))
         self.events = deque(maxlen=1000)  # (t, sensor, level, text), as they happen
         self.event_count = 0
         self.stats = {name: SensorStats(log=partial(self._log, name), clock=lambda: self.t)
@@ -293,7 +299,8 @@ class Fusion(Timeline):
         for i, (previous, a, b) in enumerate(steps, 1):
             t_step = t_last + dt * i / n
             inflated = self._inflated(t_step)
-            self._advance(previous, a, b, dt / n, inflated, n > 1)
+            onset = inflated and not (self.history and self.history[-1].inflated)
+            self._advance(previous, a, b, dt / n, inflated, n > 1, onset)
             self.t = t_step
             self.history.append(Step(self.t, b, self.nominal, self._anchor, self._elapsed,
                                       inflated, n > 1))
@@ -333,12 +340,19 @@ class Fusion(Timeline):
             level.pitch(t, math.asin(max(-1.0, min(1.0, sine))))
         return level.inflated(t)
 
-    def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False, bridged=False):
+    def _advance(self, previous_raw, a_raw, b_raw, dt, inflated=False, bridged=False,
+                 onset=False):
         """One IMU step of the nominal state; the covariance when a period is full.
 
         P is computed at the end of the step when ``covariance_period_s`` has elapsed since
         the anchor (every step with 0), before the step when the process noise changes.
+        ``onset``: a manoeuvre starts with this step, and with it the manoeuvre's own error
+        (``fusion.model.transient``): noise, so the anchor it makes is linked with no
+        transition.
         """
+        if onset and self._onset is not None:
+            self._reanchor()
+            self._set_P(self.P + self._onset)
         anchor, level = self._anchor, (inflated, bridged)
         if anchor.level is None or self._elapsed == 0.0:
             anchor.level = level
@@ -371,14 +385,15 @@ class Fusion(Timeline):
                 math.exp(-dt / n.gyro_bias_tau_s), math.exp(-dt / n.accel_bias_tau_s),
                 np.exp(-dt / np.asarray(n.model_tau_s)),
                 np.exp(-dt / np.asarray(n.current_tau_s)),
-                _turn(dt, n) if n.current_rate_sigma else None)
+                _turn(dt, n) if n.current_rate_sigma else None,
+                np.exp(-dt / np.asarray(n.transient_tau_s)))
         c = self.nominal
         current, trend = c.c * factors[3], c.cr
         if factors[4] is not None:
             current[:2] += trend * dt
             trend = factors[4] @ trend
         return eskf.Nominal(nav, c.b_g * factors[0], c.b_a * factors[1], c.m * factors[2],
-                            current, c.dvl, c.hb, trend)
+                            current, c.dvl, c.hb, trend, c.mt * factors[5])
 
     # -- measurements -----------------------------------------------------------------------
 

@@ -23,6 +23,11 @@ UG = 9.80665e-6  # µg in m/s²
 UNESTIMATED = 1.0
 """1σ of a state the configuration leaves out (the current's trend without its σ): nothing
 couples it to the others or moves it, and a positive variance keeps P positive definite."""
+TRANSIENT_FLOOR = 0.01
+"""The share of the manoeuvre's σ that drives its error state in steady flight: the state
+decays to about nothing there, and a positive variance keeps P positive definite."""
+TRANSIENT_LEAST_M_S = 1e-4
+"""The least σ of the manoeuvre's own error state, whatever the vehicle file says."""
 Axes = tuple[float, float, float]
 Policy = Literal['message', 'config', 'max']
 POLICY_DOC = ("noise of a measurement: the message's covariance (message), the configured "
@@ -241,6 +246,16 @@ class ModelAiding:
         None, unit='m/s', lo=0.0, per_axis=True,
         doc="Markov σ of Δv_wb^b in a manoeuvre; default: the vehicle file's identified error "
         'there (model.manoeuvre_sigma_m_s), or 0.1, 0.1, 0.1 for a file identify did not write')
+    transient: bool = param(
+        False, doc="the manoeuvre's error as a Markov state of its own beside the steady one, "
+        'its variance added at the onset and driven only in a manoeuvre (the steady state '
+        "keeps its σ and T); false: the one state takes the manoeuvre's σ and T there "
+        '(Algorithm 1)')
+    transient_tau_s: Optional[Axes] = param(
+        None, unit='s', lo=1.0, per_axis=True,
+        doc="Markov T of the manoeuvre's own error state (transient); default: the vehicle "
+        "file's identified correlation time there (model.manoeuvre_tau_s), or "
+        'inflated_model_tau_s for a file without one')
     inflated_model_tau_s: tuple[float, float, float] = param(
         (60.0, 60.0, 300.0), unit='s', lo=1.0, doc='Markov T of Δv_wb^b in a manoeuvre')
     inflated_sigma_m_s: tuple[float, float, float] = param(
@@ -261,6 +276,17 @@ class ModelAiding:
         """``inflated_model_sigma_m_s``, or ``INFLATED_MODEL_SIGMA_M_S`` where nothing set it."""
         return INFLATED_MODEL_SIGMA_M_S if self.inflated_model_sigma_m_s is None else \
             self.inflated_model_sigma_m_s
+
+    def transient_sigma(self, inflated):
+        """Markov σ of the manoeuvre's own error state (zero without ``transient``).
+
+        The manoeuvre's σ in one (at least ``TRANSIENT_LEAST_M_S``), a ``TRANSIENT_FLOOR`` of
+        it in steady flight.
+        """
+        if not self.transient:
+            return (0.0, 0.0, 0.0)
+        sigma = np.maximum(self.inflated_model_sigma(), TRANSIENT_LEAST_M_S)
+        return tuple(sigma if inflated else TRANSIENT_FLOOR * sigma)
 
     def noise(self):
         """Return the ``aiding.Noise`` ξ of the water velocities (m/s), out of a manoeuvre."""
@@ -324,8 +350,13 @@ class FusionConfig:
             gyro_bias_sigma=np.asarray(i.gyro_bias_deg_h) * DEG / 3600.0,
             gyro_bias_tau_s=i.gyro_bias_tau_s,
             accel_bias_sigma=np.asarray(i.accel_bias_ug) * UG, accel_bias_tau_s=i.accel_bias_tau_s,
-            model_sigma=m.inflated_model_sigma() if inflated else c.model_sigma(),
-            model_tau_s=m.inflated_model_tau_s if inflated else c.model_tau_s,
+            model_sigma=m.inflated_model_sigma() if inflated and not m.transient else
+            c.model_sigma(),
+            model_tau_s=m.inflated_model_tau_s if inflated and not m.transient else
+            c.model_tau_s,
+            transient_sigma=m.transient_sigma(inflated),
+            transient_tau_s=m.inflated_model_tau_s if m.transient_tau_s is None else
+            m.transient_tau_s,
             current_sigma=c.current_sigma_m_s, current_tau_s=c.current_tau_s,
             current_rate_sigma=c.current_rate_sigma_m_s2,
             current_rate_tau_s=c.current_rate_tau_s,
@@ -334,7 +365,7 @@ class FusionConfig:
 
     def initial_covariance(self):
         """Diagonal initial P of the error state."""
-        s, i, c = self.initial, self.imu, self.colored
+        s, i, c, m = self.initial, self.imu, self.colored, self.model
         gyro = i.gyro_bias_deg_h if i.gyro_bias_initial_deg_h is None else \
             i.gyro_bias_initial_deg_h
         accel = i.accel_bias_ug if i.accel_bias_initial_ug is None else i.accel_bias_initial_ug
@@ -344,5 +375,6 @@ class FusionConfig:
                       c.model_sigma(), c.current_sigma_m_s, [self.dvl.scale_sigma],
                       [self.dvl.misalignment_sigma_deg * DEG] * 3,
                       [self.heading.offset_sigma_deg * DEG],
-                      [c.current_rate_sigma_m_s2 or UNESTIMATED] * 2]
+                      [c.current_rate_sigma_m_s2 or UNESTIMATED] * 2,
+                      m.transient_sigma(False) if m.transient else [UNESTIMATED] * 3]
         return np.diag(sigma ** 2)

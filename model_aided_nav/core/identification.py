@@ -562,6 +562,38 @@ def _manoeuvre_kinds(algorithm_1):
             for kind, field in kinds.items() if getattr(algorithm_1, field) is not None}
 
 
+TAU_LAG_S = 1.0
+"""s: the lag over which ``markov_time`` compares the error with itself (the model's
+output interval by default, at which the filter sees it)."""
+TAU_RANGE_S = (1.0, 3600.0)
+
+
+def markov_time(errors, marks, dt, lag_s=TAU_LAG_S):
+    """Correlation time (s, per column) of the errors where ``marks`` hold, or None.
+
+    As a first-order Markov process's: ``ρ = 1 - E[(e(t + L) - e(t))²] / 2 E[e²]`` over the
+    pairs ``lag_s`` apart both marked, within each run of ``errors`` (its marks alongside),
+    and ``T = -L / ln ρ``, kept within ``TAU_RANGE_S`` (the least for an axis without error).
+    None without such pairs.
+    """
+    lag = max(1, int(round(lag_s / dt)))
+    steps, values = [], []
+    for e, m in zip(errors, marks, strict=True):
+        if len(e) > lag:
+            both = m[lag:] & m[:-lag]
+            steps.append((e[lag:] - e[:-lag])[both])
+            values.append(e[m])
+    if not steps or not sum(len(x) for x in steps):
+        return None
+    steps, values = np.concatenate(steps), np.concatenate(values)
+    power = 2.0 * np.mean(values ** 2, axis=0)
+    rho = 1.0 - np.divide(np.mean(steps ** 2, axis=0), power, out=np.full_like(power, np.inf),
+                          where=power > 0.0)  # an error of nothing: the least T
+    low, high = TAU_RANGE_S
+    rho = np.clip(rho, math.exp(-lag * dt / low), math.exp(-lag * dt / high))
+    return [float(-lag * dt / math.log(r)) for r in rho]
+
+
 def validate(params, series, segment_s=20.0, algorithm_1=None):
     """Errors of the model as flown (surge and sway integrated, yaw rate measured) vs the data.
 
@@ -570,7 +602,8 @@ def validate(params, series, segment_s=20.0, algorithm_1=None):
     ``ModelAiding``, its defaults if None; None without one) and out of them, in steady flight
     (None without any); the share of the samples in manoeuvres and in turns (the rudder's
     alone); each kind of manoeuvre on its own, its share and RMS (``manoeuvre_kinds``: turn,
-    speed_step, pitch, those Algorithm 1 looks at), which the pooled RMS averages; the yaw
+    speed_step, pitch, those Algorithm 1 looks at), which the pooled RMS averages; the
+    correlation time of the error in the manoeuvres (``markov_time``); the yaw
     rate's MAE (rad/s) when the yaw row is also integrated open loop over ``segment_s``
     windows (REMUS-like hulls are directionally unstable, so open-loop yaw is
     only meaningful over short spans); the propeller model's surge MAE when
@@ -615,6 +648,7 @@ def validate(params, series, segment_s=20.0, algorithm_1=None):
                                for kind, m in kind_marks.items()},
            'steady_rms_m_s': [rms(e[~manoeuvre, i]) for i in range(3)]
            if not manoeuvre.all() else None,
+           'manoeuvre_tau_s': markov_time(errors, marks, series[0].dt),
            'yaw_rate_mae_rad_s': None if segments is None else float(np.mean(np.abs(yaw[1:]))),
            'yaw_rate_window_s': None if segments is None else
            (segments.nu_r.shape[0] - 1) * segments.dt,

@@ -73,7 +73,7 @@ def _heading(nominal, sample, noise, section, mount, rate):
 
 def _water_velocity(name):
     def measure(nominal, sample, noise, section, mount, rate):
-        return aiding.water_velocity(nominal, sample, noise, name)
+        return aiding.water_velocity(nominal, sample, noise, name, section.transient)
     return measure
 
 

@@ -208,7 +208,7 @@ class Timeline:
             step, before = self.history[i], self.history[i - 1]
             previous = self.history[i - 2].imu if i >= 2 else None
             self._advance(previous, before.imu, step.imu, step.t - before.t, step.inflated,
-                          step.bridged)
+                          step.bridged, step.inflated and not before.inflated)
             self._keep(step)
             self._apply_at(i, due_ids, keep)
 

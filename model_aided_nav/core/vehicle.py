@@ -133,6 +133,9 @@ class ModelSpec:
     manoeuvre_sigma_m_s: Optional[tuple[float, float, float]] = param(
         None, unit='m/s', lo=0.0, doc='1σ error of the model output in the manoeuvres '
         'Algorithm 1 inflates its noise for (identify: validation error there)')
+    manoeuvre_tau_s: Optional[tuple[float, float, float]] = param(
+        None, unit='s', lo=0.0, doc="correlation time of the model output's error in those "
+        "manoeuvres (identify: from the error's increments there over 1 s)")
     propeller_range_rad_s: Optional[tuple[float, float]] = param(
         None, unit='rad/s', doc='shaft speeds the model was identified over')
     rudder_range_rad: Optional[tuple[float, float]] = param(

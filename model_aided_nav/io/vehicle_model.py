@@ -30,13 +30,16 @@ def fusion_config(config, vehicle=None):
     manoeuvre (``fusion.model.inflated_model_sigma_m_s``, Algorithm 1) are the errors
     ``identify`` measured on held-out data, in steady flight and in manoeuvres (the file's
     ``model.sigma_m_s`` and ``manoeuvre_sigma_m_s``; the model nodes publish the first as their
-    covariance). A file identify did not write leaves them unset (the built-in values).
+    covariance); the correlation time of the manoeuvres' own error state
+    (``fusion.model.transient_tau_s``) is the file's ``manoeuvre_tau_s``. A file identify did
+    not write leaves them unset (the built-in values).
     ``vehicle``: the file's ``VehicleParams`` if already loaded, else ``interfaces.vehicle`` is
     read.
     """
     fusion = config.fusion
     colored, model = fusion.colored, fusion.model
-    if colored.model_sigma_m_s is not None and model.inflated_model_sigma_m_s is not None:
+    if colored.model_sigma_m_s is not None and model.inflated_model_sigma_m_s is not None \
+            and model.transient_tau_s is not None:
         return fusion
     vehicle = vehicle or vehicle_of(config.interfaces)
     if not vehicle.identification:
@@ -47,6 +50,9 @@ def fusion_config(config, vehicle=None):
     if model.inflated_model_sigma_m_s is None and vehicle.model.manoeuvre_sigma_m_s is not None:
         fusion = replace(fusion, model=replace(
             model, inflated_model_sigma_m_s=tuple(vehicle.model.manoeuvre_sigma_m_s)))
+    if model.transient_tau_s is None and vehicle.model.manoeuvre_tau_s is not None:
+        fusion = replace(fusion, model=replace(
+            fusion.model, transient_tau_s=tuple(vehicle.model.manoeuvre_tau_s)))
     return fusion
 
 

@@ -132,24 +132,27 @@ def identify_bags(prior, bags, validate_bags=(), reference='auto', config=None,
     sigma = validation['steady_rms_m_s'] or (validation['surge_rms_m_s'],
                                              validation['sway_rms_m_s'],
                                              validation['heave_rms_m_s'])
-    manoeuvre_sigma = validation['manoeuvre_rms_m_s']
+    manoeuvre_sigma, manoeuvre_tau = validation['manoeuvre_rms_m_s'], validation['manoeuvre_tau_s']
     validation['manoeuvre_in_sample'] = False
     if not validation['turn_share'] and not validation['in_sample']:
         # Held-out blocks that miss every turn (a trial whose turns recur with its blocks'
         # period) would leave the sway error of turns out: the shipped model's error in the
         # manoeuvres of all the fit data, said so.
         in_sample = ident.validate(params, everything, segment_s, algorithm_1)
-        manoeuvre_sigma = in_sample['manoeuvre_rms_m_s']
+        manoeuvre_sigma, manoeuvre_tau = in_sample['manoeuvre_rms_m_s'], \
+            in_sample['manoeuvre_tau_s']
         if manoeuvre_sigma is not None:
             validation.update(manoeuvre_rms_m_s=manoeuvre_sigma, manoeuvre_in_sample=True,
-                              manoeuvre_kinds=in_sample['manoeuvre_kinds'])
+                              manoeuvre_kinds=in_sample['manoeuvre_kinds'],
+                              manoeuvre_tau_s=manoeuvre_tau)
             report['warnings'].append(
                 'the held-out data hold no turn: the error in manoeuvres (Algorithm 1) is '
                 'measured in sample, on the fit data')
     report['warnings'] += pooled_warnings(validation)
     params = replace(params, model=replace(
         params.model, sigma_m_s=tuple(sigma),
-        manoeuvre_sigma_m_s=None if manoeuvre_sigma is None else tuple(manoeuvre_sigma)))
+        manoeuvre_sigma_m_s=None if manoeuvre_sigma is None else tuple(manoeuvre_sigma),
+        manoeuvre_tau_s=None if manoeuvre_tau is None else tuple(manoeuvre_tau)))
     report.update({'propeller_model': {'k_p': k_p, 'std_error': k_p_se},
                    'validation': validation, 'data': data + data_val,
                    'prior': prior.name,

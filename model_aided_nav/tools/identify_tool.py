@@ -117,6 +117,9 @@ def print_summary(out, report):
                  f'{100 * v["manoeuvre_share"]:.0f} % of it')
         print(f'  in manoeuvres ({where}): surge / sway / heave RMS '
               + _axes(v['manoeuvre_rms_m_s']) + ' (Algorithm 1)')
+        if v.get('manoeuvre_tau_s') is not None:
+            print('    correlation time there: surge / sway / heave '
+                  + ' / '.join(f'{tau:.1f}' for tau in v['manoeuvre_tau_s']) + ' s')
         for kind, k in v['manoeuvre_kinds'].items():
             if k['rms_m_s'] is not None:
                 print(f'    {KINDS[kind]} alone ({100 * k["share"]:.0f} % of the flight, with '

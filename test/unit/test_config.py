@@ -151,6 +151,18 @@ def test_the_model_errors_are_the_vehicle_files_identified_ones_unless_the_confi
         ((0.01, 0.01, 0.01), (0.004, 0.002, 0.08))  # what the configuration states wins
     assert model_sigma('identified.yaml', 'fusion: {model: {inflated_model_sigma_m_s: 0.2}}') \
         == ((0.003, 0.0003, 0.07), (0.2, 0.2, 0.2))
+    # The manoeuvres' own error state (fusion.model.transient) takes the file's correlation
+    # time there; without one, Algorithm 1's.
+    def transient_tau(vehicle_file, extra='fusion: {model: {transient: true}}'):
+        nav.write_text(f'interfaces: {{vehicle: {vehicle_file}}}\n{extra}')
+        return fusion_config(load_nav_config(nav)).process_noise(inflated=True).transient_tau_s
+
+    assert transient_tau('identified.yaml') == (60.0, 60.0, 300.0)
+    vehicle['model']['manoeuvre_tau_s'] = [20.0, 10.0, 150.0]
+    (tmp_path / 'identified.yaml').write_text(yaml.safe_dump(vehicle))
+    assert transient_tau('identified.yaml') == (20.0, 10.0, 150.0)
+    assert transient_tau('identified.yaml', 'fusion: {model: {transient_tau_s: 5.0}}') == \
+        (5.0, 5.0, 5.0)
     # A file of an older identify: its sigma_m_s meant all flight, so it is refused, not read.
     vehicle['model']['turn_sigma_m_s'] = vehicle['model'].pop('manoeuvre_sigma_m_s')
     (tmp_path / 'older.yaml').write_text(yaml.safe_dump(vehicle))

@@ -18,7 +18,8 @@ NOISE = eskf.ProcessNoise(
     accel_bias_sigma=1e-4, accel_bias_tau_s=1800.0, model_sigma=(0.05, 0.05, 0.05),
     model_tau_s=(600.0, 600.0, 300.0), current_sigma=(0.1, 0.1, 0.01),
     current_tau_s=(7200.0, 7200.0, 7200.0), current_rate_sigma=3e-5, current_rate_tau_s=3600.0,
-    current_rate_turn=1e-4)
+    current_rate_turn=1e-4, transient_sigma=(0.01, 0.005, 0.02),
+    transient_tau_s=(60.0, 45.0, 300.0))
 OMEGA = np.array([0.01, -0.02, 0.15])   # rad/s, a turning vehicle
 F_MEAS = np.array([0.3, 0.5, -9.7])     # m/s²
 
@@ -30,7 +31,7 @@ def nominal():
     return eskf.Nominal(nav, np.array([2e-6, -1e-6, 3e-6]), np.array([1e-3, -2e-3, 5e-4]),
                         np.array([0.02, -0.01, 0.03]), np.array([0.05, -0.03, 0.002]),
                         np.array([0.003, 0.002, -0.004, 0.001]), np.array([0.004]),
-                        np.array([2e-5, -3e-5]))
+                        np.array([2e-5, -3e-5]), np.array([0.006, -0.002, 0.01]))
 
 
 def error_between(true, est):
@@ -45,7 +46,8 @@ def error_between(true, est):
         true.nav.q_n_b, frames.quat_conjugate(est.nav.q_n_b)))
     for block, a, b in ((L.bg, true.b_g, est.b_g), (L.ba, true.b_a, est.b_a),
                         (L.m, true.m, est.m), (L.c, true.c, est.c), (L.dvl, true.dvl, est.dvl),
-                        (L.hb, true.hb, est.hb), (L.cr, true.cr, est.cr)):
+                        (L.hb, true.hb, est.hb), (L.cr, true.cr, est.cr),
+                        (L.mt, true.mt, est.mt)):
         dx[block] = a - b
     return dx
 
@@ -70,17 +72,18 @@ def propagate(state, dt):
     current[:2] += [moved.real, moved.imag]
     return eskf.Nominal(nav, state.b_g * math.exp(-dt / NOISE.gyro_bias_tau_s),
                         state.b_a * math.exp(-dt / NOISE.accel_bias_tau_s),
-                        state.m * decay[0], current, state.dvl, state.hb, trend)
+                        state.m * decay[0], current, state.dvl, state.hb, trend,
+                        state.mt * np.exp(-dt / np.array(NOISE.transient_tau_s)))
 
 
 # Perturbation sizes per error block: big enough that float latitude (about 1e-9 m) is noise
 # far below the smallest entries (v/R ~ 1e-7 1/s), small enough to stay linear.
 SCALES = np.r_[[100.0] * 3, [1e-2] * 3, [1e-3] * 3, [1e-6] * 3, [1e-3] * 3, [1e-2] * 6,
-               [1e-3] * 4, [1e-3], [1e-4] * 2]
+               [1e-3] * 4, [1e-3], [1e-4] * 2, [1e-2] * 3]
 # Float resolution of each error component (position: a float latitude on the ground;
 # velocity: eps times a few m/s; attitude: eps of a unit quaternion), with margin.
 RESOLUTION = np.r_[[2e-9] * 3, [1e-15] * 3, [4e-16] * 3, [1e-21] * 3, [1e-18] * 3, [1e-17] * 6,
-                   [1e-18] * 4, [1e-18], [1e-20] * 2]
+                   [1e-18] * 4, [1e-18], [1e-20] * 2, [1e-17] * 3]
 
 
 def transition_fd(est, dt):
@@ -168,6 +171,9 @@ def measurement_jacobian_fd(make):
                                  np.array([-0.3, 0.05, 0.1]), aiding.Noise(0.01))),
     ('model', lambda x: aiding.water_velocity(
         x, VelocitySample(t=0.0, v=np.array([1.4, 0.05, 0.0])), aiding.Noise((0.02, 0.02, 0.05)))),
+    ('model, its manoeuvre error a state', lambda x: aiding.water_velocity(
+        x, VelocitySample(t=0.0, v=np.array([1.4, 0.05, 0.0])), aiding.Noise((0.02, 0.02, 0.05)),
+        transient=True)),
     ('depth', lambda x: aiding.depth(x, DepthSample(t=0.0, depth=35.2), np.array(
         [0.2, 0.0, -0.1]), aiding.Noise(0.02))),
     ('lake depth', lambda x: aiding.depth(x, DepthSample(t=0.0, depth=35.2), np.array(
@@ -239,7 +245,7 @@ def test_inject_then_error_between_round_trips():
     est = nominal()
     dx = RNG.normal(size=L.size) * np.r_[[1.0] * 3, [0.1] * 3, [1e-3] * 3, [1e-6] * 3,
                                           [1e-3] * 3, [0.01] * 6, [1e-3] * 4, [1e-3],
-                                          [1e-5] * 2]
+                                          [1e-5] * 2, [0.01] * 3]
     np.testing.assert_allclose(error_between(eskf.inject(est, dx), est), dx, rtol=1e-6,
                                atol=1e-12)
 

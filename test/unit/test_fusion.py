@@ -322,16 +322,18 @@ def test_in_a_manoeuvre_the_model_noise_is_no_less_than_the_floor():
     assert model_sample(floor, 0.0)[:2] == (False, 0)
 
 
+@pytest.mark.parametrize('transient', [False, True])
 @pytest.mark.parametrize('delayed', ['replay', 'transport'])
-def test_late_measurements_use_the_noise_level_each_step_had(delayed):
+def test_late_measurements_use_the_noise_level_each_step_had(delayed, transient):
     """Late measurements across the turn's start and end: the result on time.
 
     A re-run gives it exactly; the transported correction within what the linearization
-    over 0.5 s misses (measured 7e-4 of a σ in P, 3e-8 m/s in velocity).
+    over 0.5 s misses (measured 7e-4 of a σ in P, 3e-8 m/s in velocity). With the
+    manoeuvre's error a state of its own, its onset (variance added at the turn's start) too.
     """
     from model_aided_nav.core.fusion_config import ModelAiding
     from model_aided_nav.core.types import ActuatorSample
-    config = FusionConfig(model=ModelAiding(settle_s=0.2), delayed=delayed)
+    config = FusionConfig(model=ModelAiding(settle_s=0.2, transient=transient), delayed=delayed)
     on_time, late = started(config=config), started(config=config)
     for fusion, delay in ((on_time, 0), (late, 50)):
         pending = []
@@ -355,6 +357,47 @@ def test_late_measurements_use_the_noise_level_each_step_had(delayed):
     assert (np.abs(late.P - on_time.P) / scale).max() < 1e-2
     np.testing.assert_allclose(late.nominal.nav.v_eb_n, on_time.nominal.nav.v_eb_n, atol=1e-6)
     np.testing.assert_allclose(late.nominal.m, on_time.nominal.m, atol=1e-6)
+
+
+def test_the_manoeuvres_own_error_appears_with_it_and_the_steady_error_keeps_its_memory():
+    """``model.transient``: the turn's error is a state of its own beside the steady one.
+
+    At the turn's onset its variance is the manoeuvre's σ², uncorrelated with the rest, and
+    it fades with the manoeuvre's T after the settle time; the steady error keeps its σ and T
+    through the turn (Algorithm 1's one state would take the turn's T there, 60 s, and lose
+    what it had learnt: exp(-35/60) of it).
+    """
+    from model_aided_nav.core.eskf import LAYOUT as L
+    from model_aided_nav.core.fusion_config import ModelAiding
+    from model_aided_nav.core.types import ActuatorSample
+    runs = {}
+    for transient in (False, True):
+        model = ModelAiding(transient=transient, inflated_model_sigma_m_s=(0.03, 0.005, 0.02))
+        fusion = started(config=FusionConfig(model=model))
+        fusion.nominal = fusion.nominal._replace(m=np.array([0.01, 0.002, 0.0]))
+        mt, m, trace = L.mt.start, L.m.start, {}
+        for k in range(1, 6001):  # 60 s; the rudder at 10 deg from 5 s to 10 s
+            t = 0.01 * k
+            if k % 10 == 0:
+                angle = math.radians(10.0) if 5.0 <= t < 10.0 else 0.0
+                fusion.actuators(ActuatorSample(t=t, values={'rudder': angle}))
+            fusion.imu(level_imu(t))
+            if k in (499, 501, 3500, 4500, 6000):
+                trace[k] = fusion.P[mt, mt], fusion.P[m, m], fusion.P[mt, m]
+        runs[transient] = fusion, trace
+    fusion, trace = runs[True]
+    sigma_m = FusionConfig().colored.model_sigma()[0]
+    assert trace[499][0] < (0.01 * 0.03) ** 2 * 1.01  # steady flight: next to nothing
+    assert trace[501][0] == pytest.approx(0.03 ** 2, rel=0.01)  # the onset: all of it
+    assert trace[501][2] == pytest.approx(0.0, abs=1e-12)  # and uncorrelated
+    assert trace[3500][0] == pytest.approx(0.03 ** 2, rel=0.05)  # held through the settle
+    assert trace[6000][0] < 0.03 ** 2 * math.exp(-2 * 15 / 60) * 1.05  # then fading, T 60 s
+    assert trace[6000][1] < sigma_m ** 2 * 1.001  # the steady error keeps its σ
+    np.testing.assert_allclose(fusion.nominal.m[:2], [0.01 * math.exp(-60 / 1800),
+                                                      0.002 * math.exp(-60 / 1800)], rtol=1e-6)
+    single = runs[False][0]
+    assert single.nominal.m[0] < 0.01 * math.exp(-30 / 60)  # Algorithm 1's one state forgot
+    assert single.P[L.mt, L.mt].diagonal() == pytest.approx([1.0] * 3)  # left out: untouched
 
 
 def test_the_covariance_period_changes_p_by_little_and_zero_is_every_step():

@@ -376,6 +376,29 @@ def test_a_kind_of_manoeuvre_well_above_the_pooled_error_is_warned_of():
     assert offline.pooled_warnings({'manoeuvre_rms_m_s': None}) == []
 
 
+def test_the_correlation_time_of_the_manoeuvres_error_is_that_of_a_markov_process():
+    """``markov_time`` on first-order Markov errors of known T, in marked windows of runs."""
+    rng = np.random.default_rng(4)
+    dt, taus = 0.1, np.array([20.0, 8.0, 40.0])
+    errors, marks = [], []
+    for _ in range(20):  # 20 runs of 20 min, each with 4-min windows marked
+        n = 12000
+        phi = np.exp(-dt / taus)
+        e = np.zeros((n, 3))
+        e[0] = rng.normal(size=3)
+        for k in range(1, n):
+            e[k] = phi * e[k - 1] + np.sqrt(1.0 - phi ** 2) * rng.normal(size=3)
+        m = (np.arange(n) // 2400) % 2 == 1
+        errors.append(e * [0.01, 0.003, 0.03])
+        marks.append(m)
+    tau = ident.markov_time(errors, marks, dt)
+    np.testing.assert_allclose(tau, taus, rtol=0.25)  # 100 windows: about ±20 % at 40 s
+    assert ident.markov_time(errors, [np.zeros(12000, bool)] * 20, dt) is None
+    white = [rng.normal(size=(600, 3)) for _ in range(5)]  # uncorrelated: the least T
+    assert ident.markov_time(white, [np.ones(600, bool)] * 5, dt) == \
+        pytest.approx([ident.TAU_RANGE_S[0]] * 3)
+
+
 @pytest.mark.parametrize('free', [(True, False, False), (False, True, False),
                                   (False, False, True), (True, True, False)])
 def test_parameter_sets_integrated_together_equal_each_integrated_alone(free):
