@@ -24,7 +24,10 @@ the full survey (62 min of fixes, the 40-min
 trial) the same site file gives 2.93–5.10 m, NEES 0.58–1.43, over four seeds of the whole
 pipeline (docs/experiments.md). With the current's random walk over 60 h this short run gave
 10.6 m, NEES 0.78; before the start-up was mended, 5.2 m, NEES 0.43: on one seed and 15 min of
-fixes these are draws more than merits. Run with ``-s`` to see the numbers.
+fixes these are draws more than merits. With the manoeuvres' error a Markov state of its own
+(``fusion.model.transient``, its T the correlation time ``identify`` measured there) the
+same run gives 5.32 m, NEES 1.98, within both bars, and that run is held to them. Run with
+``-s`` to see the numbers.
 """
 
 import json
@@ -71,23 +74,34 @@ def test_the_lauv_identified_from_its_trial_navigates_a_fix_outage(simulated, tm
     v = fitted['validation']
     assert not v['in_sample'] and v['manoeuvre_rms_m_s'] is not None
     assert load_vehicle(vehicle).model.manoeuvre_sigma_m_s == tuple(v['manoeuvre_rms_m_s'])
-    config = tmp_path / 'nav.yaml'
-    config.write_text(yaml.safe_dump({'interfaces': {'vehicle': str(vehicle)},
-                                      **site(scenario.current)}))
-    out = tmp_path / 'run'
-    assert main(['run', str(survey), '--config', str(config), '--aiding', 'model',
-                 '--out', str(out)]) == 0
-    # The window by its times: the scenario file's own outage is later (overridden here).
-    outage = report(out, extra_windows=[('outage', FIXES_S, FIXES_S + OUTAGE_S)])[
-        'windows']['outage']
+    assert load_vehicle(vehicle).model.manoeuvre_tau_s == tuple(v['manoeuvre_tau_s'])
     print(f"\nLAUV, identified (held-out surge / sway MAE {1000 * v['surge_mae_m_s']:.1f} / "
           f"{1000 * v['sway_mae_m_s']:.1f} mm/s, RMS steady / in manoeuvres "
           f"{1000 * v['steady_rms_m_s'][0]:.1f} / {1000 * v['manoeuvre_rms_m_s'][0]:.1f} mm/s "
-          "surge): "
-          f"30-min fix outage without DVL, max {outage['max_m']:.2f} m over "
-          f"{outage['distance_m']:.0f} m, NEES per dof {outage['nees_per_dof']:.2f} (a "
-          "consistent filter's 95 %: {:.2f}-{:.2f}), ".format(*outage['nees_per_dof_95']) +
-          f"{100 * outage['within_1sigma_ellipse']:.0f} % inside the 1σ ellipse")
+          "surge)")
+
+    def outage_of(name, fusion=None):  # the 30-min fix outage of a run without DVL
+        config = tmp_path / f'{name}.yaml'
+        nav = {'interfaces': {'vehicle': str(vehicle)}, **site(scenario.current)}
+        nav['fusion'].update(fusion or {})
+        config.write_text(yaml.safe_dump(nav))
+        out = tmp_path / name
+        assert main(['run', str(survey), '--config', str(config), '--aiding', 'model',
+                     '--out', str(out)]) == 0
+        # The window by its times: the scenario file's own outage is later (overridden here).
+        outage = report(out, extra_windows=[('outage', FIXES_S, FIXES_S + OUTAGE_S)])[
+            'windows']['outage']
+        print(f"  {name}: max {outage['max_m']:.2f} m over {outage['distance_m']:.0f} m, "
+              f"NEES per dof {outage['nees_per_dof']:.2f} (a consistent filter's 95 %: "
+              "{:.2f}-{:.2f}), ".format(*outage['nees_per_dof_95']) +
+              f"{100 * outage['within_1sigma_ellipse']:.0f} % inside the 1σ ellipse")
+        return outage
+
+    # The manoeuvres' error as a state of its own, with the correlation time identify measured
+    # (fusion.model.transient; docs/experiments.md): 5.32 m, NEES 1.98.
+    own = outage_of('transient', {'model': {'transient': True}})
+    assert own['max_m'] <= 10.0 and 0.5 <= own['nees_per_dof'] <= 2.0
+    outage = outage_of('algorithm_1')
     assert outage['max_m'] <= 10.0
     assert outage['nees_per_dof'] >= 0.5
     if outage['nees_per_dof'] > 2.0:  # the band's upper side is not met yet (see the module)
