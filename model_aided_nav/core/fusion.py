@@ -386,14 +386,15 @@ class Fusion(Timeline):
                 np.exp(-dt / np.asarray(n.model_tau_s)),
                 np.exp(-dt / np.asarray(n.current_tau_s)),
                 _turn(dt, n) if n.current_rate_sigma else None,
-                np.exp(-dt / np.asarray(n.transient_tau_s)))
+                np.exp(-dt / np.asarray(n.transient_tau_s)) if any(n.transient_sigma) else None)
         c = self.nominal
         current, trend = c.c * factors[3], c.cr
         if factors[4] is not None:
             current[:2] += trend * dt
             trend = factors[4] @ trend
         return eskf.Nominal(nav, c.b_g * factors[0], c.b_a * factors[1], c.m * factors[2],
-                            current, c.dvl, c.hb, trend, c.mt * factors[5])
+                            current, c.dvl, c.hb, trend,
+                            c.mt if factors[5] is None else c.mt * factors[5])
 
     # -- measurements -----------------------------------------------------------------------
 

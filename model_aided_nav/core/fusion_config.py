@@ -345,15 +345,14 @@ class FusionConfig:
         if bridged:
             vrw, arw = np.hypot(vrw, i.gap_velocity_rw_m_s_rt_s), \
                 np.hypot(arw, i.gap_attitude_rw_deg_rt_s * DEG)
+        switched = inflated and not m.transient  # Algorithm 1: the one state's σ and T
         return eskf.ProcessNoise(
             accel_vrw=vrw, gyro_arw=arw,
             gyro_bias_sigma=np.asarray(i.gyro_bias_deg_h) * DEG / 3600.0,
             gyro_bias_tau_s=i.gyro_bias_tau_s,
             accel_bias_sigma=np.asarray(i.accel_bias_ug) * UG, accel_bias_tau_s=i.accel_bias_tau_s,
-            model_sigma=m.inflated_model_sigma() if inflated and not m.transient else
-            c.model_sigma(),
-            model_tau_s=m.inflated_model_tau_s if inflated and not m.transient else
-            c.model_tau_s,
+            model_sigma=m.inflated_model_sigma() if switched else c.model_sigma(),
+            model_tau_s=m.inflated_model_tau_s if switched else c.model_tau_s,
             transient_sigma=m.transient_sigma(inflated),
             transient_tau_s=m.inflated_model_tau_s if m.transient_tau_s is None else
             m.transient_tau_s,

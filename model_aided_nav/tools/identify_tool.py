@@ -72,9 +72,9 @@ def run(args):
     return 0
 
 
-def _axes(rms):
-    """``surge / sway / heave`` figures (m/s) as the summary prints them."""
-    return ' / '.join(f'{x:.4f}' for x in rms) + ' m/s'
+def _axes(values, form='.4f', unit='m/s'):
+    """``surge / sway / heave`` figures as the summary prints them."""
+    return ' / '.join(f'{x:{form}}' for x in values) + f' {unit}'
 
 
 def print_summary(out, report):
@@ -119,7 +119,7 @@ def print_summary(out, report):
               + _axes(v['manoeuvre_rms_m_s']) + ' (Algorithm 1)')
         if v.get('manoeuvre_tau_s') is not None:
             print('    correlation time there: surge / sway / heave '
-                  + ' / '.join(f'{tau:.1f}' for tau in v['manoeuvre_tau_s']) + ' s')
+                  + _axes(v['manoeuvre_tau_s'], '.1f', 's'))
         for kind, k in v['manoeuvre_kinds'].items():
             if k['rms_m_s'] is not None:
                 print(f'    {KINDS[kind]} alone ({100 * k["share"]:.0f} % of the flight, with '
