@@ -58,16 +58,17 @@ def covariance(values, n, field, block=0):
         raise MessageError(field, f'expected a square covariance with an {n}x{n} block {block}, '
                                   f'got {flat.size} elements')
     s = slice(n * block, n * (block + 1))
-    P = flat.reshape(size, size)[s, s]
-    if P[0, 0] == -1.0 or not P.any():
+    P = flat.reshape(size, size)[s, s].copy()
+    largest = float(np.abs(P).max())  # NaN if any is NaN, inf if any is infinite
+    if P[0, 0] == -1.0 or largest == 0.0:
         return None
-    if not np.isfinite(P).all():
+    if not math.isfinite(largest):
         raise MessageError(field, f'non-finite covariance (block {block})')
-    asymmetry = np.abs(P - P.T).max()
-    if (P.diagonal() < 0.0).any() or asymmetry > 1e-9 * np.abs(P).max() + 1e-12:
+    asymmetry = float(np.abs(P - P.T).max())
+    if P.diagonal().min() < 0.0 or asymmetry > 1e-9 * largest + 1e-12:
         raise MessageError(field, f'covariance block {block} is not symmetric with '
                                   'non-negative variances')
-    return P.copy()
+    return P
 
 
 def sensor_covariance(values, n, field, block=0):

@@ -21,8 +21,17 @@ from msg_adapters.conventions import get_convention
 from msg_adapters.kit import float_array
 
 
+_POSE_ROTATIONS = {}
+
+
 def _pose_rotation(conv):
-    return block_diag(conv.R_world, conv.R_world)
+    """``diag(R_world, R_world)``: the pose covariance's flip, built once per world axes."""
+    key = conv.R_world.tobytes()
+    R = _POSE_ROTATIONS.get(key)
+    if R is None:
+        R = _POSE_ROTATIONS[key] = block_diag(conv.R_world, conv.R_world)
+        R.setflags(write=False)
+    return R
 
 
 def _odometry_values(nav, conv):
@@ -114,25 +123,38 @@ class OdometryEncoder:
                          struct.pack('<36d', *twist)))
 
 
-def nav_solution_from_odometry(msg, convention='enu'):
-    """``NavSolution`` of an Odometry message in ``convention``; the inverse of the above."""
+COVARIANCES = ('pose', 'velocity', 'rate')
+
+
+def nav_solution_from_odometry(msg, convention='enu', covariances=COVARIANCES):
+    """``NavSolution`` of an Odometry message in ``convention``; the inverse of the above.
+
+    ``covariances``: which of ``COVARIANCES`` to read (the pose's, the linear and the
+    angular twist's); the others are left None, unread and unchecked. The fused state's
+    readers that use its motion alone (the model nodes, ``evaluate``'s velocities) skip the
+    pose's: at 10 Hz in every model node its 6x6 block was half the conversion's cost.
+    """
     conv = get_convention(convention)
     pose, twist = msg.pose, msg.twist
     R_w_b = frames.quat_to_rotmat(quaternion(pose.pose.orientation, 'pose.pose.orientation'))
     R_n_b = conv.R_world @ R_w_b @ conv.R_body
     R_n_mb = R_n_b @ conv.R_body
-    P_pose = covariance(pose.covariance, 6, 'pose.covariance')
+    P_pose = P_v_n = P_omega_b = None
+    if 'pose' in covariances:
+        P_pose = rotated(_pose_rotation(conv), covariance(pose.covariance, 6,
+                                                          'pose.covariance'))
+    if 'velocity' in covariances:
+        P_v_n = rotated(R_n_mb, covariance(twist.covariance, 3, 'twist.covariance'))
+    if 'rate' in covariances:
+        P_omega_b = rotated(conv.R_body, covariance(twist.covariance, 3, 'twist.covariance',
+                                                    block=1))
     return NavSolution(
         t=stamp_to_sec(msg.header.stamp),
         p_n=conv.R_world @ vector3(pose.pose.position, 'pose.pose.position'),
         v_eb_n=R_n_mb @ vector3(twist.twist.linear, 'twist.twist.linear'),
         q_n_b=frames.rotmat_to_quat(R_n_b),
         omega_eb_b=conv.R_body @ vector3(twist.twist.angular, 'twist.twist.angular'),
-        P_pose=rotated(_pose_rotation(conv), P_pose),
-        P_v_n=rotated(R_n_mb, covariance(twist.covariance, 3, 'twist.covariance')),
-        P_omega_b=rotated(conv.R_body, covariance(twist.covariance, 3, 'twist.covariance',
-                                                  block=1)),
-    )
+        P_pose=P_pose, P_v_n=P_v_n, P_omega_b=P_omega_b)
 
 
 def vector_to_vector3_stamped(kit, t, v, frame_id, R=None):

@@ -12,7 +12,7 @@ import importlib.util
 import numpy as np
 
 from model_aided_nav.core import frames
-from msg_adapters.common import sec_to_ns
+from msg_adapters.common import sec_to_ns, stamp_to_ns
 from msg_adapters.conventions import get_convention
 
 
@@ -54,6 +54,21 @@ def _to_base(kit, t, parent, R_w_b, p_w, conv):
     return _transform(kit, t, parent, conv.body_frame,
                       conv.R_world @ np.asarray(R_w_b, float) @ conv.R_body,
                       conv.R_world @ np.asarray(p_w, float))
+
+
+def pose_transform(kit, odometry):
+    """``parent -> child`` of an Odometry message's pose: its frames, stamp and numbers.
+
+    ``map_to_base`` of the pose the message was made from, without computing it again.
+    """
+    pose = odometry.pose.pose
+    p, q = pose.position, pose.orientation
+    return kit.new('geometry_msgs/msg/TransformStamped',
+                   header=kit.header(stamp_to_ns(odometry.header.stamp),
+                                     odometry.header.frame_id),
+                   child_frame_id=odometry.child_frame_id, transform=kit.new(
+                       'geometry_msgs/msg/Transform', translation=kit.vector3((p.x, p.y, p.z)),
+                       rotation=kit.quaternion((q.x, q.y, q.z, q.w))))
 
 
 def tf_message(kit, transforms):

@@ -44,6 +44,7 @@ from model_aided_nav.core.timeline import Anchor, Step, Timeline, TimelineEntry
 from model_aided_nav.core.types import ERROR, OK, WARN, HealthStatus, NavSolution
 
 L = eskf.LAYOUT
+_POSE = np.ix_(*[np.r_[L.p, L.att]] * 2)  # the outputs' [δp, φ] block of P
 RATE_TOLERANCE = 0.1  # relative: the IMU's rate by its stamps against imu.rate_hz
 EXTRAPOLATE_S = 1e-4  # a measurement stamped later than its IMU step: predicted at its stamp
 NAVIGATION = slice(L.p.start, L.ba.stop)
@@ -121,6 +122,11 @@ class Fusion(Timeline):
             if mounting is not None:
                 self.mounts[name] = Mount(mounting.r_b_m(imu), mounting.R_b_s().T)
         self.r_b_base = -imu.r_b_m()  # where base_link's origin is, for the outputs
+        self._lever = bool(self.r_b_base.any())
+        # The body rate's covariance in the outputs: the gyro's white noise at its rate.
+        self._P_omega_b = np.diag(np.broadcast_to(self.noise.gyro_arw ** 2, 3)
+                                  * config.imu.rate_hz)
+        self._P_omega_b.setflags(write=False)
         self._measurement_noise()
         self._thresholds = {}
         self._decays = {}
@@ -359,8 +365,9 @@ class Fusion(Timeline):
         elif anchor.level != level:
             self._reanchor()
             self._anchor.level = level
-        a, b = self._corrected(a_raw), self._corrected(b_raw)
-        previous = None if previous_raw is None else self._corrected(previous_raw)
+        biases = self.nominal.b_g.tolist() + self.nominal.b_a.tolist()
+        a, b = strapdown.less_biases(a_raw, biases), strapdown.less_biases(b_raw, biases)
+        previous = None if previous_raw is None else strapdown.less_biases(previous_raw, biases)
         nav = strapdown.step(self.nominal.nav, *strapdown.interval(
             previous, a, b, held=not self.config.imu.earth_rate), dt)
         self.nominal = self._decay(nav, dt, inflated)
@@ -674,18 +681,15 @@ class Fusion(Timeline):
         The filter navigates the IMU; what it reports is base_link, ``r_b_base`` from it:
         ``p + R r``, ``v + R (ω × r)``, and ``δp_base = δp - S(R r) φ`` for the covariance.
         """
-        nav, P = self.nominal.nav, self.P
-        J = np.eye(6)
+        nav = self.nominal.nav
         lat, lon, h, v_n = nav.lat, nav.lon, nav.h, nav.v_eb_n
-        if self.r_b_base.any():
+        pose = self.P[_POSE]
+        if self._lever:
             lever_n = nav.R_n_b @ self.r_b_base
             lat, lon, h = earth.ned_to_geodetic(lever_n, earth.Datum(lat, lon, h))
             v_n = v_n + nav.R_n_b @ np.cross(self._omega_eb_b(), self.r_b_base)
+            J = np.eye(6)
             J[:3, 3:] = -frames.skew(lever_n)
-        pose = np.zeros((6, 6))
-        pose[:3, :3], pose[3:, 3:] = P[L.p, L.p], P[L.att, L.att]
-        pose[:3, 3:], pose[3:, :3] = P[L.p, L.att], P[L.att, L.p]
-        if self.r_b_base.any():
             pose = J @ pose @ J.T
         return float(lat), float(lon), float(h), v_n, pose
 
@@ -702,8 +706,7 @@ class Fusion(Timeline):
         return NavSolution(t=self.t, p_n=p_n, v_eb_n=v_n, q_n_b=nav.q_n_b,
                            omega_eb_b=self._omega_eb_b(), P_pose=pose,
                            P_v_n=self.P[L.v, L.v].copy(),
-                           P_omega_b=np.diag(np.broadcast_to(self.noise.gyro_arw ** 2, 3)
-                                             * self.config.imu.rate_hz))
+                           P_omega_b=self._P_omega_b)
 
     def current(self):
         """Return the current estimate (NED m/s) and its covariance."""

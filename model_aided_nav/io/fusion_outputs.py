@@ -7,7 +7,7 @@ publishes the pairs; ``run`` writes them to a bag, so both produce the same stre
 """
 
 import msg_adapters as ad
-from model_aided_nav.core import earth, frames
+from model_aided_nav.core import earth
 from model_aided_nav.core.types import FixSample, VelocitySample
 from model_aided_nav.io import topics
 
@@ -61,15 +61,15 @@ class NavOutputs:
         kit, f, conv = self.kit, self.fusion, self.convention
         base = lat, lon, h, _, pose = f.base_link()
         solution = f.solution(self.datum, base)
+        odometry = ad.nav_solution_to_odometry(kit, solution, conv)
         out = [
-            ('nav/odometry', ad.nav_solution_to_odometry(kit, solution, conv)),
+            ('nav/odometry', odometry),
             ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=lat, lon=lon, h=h,
                                                         cov_ned=pose[:3, :3]),
                                       conv.body_frame)),
         ]
-        if self.tf:
-            out.append((topics.TF[0], ad.tf_message(kit, [ad.map_to_base(
-                kit, t, frames.quat_to_rotmat(solution.q_n_b), solution.p_n, conv)])))
+        if self.tf:  # map -> base_link: the odometry's pose
+            out.append((topics.TF[0], ad.tf_message(kit, [ad.pose_transform(kit, odometry)])))
         return out
 
     def slow(self, t):

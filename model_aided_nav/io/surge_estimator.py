@@ -50,8 +50,8 @@ class SurgeIO:
                 sample = self.hold(ad.actuators_from_joint_state(msg, self.joints))
                 outputs = [] if sample is None else self.core.actuators(sample)
             else:
-                outputs = self.core.state(ad.nav_solution_from_odometry(msg,
-                                                                        self.convention.name))
+                outputs = self.core.state(ad.nav_solution_from_odometry(
+                    msg, self.convention.name, covariances=()))
         except (ad.MessageError, ValueError, AttributeError, TypeError) as err:
             self.invalid[topic] += 1
             self.last_error = f'{topic}: {err}'

@@ -15,6 +15,7 @@ from model_aided_nav.core.vehicle import load_vehicle, model_actuators
 from model_aided_nav.io.resources import find
 
 INPUTS = ('actuators/joint_states', 'nav/odometry', 'nav/current')
+MOTION = ('velocity',)  # of the fused state's covariances, the one the model reads
 OUTPUT = 'model/velocity'
 
 
@@ -84,7 +85,7 @@ class VehicleModelIO:
                 if sample is None:  # a part, not completed yet: counted by the hold
                     return []
             elif topic == 'nav/odometry':
-                sample = ad.nav_solution_from_odometry(msg, conv.name)
+                sample = ad.nav_solution_from_odometry(msg, conv.name, MOTION)
             else:
                 sample = ad.velocity_from_twist(msg, conv.name, 'world')
         except (ad.MessageError, ValueError, AttributeError, TypeError) as err:

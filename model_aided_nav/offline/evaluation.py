@@ -180,7 +180,7 @@ def odometry(path, topic):
     t, v, q, P = [], [], [], []
     with BagReader(path) as bag:
         for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
-            nav = ad.nav_solution_from_odometry(record.msg)
+            nav = ad.nav_solution_from_odometry(record.msg, covariances=('velocity',))
             t.append(nav.t)
             v.append(nav.v_eb_n)
             q.append(nav.q_n_b)

@@ -104,7 +104,7 @@ def _actuators(bag, vehicle, hold_s):
 def _states(bag, topic):
     t, euler, omega, v = [], [], [], []
     for record in bag.records({topic: 'nav_msgs/msg/Odometry'}):
-        nav = ad.nav_solution_from_odometry(record.msg)
+        nav = ad.nav_solution_from_odometry(record.msg, covariances=())
         t.append(nav.t)
         euler.append(frames.quat_to_euler(nav.q_n_b))
         omega.append(nav.omega_eb_b)

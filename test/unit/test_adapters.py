@@ -139,6 +139,19 @@ def test_odometry_round_trips_within_1e12(kit, convention):
     assert back.t == nav.t
 
 
+def test_odometry_covariances_not_asked_for_are_not_read(kit):
+    nav = make_nav()
+    msg = ad.nav_solution_to_odometry(kit, nav, 'enu')
+    whole = ad.nav_solution_from_odometry(msg)
+    msg.pose.covariance[:] = np.nan  # a pose covariance the reader has no use for
+    motion = ad.nav_solution_from_odometry(msg, covariances=('velocity',))
+    assert motion.P_pose is None and motion.P_omega_b is None
+    for name in ('p_n', 'v_eb_n', 'q_n_b', 'omega_eb_b', 'P_v_n'):
+        assert np.array_equal(getattr(motion, name), getattr(whole, name)), name
+    with pytest.raises(ad.MessageError, match='pose.covariance'):
+        ad.nav_solution_from_odometry(msg)
+
+
 def test_odometry_enu_values_are_rep103(kit):
     # Heading north at 1 m/s, 5 m deep, 10 m north and 20 m east of the datum.
     nav = NavSolution(t=0.0, p_n=np.array([10.0, 20.0, 5.0]), v_eb_n=np.array([1.0, 0.0, 0.0]),
@@ -461,5 +474,8 @@ def test_map_odom_and_odom_base_transforms_compose_to_the_map_pose(convention):
     q = pose.orientation
     assert np.allclose(matrix(mb)[:3, 3], [pose.position.x, pose.position.y, pose.position.z])
     assert np.allclose(matrix(mb)[:3, :3], frames.quat_to_rotmat(np.array([q.x, q.y, q.z, q.w])))
+    of_pose = ad.pose_transform(kit, ad.nav_solution_to_odometry(kit, nav, conv))
+    assert repr(of_pose) == repr(ad.map_to_base(kit, 5.0, frames.quat_to_rotmat(nav.q_n_b),
+                                                nav.p_n, conv))
     message = ad.tf_message(kit, [mo, ob])
     assert message.__msgtype__ == 'tf2_msgs/msg/TFMessage' and len(message.transforms) == 2
