@@ -22,6 +22,7 @@ import tempfile
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from model_aided_nav.io import mcap_index
 from model_aided_nav.io.topics import resolve
 from msg_adapters import cdr
 
@@ -162,6 +163,33 @@ class BagReader:
                 conns.append(conn)
         return conns
 
+    def _messages(self, conns, start_ns, stop_ns):
+        """Yield ``rosbags``' ``Reader.messages``, through the MCAP indexes where there are some.
+
+        The same messages in the same order (``mcap_index``); sqlite3 files, MCAP files without
+        chunk indexes and per-message compression go through rosbags.
+        """
+        storage = self._reader.storage
+        parts = getattr(storage, 'storages', None)  # a rosbag2 folder's files, read in turn
+        compression = getattr(getattr(storage, 'metadata', None), 'compression_mode', None)
+        if parts is None:  # a bare file: the connections are its own
+            parts = [storage]
+        if compression == 'message' or not all(mcap_index.indexed(p) for p in parts):
+            yield from self._reader.messages(conns, start_ns, stop_ns)
+            return
+        for part in parts:
+            by_id = {}
+            for x in part.connections:  # as rosbags maps a file's connections to the bag's
+                match = next((y for y in conns if y.topic == x.topic and y.msgtype == x.msgtype
+                              and y.ext == x.ext and (not x.digest or not y.digest
+                                                      or y.digest == x.digest)), None)
+                if match is not None:
+                    by_id[x.id] = match
+            if by_id:
+                for channel, t_recv, data in mcap_index.messages(part, by_id, start_ns,
+                                                                 stop_ns):
+                    yield by_id[channel], t_recv, data
+
     def serialized(self, topics, start_ns=None, stop_ns=None):
         """Yield ``(topic, msgtype, t_recv_ns, cdr_bytes)`` of ``topics``, not deserialized.
 
@@ -171,7 +199,7 @@ class BagReader:
         if not conns:
             return
         try:
-            for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
+            for conn, t_recv, raw in self._messages(conns, start_ns, stop_ns):
                 yield resolve(conn.topic), conn.msgtype, t_recv, bytes(raw)
         except Exception as err:
             raise BagError(
@@ -203,7 +231,7 @@ class BagReader:
                                'header to read raw')
         deserialize = self.typestore.deserialize_cdr
         try:
-            for conn, t_recv, raw in self._reader.messages(conns, start_ns, stop_ns):
+            for conn, t_recv, raw in self._messages(conns, start_ns, stop_ns):
                 topic = names[conn.id]
                 if topic in raw_topics:
                     raw = bytes(raw)

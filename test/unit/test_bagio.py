@@ -178,3 +178,63 @@ def test_topics_recorded_without_the_leading_slash_are_read(tmp_path):
         played = list(bag.serialized(['imu/data_raw']))
     assert [r.topic for r in records + raw] == ['/imu/data_raw'] * 10
     assert [p[0] for p in played] == ['/imu/data_raw'] * 5
+
+
+def write_chunked_bag(path, compress=False):
+    """Three topics over several MCAP chunks, some messages late and some stamps shared.
+
+    The notes are 100 kB each, so the 1-MiB chunks hold about ten of them; every fifth IMU
+    message is recorded 2.5 s late (in a later chunk than its neighbours' times), and the
+    pressure shares its receive times with the IMU.
+    """
+    with BagWriter(path, compress=compress) as bag:
+        for i in range(200):
+            t = ad.sec_to_ns(100.0 + 0.1 * i)
+            bag.write('imu/data_raw', t + (2_500_000_000 if i % 5 == 0 else 0), imu(t * 1e-9))
+            if i % 4 == 0:
+                bag.write('pressure', t, ad.depth_to_pressure(
+                    KIT, DepthSample(t=t * 1e-9, depth=5.0), 'pressure'))
+            if i % 2 == 0:
+                bag.write('notes', t + 1, KIT.new('std_msgs/msg/String', data=f'{i:05d}' * 20000))
+    return path
+
+
+def rosbags_records(bag, *args, **kwargs):
+    """``bag.records`` through rosbags' own reading, record by record."""
+    bag._messages = bag._reader.messages
+    return [(r.topic, r.t_recv_ns, r.t_stamp_ns, bytes(r.msg) if isinstance(r.msg, bytes) else
+             repr(r.msg)) for r in bag.records(*args, **kwargs)]
+
+
+@pytest.mark.parametrize('compress', [False, True])
+def test_the_mcap_indexes_give_what_reading_every_record_gives(tmp_path, compress):
+    path = write_chunked_bag(tmp_path / 'chunked', compress)
+    with BagReader(path) as bag:
+        assert len(bag._reader.storage.storages[0].chunks) > 5
+    start = ad.sec_to_ns(103.0)
+    for topics, window, raw in ((['imu/data_raw', 'pressure', 'notes'], {}, ()),
+                                (['pressure', 'imu/data_raw'], {}, ['imu/data_raw']),
+                                (['pressure'], {}, ()),
+                                (['imu/data_raw', 'notes'],
+                                 {'start_ns': start, 'stop_ns': start + 7_000_000_000}, ())):
+        with BagReader(path) as bag:
+            indexed = [(r.topic, r.t_recv_ns, r.t_stamp_ns, r.msg if isinstance(r.msg, bytes)
+                        else repr(r.msg)) for r in bag.records(topics, raw=raw, **window)]
+        with BagReader(path) as bag:
+            assert indexed == rosbags_records(bag, topics, raw=raw, **window), topics
+        assert indexed and [r[1] for r in indexed] == sorted(r[1] for r in indexed)
+
+
+def test_a_message_index_that_points_elsewhere_is_a_bag_error(tmp_path):
+    path = write_chunked_bag(tmp_path / 'chunked')
+    mcap = next(path.glob('*.mcap'))
+    with BagReader(path) as bag:
+        chunk = bag._reader.storage.storages[0].chunks[2]
+        channel = next(c.id for c in bag._reader.connections if c.topic == '/pressure')
+        entry = chunk.message_index_offsets[channel] + 1 + 8 + 2 + 4 + 8  # its first offset
+    data = bytearray(mcap.read_bytes())
+    data[entry] ^= 0x01  # one byte off: inside the record, not at its start
+    mcap.write_bytes(bytes(data))
+    with BagReader(path) as bag, pytest.raises(BagError, match=r'chunked: unreadable .*'
+                                                              r'channel .* index points at'):
+        list(bag.records(['pressure']))
