@@ -13,7 +13,7 @@ from msg_adapters.imu import ImuEncoder, imu_cdr_reader, imu_from_msg, imu_to_ms
 from msg_adapters.joints import DEFAULT_JOINTS, JointSpec, actuators_from_joint_state, \
     actuators_to_joint_state
 from msg_adapters.kit import MessageKit, bag_kit, rclpy_kit
-from msg_adapters.navsat import fix_from_navsat, fix_to_navsat
+from msg_adapters.navsat import fix_from_navsat, fix_to_navsat, fixes_from_cdr
 from msg_adapters.odometry import OdometryEncoder, nav_solution_from_odometry, \
     nav_solution_to_odometry, vector_from_vector3_stamped, vector_to_vector3_stamped
 from msg_adapters.pressure import depth_from_pressure, depth_to_pressure
@@ -27,7 +27,7 @@ __all__ = [
     'ENU', 'NED', 'Convention', 'DEFAULT_JOINTS', 'JointSpec', 'MessageError', 'MessageKit',
     'ImuEncoder', 'OdometryEncoder',
     'actuators_from_joint_state', 'actuators_to_joint_state', 'bag_kit', 'depth_from_pressure',
-    'depth_to_pressure', 'diagnostic_array', 'fix_from_navsat', 'fix_to_navsat',
+    'depth_to_pressure', 'diagnostic_array', 'fix_from_navsat', 'fix_to_navsat', 'fixes_from_cdr',
     'get_convention', 'imu_cdr_reader', 'imu_from_msg', 'imu_to_msg', 'map_to_base', 'map_to_odom',
     'nav_solution_from_odometry', 'odom_to_base',
     'nav_solution_to_odometry', 'orientation_from_msg', 'orientation_to_msg', 'pose_transform',

@@ -205,6 +205,14 @@ class BagReader:
             raise BagError(
                 f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
 
+    def deserialize(self, topic, msgtype, raw, t_recv_ns):
+        """Return the message of a record's CDR bytes; ``BagError`` naming the topic if not."""
+        try:
+            return self.typestore.deserialize_cdr(raw, msgtype)
+        except Exception as err:
+            raise BagError(f'{self.path}: topic {topic}: message at {t_recv_ns} ns does not '
+                           f'deserialize as {msgtype} ({_one_line(err)})') from None
+
     def records(self, topics, start_ns=None, stop_ns=None, raw=()):
         """Yield ``BagRecord`` of ``topics`` in receive-time order.
 
@@ -229,7 +237,6 @@ class BagReader:
             if names[conn.id] in raw_topics and fields[0][0] != 'header':
                 raise BagError(f'{self.path}: topic {conn.topic}: {conn.msgtype} has no '
                                'header to read raw')
-        deserialize = self.typestore.deserialize_cdr
         try:
             for conn, t_recv, raw in self._messages(conns, start_ns, stop_ns):
                 topic = names[conn.id]
@@ -238,12 +245,7 @@ class BagReader:
                     _, sec, nanosec, _ = cdr.read_header(raw)
                     yield BagRecord(topic, t_recv, sec * 1_000_000_000 + nanosec, raw)
                     continue
-                try:
-                    msg = deserialize(raw, conn.msgtype)
-                except Exception as err:
-                    raise BagError(f'{self.path}: topic {topic}: message at {t_recv} ns '
-                                   f'does not deserialize as {conn.msgtype} '
-                                   f'({_one_line(err)})') from None
+                msg = self.deserialize(topic, conn.msgtype, raw, t_recv)
                 yield BagRecord(topic, t_recv, _stamp_ns(msg), msg)
         except BagError:
             raise

@@ -125,15 +125,17 @@ def truth_of(estimate_bag, truth_bag=None):
 
 
 def read_fixes(path, topic):
-    """Stamps (s), (lat, lon, h) and NED covariances (N, 3, 3; NaN if none) of a NavSatFix."""
-    t, position, cov = [], [], []
+    """Stamps (s), (lat, lon, h) and NED covariances (N, 3, 3; NaN if none) of a NavSatFix.
+
+    Read as bytes and decoded together (``msg_adapters.fixes_from_cdr``).
+    """
+    msgtype = 'sensor_msgs/msg/NavSatFix'
     with BagReader(path) as bag:
-        for record in bag.records({topic: 'sensor_msgs/msg/NavSatFix'}):
-            fix = ad.fix_from_navsat(record.msg)
-            t.append(fix.t)
-            position.append((fix.lat, fix.lon, fix.h))
-            cov.append(fix.cov_ned if fix.cov_ned is not None else np.full((3, 3), np.nan))
-    return np.array(t), np.array(position), np.array(cov)
+        records = list(bag.records({topic: msgtype}, raw=[topic]))
+        t, lat, lon, h, cov = ad.fixes_from_cdr(
+            [r.msg for r in records],
+            lambda i: bag.deserialize(topic, msgtype, records[i].msg, records[i].t_recv_ns))
+    return t, np.column_stack((lat, lon, h)), cov
 
 
 def track(estimate_bag, truth_bag=None):

@@ -380,6 +380,61 @@ def test_navsat_status_and_bad_fields(kit):
         ad.fix_from_navsat(navsat(0, 95.0))
 
 
+def test_fixes_decoded_together_are_each_fix_as_read_alone():
+    from model_aided_nav.io.bagio import jazzy_typestore
+    store, kit = jazzy_typestore(), ad.bag_kit()
+    rng = np.random.default_rng(3)
+
+    def navsat(frame, status=0, lat=63.4, cov=None, cov_type=2):
+        A = rng.normal(size=(3, 3))
+        cov = A @ A.T if cov is None else np.asarray(cov, float)
+        return kit.new('sensor_msgs/msg/NavSatFix',
+                       header=kit.header(int(rng.integers(0, 2 ** 40)), frame),
+                       status=kit.new('sensor_msgs/msg/NavSatStatus', status=status, service=1),
+                       latitude=lat + rng.normal(), longitude=10.0 + rng.normal(),
+                       altitude=rng.normal(-50.0, 10.0), position_covariance=cov.ravel(),
+                       position_covariance_type=cov_type)
+    asymmetric = np.diag([1.0, 2.0, 3.0])
+    asymmetric[0, 1] = 1e-3
+    slightly = np.diag([1.0, 2.0, 3.0])
+    slightly[0, 1] = 1e-10  # within the tolerance: taken as it is
+    messages = [navsat(frame) for frame in ('usbl', 'gps_link', '', 'usbl') for _ in range(5)]
+    messages += [navsat('usbl', status=-1, lat=float('nan')), navsat('usbl', cov_type=0),
+                 navsat('usbl', cov=-np.eye(3)), navsat('usbl', cov=np.zeros((3, 3))),
+                 navsat('usbl', cov=asymmetric), navsat('usbl', cov=slightly),
+                 navsat('usbl', cov=np.diag([1.0, -1.0, 1.0])),
+                 navsat('gps', cov=np.full((3, 3), np.nan))]
+    messages = [messages[i] for i in rng.permutation(len(messages))]
+
+    def serialized(messages):
+        return [bytes(store.serialize_cdr(m, m.__msgtype__)) for m in messages]
+
+    def read(messages):
+        raws = serialized(messages)
+        return ad.fixes_from_cdr(raws, lambda i: store.deserialize_cdr(raws[i],
+                                                                        messages[i].__msgtype__))
+    for field, bad in (('latitude', navsat('gps', lat=float('inf'))),
+                       ('latitude', navsat('gps', lat=95.0)), ('longitude', navsat('gps')),
+                       ('altitude', navsat('gps'))):
+        if field == 'longitude':
+            bad.longitude = -180.5
+        if field == 'altitude':
+            bad.altitude = float('nan')
+        with pytest.raises(ad.MessageError) as alone:
+            ad.fix_from_navsat(bad)
+        with pytest.raises(ad.MessageError, match=field) as together:
+            read(messages[:7] + [bad] + messages[7:])
+        assert str(together.value) == str(alone.value)
+    t, lat, lon, h, cov = read(messages)
+    alone = [ad.fix_from_navsat(m) for m in messages]
+    assert np.array_equal(t, [f.t for f in alone])
+    assert np.array_equal(np.column_stack((lat, lon, h)), [(f.lat, f.lon, f.h) for f in alone],
+                          equal_nan=True)
+    assert np.array_equal(cov, [np.full((3, 3), np.nan) if f.cov_ned is None else f.cov_ned
+                                for f in alone], equal_nan=True)
+    assert np.isnan(cov).all(axis=(1, 2)).sum() == 7  # no fix, unknown, -1, 0, 2 bad, NaN
+
+
 def test_joint_state_mapping(kit):
     joint_map = {'propeller': ad.JointSpec('thruster_0', 'velocity', scale=-0.5),
                  'rudder': ad.JointSpec('fin_upper', 'position'),
