@@ -42,6 +42,10 @@ def quaternion(msg, field):
     return q / norm
 
 
+SYMMETRY_RTOL, SYMMETRY_ATOL = 1e-9, 1e-12
+"""A covariance is symmetric when ``max |P - Pᵀ| <= RTOL max |P| + ATOL``."""
+
+
 def covariance(values, n, field, block=0):
     """Read the ``block``-th n×n diagonal block of a row-major covariance, or ``None``.
 
@@ -65,7 +69,7 @@ def covariance(values, n, field, block=0):
     if not math.isfinite(largest):
         raise MessageError(field, f'non-finite covariance (block {block})')
     asymmetry = float(np.abs(P - P.T).max())
-    if P.diagonal().min() < 0.0 or asymmetry > 1e-9 * largest + 1e-12:
+    if P.diagonal().min() < 0.0 or asymmetry > SYMMETRY_RTOL * largest + SYMMETRY_ATOL:
         raise MessageError(field, f'covariance block {block} is not symmetric with '
                                   'non-negative variances')
     return P

@@ -10,7 +10,8 @@ import numpy as np
 from model_aided_nav.core.frames import R_ENU_NED, rotate_covariance
 from model_aided_nav.core.types import FixSample
 from msg_adapters import cdr
-from msg_adapters.common import covariance_field, sec_to_ns, sensor_covariance, stamp_to_sec
+from msg_adapters.common import SYMMETRY_ATOL, SYMMETRY_RTOL, covariance_field, sec_to_ns, \
+    sensor_covariance, stamp_to_sec
 from msg_adapters.errors import MessageError
 
 STATUS_NO_FIX = -1
@@ -126,6 +127,6 @@ def _decode_fixes(data, size, end, doubles, out, rows):
         taken_cov = plain & ~no_fix & (m['kind'] != COVARIANCE_TYPE_UNKNOWN) & \
             (P[:, 0, 0] != -1.0) & (largest != 0.0) & np.isfinite(largest) & \
             (np.diagonal(P, axis1=1, axis2=2).min(axis=1) >= 0.0) & \
-            (asymmetry <= 1e-9 * largest + 1e-12)
+            (asymmetry <= SYMMETRY_RTOL * largest + SYMMETRY_ATOL)
     cov[rows[taken_cov]] = R_ENU_NED @ P[taken_cov] @ R_ENU_NED.T
     return plain
