@@ -113,6 +113,19 @@ def quat_to_rotmat_floats(x, y, z, w):
     return _rotation(*_normalized(x, y, z, w))
 
 
+def roll_pitch_floats(x, y, z, w):
+    """``quat_to_euler``'s roll and pitch (rad) of one xyzw quaternion, as floats.
+
+    numpy's own arcsin and arctan2 on the scalars: the same bits as the array path (libm's
+    differ from them in the last place).
+    """
+    R = _rotation(*_normalized(x, y, z, w))
+    s = R[2][0]
+    pitch = -float(np.arcsin(min(max(s, -1.0), 1.0)))
+    roll = 0.0 if abs(s) > 1.0 - 1e-12 else float(np.arctan2(R[2][1], R[2][2]))
+    return roll, pitch
+
+
 def rotmat_to_quat_floats(R):
     """``rotmat_to_quat`` of one rotation given as nested rows of floats: an xyzw tuple."""
     return _shepperd(R)

@@ -172,8 +172,7 @@ class ModelVelocity:
 
     def _apply(self, t, sample, nav):
         rudder, shafts = actuator_inputs(self.spec, sample.values)
-        R_n_b = frames.quat_to_rotmat(nav.q_n_b)
-        roll, pitch, _ = frames.rotmat_to_euler(R_n_b)
+        roll, pitch = frames.roll_pitch_floats(*np.asarray(nav.q_n_b, dtype=float).tolist())
         r = float(nav.omega_eb_b[2])
         inputs = Inputs(rudder, shafts, roll, pitch)
         last = self.last
@@ -187,7 +186,7 @@ class ModelVelocity:
                 self.last_error = f'model diverged at t={t:.2f}: {nu_r}'
                 nu_r = None
         if nu_r is None:
-            nu_r = self._start(t, nav, R_n_b, inputs, r)
+            nu_r = self._start(t, nav, inputs, r)
             self.restarts += 1
         self.last = (t, nu_r, inputs, r)
         self.stats['actuators'].applied += 1
@@ -199,7 +198,7 @@ class ModelVelocity:
         return VelocitySample(t=t, v=np.array([nu_r[0], nu_r[1], 0.0]), cov_v=self.cov_v,
                               omega=np.array([0.0, 0.0, r]), cov_omega=self.cov_omega)
 
-    def _start(self, t, nav, R_n_b, inputs, r):
+    def _start(self, t, nav, inputs, r):
         """Return the initial ``nu_r`` at ``t``.
 
         The fused velocity through the water if the filter knows it well enough (a restart
@@ -213,6 +212,7 @@ class ModelVelocity:
             # arrive after it (another topic), one stamped earlier came with an earlier state.
             current = self._latest(self.currents, t, before=True)
             c_n = np.zeros(3) if current is None else current
+            R_n_b = frames.quat_to_rotmat(nav.q_n_b)
             v_b = R_n_b.T @ (np.asarray(nav.v_eb_n, dtype=float) - c_n)
             return np.array([v_b[0], v_b[1], r])
         guess = np.array([self.model.steady_surge(inputs.shafts()), 0.0, r])

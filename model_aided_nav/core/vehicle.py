@@ -222,6 +222,8 @@ class Inputs(NamedTuple):
 
 
 SURGE, SWAY, YAW = 0, 1, 2
+STEP_INPUTS = ('u_r', 'v_r', 'r', 'r_end', 'rudder_rad', 'roll_rad', 'pitch_rad', 'dt')
+"""``KineticModel.step``'s inputs as its error names them, before the shaft speeds."""
 ALL_ROWS = (True, True, True)
 TRANSLATION = (True, True, False)
 """Rows of eq. (6) to integrate: all (open loop), or surge and sway with the yaw rate measured."""
@@ -260,6 +262,7 @@ class KineticModel:
         self.M = np.array(entries, dtype=float).reshape((3, 3) + self.shape)
         self.max_step_s = max_step_s
         self._rows = {}
+        self._floats = None  # _surge_sway_floats' coefficients
 
     def forces(self, nu_r, inputs):
         """Right-hand side of eq. (6), ``(X, Y, N)`` (N, N, N m)."""
@@ -393,16 +396,16 @@ class KineticModel:
             r0, r1 = r_measured
         else:
             r0 = r1 = r_measured
-        values = {'u_r': nu_r[0], 'v_r': nu_r[1], 'r': r0, 'r_end': r1,
-                  'rudder_rad': inputs.rudder_rad, 'roll_rad': inputs.roll_rad,
-                  'pitch_rad': inputs.pitch_rad, 'dt': dt,
-                  **{f'propeller_rad_s[{i}]': w for i, w in enumerate(inputs.shafts())}}
-        bad = [name for name, v in values.items() if not math.isfinite(v)]
-        if bad:
+        shafts = inputs.shafts()
+        values = (nu_r[0], nu_r[1], r0, r1, inputs.rudder_rad, inputs.roll_rad,
+                  inputs.pitch_rad, dt, *shafts)
+        if not all(map(math.isfinite, values)):
+            names = (*STEP_INPUTS, *(f'propeller_rad_s[{i}]' for i in range(len(shafts))))
+            bad = [name for name, v in zip(names, values, strict=True) if not math.isfinite(v)]
             raise ModelInputError(f'non-finite model input: {", ".join(bad)}')
         if r_measured is None:
             return self.integrate(nu_r, inputs, dt)
-        if np.ndim(nu_r[0]) == 0 and all(np.ndim(v) == 0 for v in values.values()):
+        if all(isinstance(v, float) for v in values) or all(np.ndim(v) == 0 for v in values):
             return self._translation_floats(float(nu_r[0]), float(nu_r[1]), inputs, dt,
                                             float(r0), float(r1))
         return self.integrate((nu_r[0], nu_r[1], r0), inputs, dt, TRANSLATION,
@@ -418,9 +421,14 @@ class KineticModel:
         sx = -math.sin(inputs.pitch_rad)
         sy = math.sin(inputs.roll_rad) * math.cos(inputs.pitch_rad)
         slope = (r1 - r0) / dt
+        forces = self._surge_sway_floats()
+        if forces is None:  # coefficients of several parameter sets
+            def forces(ur, vr, r, shafts, delta, sx, sy):
+                return self._forces((ur, vr, r), inputs, sx, sy, (SURGE, SWAY))
+        shafts, delta = inputs.shafts(), inputs.rudder_rad
 
         def rate(u, v, s):
-            X, Y = self._forces((u, v, r0 + slope * s), inputs, sx, sy, (SURGE, SWAY))
+            X, Y = forces(u, v, r0 + slope * s, shafts, delta, sx, sy)
             a0, a1 = X - c0 * slope, Y - c1 * slope
             return m00 * a0 + m01 * a1, m10 * a0 + m11 * a1
         n = max(1, int(math.ceil(dt / self.max_step_s - 1e-9)))
@@ -434,6 +442,38 @@ class KineticModel:
             u = u + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
             v = v + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
         return np.array([u, v, r1])
+
+    def _surge_sway_floats(self):
+        """Return ``_forces``' surge and sway rows as one function of floats, or None.
+
+        ``forces(u_r, v_r, r, shafts, delta, sx, sy) -> (X, Y)``: the same terms in the same
+        order (the same floats), with the coefficients looked up once instead of at each of
+        the node's 8-16 evaluations per step. None when they are arrays (parameter sets).
+        """
+        if self._floats is None:
+            h, m, xg, yg, rb = self.h, self.m, self.xg, self.yg, self.params.rigid_body
+            prop = self.params.propeller
+            values = (rb.weight_n - rb.buoyancy_n, h['X_uu'], h['X_u'], h['X_vr'], h['X_rr'],
+                      m, xg, yg, h['Y_vv'], h['Y_rr'], h['Y_ur'], h['Y_uv'], h['Y_uudr'],
+                      *self.linear[:2], 1.0 - prop.thrust_deduction, prop.thrust_coefficient,
+                      prop.advance_gain)
+            self._floats = (False,) if any(np.ndim(x) for x in values) else \
+                (True, *(float(x) for x in values))
+        if not self._floats[0]:
+            return None
+        (_, WB, X_uu, X_u, X_vr, X_rr, m, xg, yg, Y_vv, Y_rr, Y_ur, Y_uv, Y_uudr, Y_v, Y_r,
+         deduction, k, gain) = self._floats
+
+        def forces(ur, vr, r, shafts, delta, sx, sy):
+            thrust = 0
+            for w in shafts:
+                thrust += deduction * k * (w * abs(w) - gain * abs(w) * ur)
+            return (WB * sx + X_uu * ur * abs(ur) + X_u * ur + X_vr * vr * r + X_rr * r * r
+                    + thrust + m * (vr * r + xg * r * r),
+                    WB * sy + Y_vv * vr * abs(vr) + Y_rr * r * abs(r) + Y_ur * ur * r
+                    + Y_uv * ur * vr + Y_uudr * ur * ur * delta + Y_v * vr + Y_r * r
+                    + m * (-ur * r + yg * r * r))
+        return forces
 
     def settled(self, nu_r, inputs, r, tolerance_m_s=1e-5, max_s=300.0):
         """``nu_r`` flown on with ``inputs`` held at yaw rate ``r`` until it stops changing.

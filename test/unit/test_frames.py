@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -47,6 +49,16 @@ def test_euler_at_gimbal_lock_keeps_the_rotation():
     roll, pitch, yaw = frames.rotmat_to_euler(R)
     assert roll == 0.0
     np.testing.assert_allclose(frames.euler_to_rotmat(roll, pitch, yaw), R, atol=1e-7)
+
+
+def test_roll_and_pitch_in_floats_are_the_array_paths_to_the_bit():
+    rng = np.random.default_rng(5)
+    quats = [*rng.normal(size=(500, 4)), frames.euler_to_quat(0.3, math.pi / 2, 1.0),
+             frames.euler_to_quat(-0.2, -math.pi / 2, 0.0), (0.0, 0.0, 0.0, 1.0)]
+    for q in quats:
+        roll, pitch, _ = frames.quat_to_euler(q)
+        assert frames.roll_pitch_floats(*np.asarray(q, dtype=float).tolist()) == \
+            (float(roll), float(pitch))
 
 
 def test_quat_multiply_composes_like_matrices():

@@ -7,8 +7,9 @@ import pytest
 
 from model_aided_nav.core import frames
 from model_aided_nav.core.config import ConfigError
-from model_aided_nav.core.vehicle import TRANSLATION, Inputs, KineticModel, ModelInputError, \
-    actuator_inputs, load_vehicle, propeller_surge
+from model_aided_nav.core.identification import with_values
+from model_aided_nav.core.vehicle import SURGE, SWAY, TRANSLATION, Inputs, KineticModel, \
+    ModelInputError, actuator_inputs, load_vehicle, propeller_surge
 from model_aided_nav.io.resources import find
 from model_aided_nav.sim.mission import Autopilot, AutopilotConfig
 from model_aided_nav.sim.vehicle6dof import STATE, Remus6Dof, rk4_step
@@ -194,6 +195,27 @@ def test_one_case_with_the_yaw_rate_measured_matches_the_array_path():
         array = kinetic.integrate(nu, inputs, dt, TRANSLATION, (0.0, 0.0, nu[2]),
                                   (0.0, 0.0, r1))
         np.testing.assert_allclose(fast, array, rtol=0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize('vehicle', ['remus100', 'lauv_6dof'])
+def test_the_float_forces_are_the_array_forces_to_the_bit(vehicle):
+    """The node's float path looks the coefficients up once; the terms are the same floats.
+
+    The LAUV has linear damping; two shafts add their thrusts in order.
+    """
+    kinetic = KineticModel(load_vehicle(find('config/vehicles', vehicle)))
+    forces = kinetic._surge_sway_floats()
+    rng = np.random.default_rng(8)
+    cases = [(150.0,), (90.0, -40.0)] + [tuple(rng.uniform(-200, 200, 2)) for _ in range(50)]
+    for shafts in cases:
+        ur, vr, r = rng.uniform(-2.0, 2.0), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)
+        delta, sx, sy = rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)
+        expected = kinetic._forces((ur, vr, r), Inputs(delta, shafts), sx, sy,
+                                   (SURGE, SWAY))
+        assert forces(ur, vr, r, shafts, delta, sx, sy) == tuple(expected)
+    # Coefficients of several parameter sets (identification's) leave it to the arrays.
+    sets = with_values(load_vehicle(REMUS), {'X_uu': np.array([[-1.6], [-1.7]])})
+    assert KineticModel(sets)._surge_sway_floats() is None
 
 
 def test_a_navigation_vehicle_file_needs_only_the_3_dof_terms(tmp_path):
