@@ -245,7 +245,7 @@ class Fusion(Timeline):
         stats = self.stats['imu']
         stats.received += 1
         values = (*map(float, sample.omega_ib_b), *map(float, sample.f_ib_b))
-        if not all(math.isfinite(v) for v in values) or not math.isfinite(sample.t):
+        if not (all(map(math.isfinite, values)) and math.isfinite(sample.t)):
             stats.reject('invalid', 'non-finite rate, specific force or stamp')
             return
         passed, wild = self._jumps.push(sample.t, values)
@@ -301,14 +301,15 @@ class Fusion(Timeline):
             stats.note_trouble(f'a {dt:.1f}-s gap, bridged', t)
             self.gap_bridges += 1
             n = int(math.ceil(dt * self.config.imu.rate_hz))
-        steps = strapdown.held_samples(self._previous_imu, last, values, n)
+        steps = strapdown.held_samples(self._previous_imu, last, values, n) if n > 1 else \
+            ((self._previous_imu, last, values),)
         for i, (previous, a, b) in enumerate(steps, 1):
             t_step = t_last + dt * i / n
             inflated = self._inflated(t_step)
             onset = inflated and not (self.history and self.history[-1].inflated)
             self._advance(previous, a, b, dt / n, inflated, n > 1, onset)
             self.t = t_step
-            self.history.append(Step(self.t, b, self.nominal, self._anchor, self._elapsed,
+            self.history.append(Step(t_step, b, self.nominal, self._anchor, self._elapsed,
                                       inflated, n > 1))
         self._previous_imu = last
         self._forget()
@@ -365,11 +366,10 @@ class Fusion(Timeline):
         elif anchor.level != level:
             self._reanchor()
             self._anchor.level = level
-        biases = self.nominal.b_g.tolist() + self.nominal.b_a.tolist()
-        a, b = strapdown.less_biases(a_raw, biases), strapdown.less_biases(b_raw, biases)
-        previous = None if previous_raw is None else strapdown.less_biases(previous_raw, biases)
-        nav = strapdown.step(self.nominal.nav, *strapdown.interval(
-            previous, a, b, held=not self.config.imu.earth_rate), dt)
+        nominal = self.nominal
+        biases = (*nominal.b_g.tolist(), *nominal.b_a.tolist())
+        nav = strapdown.step(nominal.nav, *strapdown.corrected_interval(
+            previous_raw, a_raw, b_raw, biases, held=not self.config.imu.earth_rate), dt)
         self.nominal = self._decay(nav, dt, inflated)
         self._elapsed += dt
         self._imu_now = b_raw

@@ -117,6 +117,11 @@ def derivative(s, w, f):
 
     ``w`` = ω_ib^b (rad/s) and ``f`` = f_ib^b (m/s²), bias-corrected, as 3-sequences.
     """
+    return _derivative(s, (*w, *f))
+
+
+def _derivative(s, m):
+    """Return ``derivative`` of an IMU sample ``m`` (ω then f, 6 floats), as ``step`` asks."""
     lat, lon, h, vn, ve, vd, qx, qy, qz, qw = s
     sl, cl = _sin(lat), _cos(lat)
     s2 = sl ** 2
@@ -134,11 +139,11 @@ def derivative(s, w, f):
         2.0 * (qy * qz - qx * qw)
     r20, r21, r22 = 2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), \
         1.0 - 2.0 * (qx * qx + qy * qy)
-    p = w[0] - (r00 * wx + r10 * wy + r20 * wz)
-    q = w[1] - (r01 * wx + r11 * wy + r21 * wz)
-    r = w[2] - (r02 * wx + r12 * wy + r22 * wz)
+    w0, w1, w2, f0, f1, f2 = m
+    p = w0 - (r00 * wx + r10 * wy + r20 * wz)
+    q = w1 - (r01 * wx + r11 * wy + r21 * wz)
+    r = w2 - (r02 * wx + r12 * wy + r22 * wz)
     c0, c1, c2 = 2.0 * w_ie0 + w_en0, w_en1, 2.0 * w_ie2 + w_en2
-    f0, f1, f2 = f[0], f[1], f[2]
     return (vn / (R_N + h), ve / ((R_E + h) * cl), -vd,
             r00 * f0 + r01 * f1 + r02 * f2 - (c1 * vd - c2 * ve),
             r10 * f0 + r11 * f1 + r12 * f2 - (c2 * vn - c0 * vd),
@@ -191,6 +196,19 @@ def interval(previous, a, b, held=False):
     return (*b[:3], *a[3:]), (*b[:3], *mid[3:]), b
 
 
+def corrected_interval(previous, a, b, biases, held=False):
+    """``interval`` of the samples less the ``biases`` (6 floats), as ``less_biases`` has it.
+
+    The filter's path at every IMU step: the three corrections in one call.
+    """
+    g0, g1, g2, a0, a1, a2 = biases
+    if previous is not None:
+        previous = (previous[0] - g0, previous[1] - g1, previous[2] - g2,
+                    previous[3] - a0, previous[4] - a1, previous[5] - a2)
+    return interval(previous, (a[0] - g0, a[1] - g1, a[2] - g2, a[3] - a0, a[4] - a1, a[5] - a2),
+                    (b[0] - g0, b[1] - g1, b[2] - g2, b[3] - a0, b[4] - a1, b[5] - a2), held)
+
+
 def step(s, a, mid, b, dt):
     """Advance ``NavState`` ``s`` by ``dt`` seconds from IMU sample ``a`` to sample ``b``.
 
@@ -207,13 +225,21 @@ def step(s, a, mid, b, dt):
     NavState
         With the quaternion renormalized.
     """
-    w_mid, f_mid, half = mid[:3], mid[3:], 0.5 * dt
-    k1 = derivative(s, a[:3], a[3:])
-    k2 = derivative([x + half * d for x, d in zip(s, k1, strict=True)], w_mid, f_mid)
-    k3 = derivative([x + half * d for x, d in zip(s, k2, strict=True)], w_mid, f_mid)
-    k4 = derivative([x + dt * d for x, d in zip(s, k3, strict=True)], b[:3], b[3:])
+    # The RK4 stages written out: zip and list comprehensions cost a third of the step.
+    x0, x1, x2, x3, x4, x5, x6, x7, x8, x9 = s
+    half = 0.5 * dt
+    d0, d1, d2, d3, d4, d5, d6, d7, d8, d9 = k1 = _derivative(s, a)
+    e0, e1, e2, e3, e4, e5, e6, e7, e8, e9 = k2 = _derivative((
+        x0 + half * d0, x1 + half * d1, x2 + half * d2, x3 + half * d3, x4 + half * d4,
+        x5 + half * d5, x6 + half * d6, x7 + half * d7, x8 + half * d8, x9 + half * d9), mid)
+    d0, d1, d2, d3, d4, d5, d6, d7, d8, d9 = k3 = _derivative((
+        x0 + half * e0, x1 + half * e1, x2 + half * e2, x3 + half * e3, x4 + half * e4,
+        x5 + half * e5, x6 + half * e6, x7 + half * e7, x8 + half * e8, x9 + half * e9), mid)
+    k4 = _derivative((
+        x0 + dt * d0, x1 + dt * d1, x2 + dt * d2, x3 + dt * d3, x4 + dt * d4,
+        x5 + dt * d5, x6 + dt * d6, x7 + dt * d7, x8 + dt * d8, x9 + dt * d9), b)
     c = dt / 6.0
-    out = [x + c * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-           for x, d1, d2, d3, d4 in zip(s, k1, k2, k3, k4, strict=True)]
+    out = [x + c * (p + 2.0 * q + 2.0 * r + w)
+           for x, p, q, r, w in zip(s, k1, k2, k3, k4, strict=True)]
     norm = math.sqrt(out[6] ** 2 + out[7] ** 2 + out[8] ** 2 + out[9] ** 2)
     return NavState(*out[:6], out[6] / norm, out[7] / norm, out[8] / norm, out[9] / norm)
