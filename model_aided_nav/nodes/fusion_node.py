@@ -81,8 +81,11 @@ class FusionNode(Node):
                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.create_timer(1.0 / ros.status_rate_hz, self.report_when_not_navigating)
         # Reception times are wall-clock, so is the timer that releases messages when the
-        # inputs go quiet (a sim clock stops with the replay).
-        self.create_timer(ros.reorder_window_s, self.release_without_imu, clock=Clock())
+        # inputs go quiet (a sim clock stops with the replay). It acts after ``quiet_ns``
+        # without an IMU sample, so it looks five times in that: at the reorder window's
+        # 50 Hz it woke the node 50 times a second for nothing while the IMU came.
+        self.create_timer(max(ros.reorder_window_s, self.quiet_ns * 1e-9 / 5),
+                          self.release_without_imu, clock=Clock())
 
     def _start(self):
         """Build the estimator, its input and output state and the reorder queue."""
