@@ -128,10 +128,22 @@ def truth_at_imu(odometry, fix, config):
     return strapdown.NavState.from_arrays(lat, lon, h, v_n, odometry.q_n_b)
 
 
-def dropped(outages, start_ns, sensor, stamp_ns):
-    """Say whether ``sensor``'s message stamped ``stamp_ns`` falls in one of its ``outages``."""
-    stamp_s = (stamp_ns - start_ns) * 1e-9
-    return any(o.sensor == sensor and o.start_s <= stamp_s < o.end_s for o in outages)
+def outage_filter(outages, start_ns):
+    """Return ``dropped(sensor, stamp_ns)``: whether the message falls in one of its ``outages``.
+
+    Asked of every input message: a sensor without an outage is one lookup.
+    """
+    windows = {}
+    for o in outages:
+        windows.setdefault(o.sensor, []).append((o.start_s, o.end_s))
+
+    def dropped(sensor, stamp_ns):
+        spans = windows.get(sensor)
+        if spans is None:
+            return False
+        stamp_s = (stamp_ns - start_ns) * 1e-9
+        return any(start <= stamp_s < end for start, end in spans)
+    return dropped
 
 
 class OfflineGraph:
@@ -139,7 +151,7 @@ class OfflineGraph:
 
     ``deliver(topic, msg)`` hands a message to each node that subscribes its topic; what
     they publish is written (the topics in ``written``) and delivered on in turn, a model
-    source's velocities only outside its sensor's outages (``dropped``). ins_node's
+    source's velocities only outside its sensor's outages (``outage_filter``). ins_node's
     prediction is not part of ``run``'s outputs.
     """
 
@@ -173,8 +185,9 @@ class OfflineGraph:
         self.ingest.handle(sensor, msg)
         fusion = self.fusion
         if sensor == 'imu' and fusion.initialized:
-            t_ns = ad.sec_to_ns(fusion.t)
-            for name, out_msg in self.nav_outputs.due(fusion.t):
+            due = self.nav_outputs.due(fusion.t)  # at 10 and 1 Hz: mostly nothing
+            t_ns = ad.sec_to_ns(fusion.t) if due else None
+            for name, out_msg in due:
                 yield name, t_ns, out_msg
 
     def _switch(self, topic, msg, now):
@@ -274,7 +287,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             switch = aiding_switch.SwitchIO(kit, switch_config, config.interfaces)
 
             graph = OfflineGraph(started(switch_config), fusion, ingest, nav_outputs, switch,
-                                 model, written, out.write, partial(dropped, outages, start_ns))
+                                 model, written, out.write, outage_filter(outages, start_ns))
             for i, record in enumerate(bag.records(inputs, raw=RAW)):
                 topic = record.topic.lstrip('/')
                 if topic in produced:
