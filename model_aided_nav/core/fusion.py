@@ -301,8 +301,7 @@ class Fusion(Timeline):
             stats.note_trouble(f'a {dt:.1f}-s gap, bridged', t)
             self.gap_bridges += 1
             n = int(math.ceil(dt * self.config.imu.rate_hz))
-        steps = strapdown.held_samples(self._previous_imu, last, values, n) if n > 1 else \
-            ((self._previous_imu, last, values),)
+        steps = strapdown.held_samples(self._previous_imu, last, values, n)
         for i, (previous, a, b) in enumerate(steps, 1):
             t_step = t_last + dt * i / n
             inflated = self._inflated(t_step)

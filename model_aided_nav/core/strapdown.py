@@ -174,14 +174,18 @@ def less_biases(values, b):
 
 
 def held_samples(previous, last, new, n):
-    """Yield ``(previous, a, b)`` of each of ``n`` steps from sample ``last`` to ``new``.
+    """Return ``(previous, a, b)`` of each of ``n`` steps from sample ``last`` to ``new``.
 
     One step (``n`` 1) is the interval between the two; across a gap, the first ``n - 1``
     steps hold ``last`` and the last one ends at ``new`` (``interval``'s arguments).
     """
+    if n == 1:  # every IMU sample but those after a gap
+        return ((previous, last, new),)
+    steps = []
     for i in range(1, n + 1):
-        yield previous, last, new if i == n else last
+        steps.append((previous, last, new if i == n else last))
         previous = last
+    return steps
 
 
 def interval(previous, a, b, held=False):
@@ -197,16 +201,13 @@ def interval(previous, a, b, held=False):
 
 
 def corrected_interval(previous, a, b, biases, held=False):
-    """``interval`` of the samples less the ``biases`` (6 floats), as ``less_biases`` has it.
+    """``interval`` of the samples less the ``biases`` (6 floats), each by ``less_biases``.
 
-    The filter's path at every IMU step: the three corrections in one call.
+    The filter's path at every IMU step: the three corrections and the signal in one call.
     """
-    g0, g1, g2, a0, a1, a2 = biases
     if previous is not None:
-        previous = (previous[0] - g0, previous[1] - g1, previous[2] - g2,
-                    previous[3] - a0, previous[4] - a1, previous[5] - a2)
-    return interval(previous, (a[0] - g0, a[1] - g1, a[2] - g2, a[3] - a0, a[4] - a1, a[5] - a2),
-                    (b[0] - g0, b[1] - g1, b[2] - g2, b[3] - a0, b[4] - a1, b[5] - a2), held)
+        previous = less_biases(previous, biases)
+    return interval(previous, less_biases(a, biases), less_biases(b, biases), held)
 
 
 def step(s, a, mid, b, dt):
