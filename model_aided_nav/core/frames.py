@@ -108,6 +108,10 @@ def _shepperd(R):
     return _normalized(*q)
 
 
+GIMBAL_LOCK = 1.0 - 1e-12
+"""|R_n_b[2, 0]| beyond which pitch is ±90°: roll is returned as 0, the heading all yaw."""
+
+
 def quat_to_rotmat_floats(x, y, z, w):
     """``quat_to_rotmat`` of one xyzw quaternion in floats: nested lists, row-major."""
     return _rotation(*_normalized(x, y, z, w))
@@ -122,7 +126,7 @@ def roll_pitch_floats(x, y, z, w):
     R = _rotation(*_normalized(x, y, z, w))
     s = R[2][0]
     pitch = -float(np.arcsin(min(max(s, -1.0), 1.0)))
-    roll = 0.0 if abs(s) > 1.0 - 1e-12 else float(np.arctan2(R[2][1], R[2][2]))
+    roll = 0.0 if abs(s) > GIMBAL_LOCK else float(np.arctan2(R[2][1], R[2][2]))
     return roll, pitch
 
 
@@ -255,7 +259,7 @@ def rotmat_to_euler(R):
     """
     R = _matrices('R', R)
     pitch = -np.arcsin(np.clip(R[..., 2, 0], -1.0, 1.0))
-    locked = np.abs(R[..., 2, 0]) > 1.0 - 1e-12
+    locked = np.abs(R[..., 2, 0]) > GIMBAL_LOCK
     roll = np.where(locked, 0.0, np.arctan2(R[..., 2, 1], R[..., 2, 2]))
     yaw = np.where(locked, np.arctan2(-R[..., 0, 1], R[..., 1, 1]),
                    np.arctan2(R[..., 1, 0], R[..., 0, 0]))
