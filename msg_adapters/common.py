@@ -27,19 +27,29 @@ def sec_to_ns(t):
 
 def vector3(msg, field, finite=True):
     """Read an x/y/z message as ndarray (3,); ``MessageError`` if non-finite and ``finite``."""
-    v = np.array([msg.x, msg.y, msg.z], dtype=float)
-    if finite and not np.isfinite(v).all():
-        raise MessageError(field, f'non-finite value {v.tolist()}')
+    return np.array(vector3_floats(msg, field, finite))
+
+
+def vector3_floats(msg, field, finite=True):
+    """``vector3`` as a tuple of floats (the adapters' path at 10-100 Hz)."""
+    v = float(msg.x), float(msg.y), float(msg.z)
+    if finite and not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2])):
+        raise MessageError(field, f'non-finite value {list(v)}')
     return v
 
 
 def quaternion(msg, field):
     """Read a unit xyzw quaternion (4,); reject non-finite or far-from-unit values."""
-    q = np.array([msg.x, msg.y, msg.z, msg.w], dtype=float)
-    norm = np.linalg.norm(q)
-    if not np.isfinite(q).all() or abs(norm - 1.0) > 1e-3:
-        raise MessageError(field, f'not a unit quaternion: {q.tolist()}')
-    return q / norm
+    return np.array(quaternion_floats(msg, field))
+
+
+def quaternion_floats(msg, field):
+    """``quaternion`` as a tuple of floats: the same bits (the norm is summed in order)."""
+    x, y, z, w = float(msg.x), float(msg.y), float(msg.z), float(msg.w)
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not math.isfinite(norm) or abs(norm - 1.0) > 1e-3:
+        raise MessageError(field, f'not a unit quaternion: {[x, y, z, w]}')
+    return x / norm, y / norm, z / norm, w / norm
 
 
 SYMMETRY_RTOL, SYMMETRY_ATOL = 1e-9, 1e-12

@@ -15,13 +15,14 @@ from model_aided_nav.core.frames import apply_floats as _apply, matmul_floats as
     transposed_floats as _transposed
 from model_aided_nav.core.types import NavSolution
 from msg_adapters import cdr
-from msg_adapters.common import block_diag, covariance, covariance_field, quaternion, \
-    rotated, sec_to_ns, stamp_to_sec, vector3
+from msg_adapters.common import block_diag, covariance, covariance_field, quaternion_floats, \
+    rotated, sec_to_ns, stamp_to_sec, vector3, vector3_floats
 from msg_adapters.conventions import get_convention
 from msg_adapters.kit import float_array
 
 
 _POSE_ROTATIONS = {}
+_FLIPS = {}
 
 
 def _pose_rotation(conv):
@@ -32,6 +33,19 @@ def _pose_rotation(conv):
         R = _POSE_ROTATIONS[key] = block_diag(conv.R_world, conv.R_world)
         R.setflags(write=False)
     return R
+
+
+def _flips(conv):
+    """``(R_world, R_body)`` of ``conv`` as nested floats, built once per convention.
+
+    Both are signed permutations, so their products are exact in any arithmetic: the float
+    path below gives the bits numpy's matrix products give.
+    """
+    key = conv.R_world.tobytes() + conv.R_body.tobytes()
+    flips = _FLIPS.get(key)
+    if flips is None:
+        flips = _FLIPS[key] = conv.R_world.tolist(), conv.R_body.tolist()
+    return flips
 
 
 def _odometry_values(nav, conv):
@@ -135,10 +149,12 @@ def nav_solution_from_odometry(msg, convention='enu', covariances=COVARIANCES):
     pose's: at 10 Hz in every model node its 6x6 block was half the conversion's cost.
     """
     conv = get_convention(convention)
+    Rw, Rb = _flips(conv)
     pose, twist = msg.pose, msg.twist
-    R_w_b = frames.quat_to_rotmat(quaternion(pose.pose.orientation, 'pose.pose.orientation'))
-    R_n_b = conv.R_world @ R_w_b @ conv.R_body
-    R_n_mb = R_n_b @ conv.R_body
+    R_w_b = frames.quat_to_rotmat_floats(*quaternion_floats(pose.pose.orientation,
+                                                            'pose.pose.orientation'))
+    R_n_b = _matmul(_matmul(Rw, R_w_b), Rb)
+    R_n_mb = np.array(_matmul(R_n_b, Rb))
     P_pose = P_v_n = P_omega_b = None
     if 'pose' in covariances:
         P_pose = rotated(_pose_rotation(conv), covariance(pose.covariance, 6,
@@ -150,10 +166,11 @@ def nav_solution_from_odometry(msg, convention='enu', covariances=COVARIANCES):
                                                     block=1))
     return NavSolution(
         t=stamp_to_sec(msg.header.stamp),
-        p_n=conv.R_world @ vector3(pose.pose.position, 'pose.pose.position'),
+        p_n=np.array(_apply(Rw, vector3_floats(pose.pose.position, 'pose.pose.position'))),
         v_eb_n=R_n_mb @ vector3(twist.twist.linear, 'twist.twist.linear'),
-        q_n_b=frames.rotmat_to_quat(R_n_b),
-        omega_eb_b=conv.R_body @ vector3(twist.twist.angular, 'twist.twist.angular'),
+        q_n_b=np.array(frames.rotmat_to_quat_floats(R_n_b)),
+        omega_eb_b=np.array(_apply(Rb, vector3_floats(twist.twist.angular,
+                                                       'twist.twist.angular'))),
         P_pose=P_pose, P_v_n=P_v_n, P_omega_b=P_omega_b)
 
 

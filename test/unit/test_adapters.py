@@ -139,6 +139,29 @@ def test_odometry_round_trips_within_1e12(kit, convention):
     assert back.t == nav.t
 
 
+@pytest.mark.parametrize('convention', ['enu', 'ned'])
+def test_odometry_reader_float_path_gives_the_bits_of_the_array_products(kit, convention):
+    """The flips and the quaternion in floats, against the array code they replaced."""
+    conv = ad.get_convention(convention)
+    Rw, Rb = conv.R_world, conv.R_body
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        nav = replace(make_nav(), p_n=rng.normal(size=3) * 1e3, v_eb_n=rng.normal(size=3),
+                      omega_eb_b=rng.normal(size=3) * 0.1)
+        msg = ad.nav_solution_to_odometry(kit, nav, convention)
+        o, p = msg.pose.pose.orientation, msg.pose.pose.position
+        v, w = msg.twist.twist.linear, msg.twist.twist.angular
+        q = rng.normal(size=4)  # within the reader's tolerance of a unit quaternion
+        o.x, o.y, o.z, o.w = (q / np.linalg.norm(q) * (1.0 + rng.uniform(-5e-4, 5e-4))).tolist()
+        back = ad.nav_solution_from_odometry(msg, convention)
+        q = np.array([o.x, o.y, o.z, o.w])
+        R_n_b = Rw @ frames.quat_to_rotmat(q / np.linalg.norm(q)) @ Rb
+        assert back.q_n_b.tolist() == frames.rotmat_to_quat(R_n_b).tolist()
+        assert back.p_n.tolist() == (Rw @ np.array([p.x, p.y, p.z])).tolist()
+        assert back.v_eb_n.tolist() == (R_n_b @ Rb @ np.array([v.x, v.y, v.z])).tolist()
+        assert back.omega_eb_b.tolist() == (Rb @ np.array([w.x, w.y, w.z])).tolist()
+
+
 def test_odometry_covariances_not_asked_for_are_not_read(kit):
     nav = make_nav()
     msg = ad.nav_solution_to_odometry(kit, nav, 'enu')
