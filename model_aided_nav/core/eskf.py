@@ -176,22 +176,34 @@ class ProcessModel:
             # ṙ_N = -Ω r_E, ṙ_E = Ω r_N: the trend turns north to east for Ω > 0
             self.template[L.cr.start, L.cr.start + 1] = -noise.current_rate_turn
             self.template[L.cr.start + 1, L.cr.start] = noise.current_rate_turn
+        self._at = None, None, None  # F at the last state asked for, less the force's terms
 
     def F(self, nominal, f_ib_b):
         """Continuous error dynamics at ``nominal`` with bias-corrected specific force."""
+        # A covariance anchor is propagated from its state more than once (to the next
+        # anchor and to each output between): all but the specific force's terms are kept.
         nav = nominal.nav
-        lat, h, vn, ve, vd = nav.lat, nav.h, nav.vn, nav.ve, nav.vd
-        R_n_b = np.array(strapdown.rotation(nav.qx, nav.qy, nav.qz, nav.qw))
-        w_ie, w_en, R_N, R_E = strapdown.frame_rates(lat, h, vn, ve)
+        at, F_nominal, R_n_b = self._at
+        if at is not nav:
+            R_n_b = np.array(strapdown.rotation(nav.qx, nav.qy, nav.qz, nav.qw))
+            F_nominal = self._F_nominal(nav, R_n_b)
+            self._at = nav, F_nominal, R_n_b
         fn, fe, fd = R_n_b @ f_ib_b
-        dg_dlat, dg_dh = earth.normal_gravity_gradient(lat, h)
-        F = self.template.copy()
-        # Scalar writes: index constants of LAYOUT (p 0, v 3, att 6, bg 9, ba 12).
-        F[0:3, 0:3] = position_position(nav, R_N, R_E)
+        F = F_nominal.copy()
         # -S(f^n) into (v, att)
         F[3, 7], F[3, 8] = fd, -fe
         F[4, 6], F[4, 8] = -fd, fn
         F[5, 6], F[5, 7] = fe, -fn
+        return F
+
+    def _F_nominal(self, nav, R_n_b):
+        """``F`` at ``nav`` but for its specific-force terms (left as the template's, 0)."""
+        lat, h, vn, ve, vd = nav.lat, nav.h, nav.vn, nav.ve, nav.vd
+        w_ie, w_en, R_N, R_E = strapdown.frame_rates(lat, h, vn, ve)
+        dg_dlat, dg_dh = earth.normal_gravity_gradient(lat, h)
+        F = self.template.copy()
+        # Scalar writes: index constants of LAYOUT (p 0, v 3, att 6, bg 9, ba 12).
+        F[0:3, 0:3] = position_position(nav, R_N, R_E)
         # Coriolis and transport: δ[(2ω_ie + ω_en) × v] = (2ω_ie + ω_en) × δv + (J_en δv) × v,
         # with J_en = ∂ω_en^n/∂v_eb^n: a = 1/(R_E+h) at (0, 1), -b = -1/(R_N+h) at (1, 0),
         # t = -tan L/(R_E+h) at (2, 1).
@@ -215,6 +227,7 @@ class ProcessModel:
         k = earth.OMEGA_IE / (R_N + h)
         F[6, 0], F[8, 0] = k * math.sin(lat), k * math.cos(lat)
         F[6:9, 9:12] = -R_n_b
+        F.setflags(write=False)
         return F
 
 

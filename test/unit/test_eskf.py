@@ -126,6 +126,19 @@ def test_process_model_matches_finite_differences():
     assert np.all(np.diag(Qc) >= 0.0)
 
 
+def test_process_model_keeps_a_state_but_not_its_force():
+    """F of one state asked again with another force is that of a fresh model, to the bit."""
+    est, other = nominal(), nominal()._replace(nav=strapdown.step(
+        nominal().nav, *([(0.01, 0.0, 0.02, 0.1, 0.0, -9.8)] * 3), 0.01))
+    model = eskf.ProcessModel(NOISE)
+    for state, force in ((est, F_MEAS), (est, F_MEAS * 1.5), (other, F_MEAS), (est, -F_MEAS)):
+        np.testing.assert_array_equal(model.F(state, force),
+                                      eskf.process_model(state, force, NOISE)[0])
+    F = model.F(est, F_MEAS)
+    F[0, 0] = 1.0  # a caller's own copy: the next F does not see it
+    assert model.F(est, F_MEAS)[0, 0] != 1.0
+
+
 def test_a_current_trend_without_its_sigma_is_left_out():
     """With no σ the trend is coupled to nothing and nothing drives it.
 
