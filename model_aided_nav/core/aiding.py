@@ -66,8 +66,18 @@ class Noise(NamedTuple):
 
 
 def omega_in_n(nav):
-    """Rotation rate of the navigation frame, ``ω_ie^n + ω_en^n`` (rad/s)."""
-    return earth.earth_rate_n(nav.lat) + earth.transport_rate_n(nav.lat, nav.h, nav.v_eb_n)
+    """Rotation rate of the navigation frame, ``ω_ie^n + ω_en^n`` (rad/s).
+
+    ``earth.earth_rate_n`` plus ``earth.transport_rate_n`` of one ``NavState``, in floats
+    with numpy's cos, sin and tan as they call them: the same bits (a test checks it), for a
+    tenth of the cost at every output.
+    """
+    lat, h, vn, ve = nav.lat, nav.h, nav.vn, nav.ve
+    R_N, R_E = earth.radii_of_curvature(lat)
+    w = earth.OMEGA_IE
+    return np.array((w * float(np.cos(lat)) + ve / (R_E + h),
+                     w * 0.0 + -vn / (R_N + h),
+                     w * -float(np.sin(lat)) + -ve * float(np.tan(lat)) / (R_E + h)))
 
 
 def dvl(nominal, sample, omega_ib_b, R_dvl_b, r_b_dvl, noise):

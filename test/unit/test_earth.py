@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from model_aided_nav.core import earth
+from model_aided_nav.core import aiding, earth, strapdown
 
 RNG = np.random.default_rng(7)
 
@@ -97,6 +97,16 @@ def test_local_ned_round_trip_and_scale():
     # Depth is down: 30 m under the datum.
     np.testing.assert_allclose(earth.geodetic_to_ned(datum.lat, datum.lon, -30.0, datum),
                                [0.0, 0.0, 30.0], atol=1e-9)
+
+
+def test_navigation_frame_rate_of_one_state_is_the_array_functions_to_the_bit():
+    for _ in range(2000):
+        nav = strapdown.NavState(RNG.uniform(-1.5, 1.5), RNG.uniform(-3.0, 3.0),
+                                 -RNG.uniform(0.0, 3000.0), *(RNG.normal(size=3) * 3.0),
+                                 0.0, 0.0, 0.0, 1.0)
+        expected = earth.earth_rate_n(nav.lat) + \
+            earth.transport_rate_n(nav.lat, nav.h, nav.v_eb_n)
+        assert aiding.omega_in_n(nav).tolist() == expected.tolist()
 
 
 def test_ned_frame_point_is_the_float_path_of_the_frame():
