@@ -31,6 +31,18 @@ UNMODELLED_VAR = 1e6
 """Variance (rad/s)² written for the roll and pitch rates the model does not output."""
 
 
+def _finite(*vectors):
+    """Whether every value of these vectors is a finite number.
+
+    In floats: at 10 Hz on 3- and 4-vectors, numpy's ``isfinite`` and ``all`` cost twenty
+    times as much.
+    """
+    values = []
+    for v in vectors:
+        values += np.asarray(v, dtype=float).ravel().tolist()
+    return all(map(math.isfinite, values))
+
+
 @dataclass(frozen=True, kw_only=True)
 class ModelVelocityConfig:
     """How the model is run as a velocity sensor."""
@@ -89,8 +101,7 @@ class ModelVelocity:
         """Take a fused state (``NavSolution``); return the outputs it releases."""
         c = self.stats['state']
         c.received += 1
-        if not (math.isfinite(nav.t) and np.all(np.isfinite(nav.q_n_b))
-                and np.all(np.isfinite(nav.v_eb_n)) and np.all(np.isfinite(nav.omega_eb_b))):
+        if not (math.isfinite(nav.t) and _finite(nav.q_n_b, nav.v_eb_n, nav.omega_eb_b)):
             c.invalid += 1
             return []
         if self.states and nav.t <= self.states[-1][0]:
@@ -182,7 +193,7 @@ class ModelVelocity:
                 nu_r = self.model.step(last[1], last[2], t - last[0], r_measured=(last[3], r))
             except ModelInputError as err:
                 self.last_error = str(err)
-            if nu_r is not None and not (np.all(np.isfinite(nu_r)) and abs(nu_r[0]) < 20.0):
+            if nu_r is not None and not (_finite(nu_r) and abs(nu_r[0]) < 20.0):
                 self.last_error = f'model diverged at t={t:.2f}: {nu_r}'
                 nu_r = None
         if nu_r is None:
