@@ -9,6 +9,7 @@ finite (a fin encoder that dropped out) is left out too and named in the sample'
 """
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -65,16 +66,16 @@ def actuators_from_joint_state(msg, joint_map=None):
         i = index.get(spec.joint)
         if i is None:
             continue
-        if spec.field not in arrays:
-            array = np.asarray(getattr(msg, spec.field), dtype=float)
-            if array.size != len(names):
-                raise MessageError(spec.field, f'has {array.size} values for {len(names)} names')
+        if spec.field not in arrays:  # as floats: numpy scalars cost more at 10 Hz
+            array = np.asarray(getattr(msg, spec.field), dtype=float).ravel().tolist()
+            if len(array) != len(names):
+                raise MessageError(spec.field, f'has {len(array)} values for {len(names)} names')
             arrays[spec.field] = array
         value = arrays[spec.field][i]
-        if not np.isfinite(value):
+        if not math.isfinite(value):
             non_finite[actuator] = f'{spec.field}[{spec.joint}]'
             continue
-        values[actuator] = spec.scale * float(value)
+        values[actuator] = spec.scale * value
     if non_finite and not values:
         raise MessageError(', '.join(non_finite.values()), 'non-finite value')
     return ActuatorSample(t=stamp_to_sec(msg.header.stamp), values=values,
