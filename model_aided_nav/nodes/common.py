@@ -188,8 +188,14 @@ class VelocitySourceNode(Node):
 
 
 def seconds(node):
-    """Read the node's clock (sim time under ``use_sim_time``) in float seconds."""
-    return node.get_clock().now().nanoseconds * 1e-9
+    """Read the node's clock (sim time under ``use_sim_time``) in float seconds.
+
+    ``Clock.now``'s reading without the ``Time`` it wraps it in: the nodes read their clock
+    for every input message (the input monitor), and the wrapper was half the cost.
+    """
+    clock = node.get_clock()
+    with clock.handle:
+        return clock.handle.get_now().nanoseconds * 1e-9
 
 
 USAGE = """
