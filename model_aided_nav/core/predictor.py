@@ -64,8 +64,8 @@ class OutputPredictor:
         False if it was rejected, or held back as a forward jump (``core.stamps``: passed on
         with the next sample if that confirms a gap, dropped as a wild stamp if not).
         """
-        values = tuple(float(v) for v in values)
-        if not (math.isfinite(t) and all(math.isfinite(v) for v in values)):
+        values = tuple(map(float, values))
+        if not (math.isfinite(t) and all(map(math.isfinite, values))):
             self.rejected += 1
             return False
         passed, wild = self._jumps.push(t, values)

@@ -110,7 +110,8 @@ class InsNode(Node):
         sample = self.read_imu(msg)
         self.jumps.stamp('imu/data_raw', sample.t)  # may restart: the predictor is new
         superseded = self.predictor.superseded
-        advanced = self.predictor.imu(sample.t, (*sample.omega_ib_b, *sample.f_ib_b))
+        advanced = self.predictor.imu(sample.t, (*sample.omega_ib_b.tolist(),
+                                                 *sample.f_ib_b.tolist()))
         # A sample at or before the latest fused state is inside it: nothing new to publish.
         if advanced and self.predictor.ready and self.predictor.t == sample.t:
             self.odometry_pub.publish(self.odometry())
