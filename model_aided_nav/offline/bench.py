@@ -16,6 +16,7 @@ The node graph over DDS is measured by ``tools/graph_bench.py``.
 
 from collections import defaultdict
 from contextlib import contextmanager
+import itertools
 import math
 import os
 from pathlib import Path
@@ -279,9 +280,12 @@ def per_call(n=2000, bag=None):
     process = fusion.processes[(False, False)]
     f_b = np.array(imu[3:])
     P = fusion.P.copy()
+    # Two states in turn, so that each call is at a state of its own as each covariance
+    # anchor is: ProcessModel keeps all but the force's terms of F for the last state.
+    states = itertools.cycle([nominal._replace(nav=strapdown.NavState(*nav)) for _ in range(2)])
 
     def predict():
-        F = process.F(nominal, f_b)
+        F = process.F(next(states), f_b)
         Phi, Qd = eskf.discretize(F, process.Qc, 0.01)
         eskf.predict(P, Phi, Qd)
 
