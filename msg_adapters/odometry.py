@@ -92,7 +92,7 @@ class OdometryEncoder:
         self.conv = conv = get_convention(convention, 'output_convention')
         self._head = cdr.frames_head(world_frame or conv.world_frame,
                                      body_frame or conv.body_frame)
-        self._R_world, self._R_body = conv.R_world.tolist(), conv.R_body.tolist()
+        self._R_world, self._R_body = _flips(conv)
         self.hold(None, None, None)
 
     def __call__(self, nav):
