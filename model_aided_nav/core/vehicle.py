@@ -262,7 +262,7 @@ class KineticModel:
         self.M = np.array(entries, dtype=float).reshape((3, 3) + self.shape)
         self.max_step_s = max_step_s
         self._rows = {}
-        self._floats = None  # _surge_sway_floats' coefficients
+        self._floats = None  # _surge_sway_floats' function, False for parameter sets
 
     def forces(self, nu_r, inputs):
         """Right-hand side of eq. (6), ``(X, Y, N)`` (N, N, N m)."""
@@ -451,18 +451,20 @@ class KineticModel:
         the node's 8-16 evaluations per step. None when they are arrays (parameter sets).
         """
         if self._floats is None:
-            h, m, xg, yg, rb = self.h, self.m, self.xg, self.yg, self.params.rigid_body
-            prop = self.params.propeller
-            values = (rb.weight_n - rb.buoyancy_n, h['X_uu'], h['X_u'], h['X_vr'], h['X_rr'],
-                      m, xg, yg, h['Y_vv'], h['Y_rr'], h['Y_ur'], h['Y_uv'], h['Y_uudr'],
-                      *self.linear[:2], 1.0 - prop.thrust_deduction, prop.thrust_coefficient,
-                      prop.advance_gain)
-            self._floats = (False,) if any(np.ndim(x) for x in values) else \
-                (True, *(float(x) for x in values))
-        if not self._floats[0]:
+            self._floats = self._build_surge_sway_floats() or False
+        return self._floats or None
+
+    def _build_surge_sway_floats(self):
+        h, m, xg, yg, rb = self.h, self.m, self.xg, self.yg, self.params.rigid_body
+        prop = self.params.propeller
+        values = (rb.weight_n - rb.buoyancy_n, h['X_uu'], h['X_u'], h['X_vr'], h['X_rr'],
+                  m, xg, yg, h['Y_vv'], h['Y_rr'], h['Y_ur'], h['Y_uv'], h['Y_uudr'],
+                  *self.linear[:2], 1.0 - prop.thrust_deduction, prop.thrust_coefficient,
+                  prop.advance_gain)
+        if any(np.ndim(x) for x in values):
             return None
-        (_, WB, X_uu, X_u, X_vr, X_rr, m, xg, yg, Y_vv, Y_rr, Y_ur, Y_uv, Y_uudr, Y_v, Y_r,
-         deduction, k, gain) = self._floats
+        (WB, X_uu, X_u, X_vr, X_rr, m, xg, yg, Y_vv, Y_rr, Y_ur, Y_uv, Y_uudr, Y_v, Y_r,
+         deduction, k, gain) = (float(x) for x in values)
 
         def forces(ur, vr, r, shafts, delta, sx, sy):
             thrust = 0
