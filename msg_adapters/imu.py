@@ -112,6 +112,53 @@ def imu_cdr_reader(convention='flu', R_b_s=None):
     return read
 
 
+def imu_cdr_bulk_reader(convention='flu', R_b_s=None):
+    """Return ``read_many(raws)``: ``imu_cdr_reader``'s samples of many messages at once.
+
+    ``read_many`` gives ``(stamps_ns, items)``, one of each per message in ``raws`` (CDR
+    bytes). The messages of one layout (little-endian, one size, frame names of one length)
+    are decoded together with numpy: for each the header stamp in ns and the ``ImuSample``
+    that ``imu_cdr_reader`` gives it, to the bit (tested). A message of another layout, or
+    with a non-finite rate or specific force, is left as it is (its stamp None), for
+    ``imu_cdr_reader`` to decode or to refuse one at a time.
+    """
+    R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(R, dtype=float).tolist()
+
+    def rotated(v):  # ``_rotator``'s sums, a column at a time
+        x, y, z = v[:, 0], v[:, 1], v[:, 2]
+        return np.stack((r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
+                         r20 * x + r21 * y + r22 * z), axis=1)
+
+    def read_many(raws):
+        stamps, items = [None] * len(raws), list(raws)
+        layouts = {}
+        for i, raw in enumerate(raws):
+            layouts.setdefault((raw[:2], len(raw), raw[12:16]), []).append(i)
+        for (encapsulation, size, _), rows in layouts.items():
+            if encapsulation != cdr.LITTLE_ENDIAN[:2] or size < 16:
+                continue
+            doubles = 4 + cdr.align(cdr.read_header(raws[rows[0]])[3], 8)
+            if doubles + 37 * 8 > size:  # too short for an Imu: refused one at a time
+                continue
+            fields = np.dtype({'names': ['sec', 'nanosec', 'w', 'f'],
+                               'formats': ['<i4', '<u4', ('<f8', 3), ('<f8', 3)],
+                               'offsets': [4, 8, doubles + 13 * 8, doubles + 25 * 8],
+                               'itemsize': size})
+            m = np.frombuffer(b''.join([raws[i] for i in rows]), dtype=fields)
+            omega, f = rotated(m['w']), rotated(m['f'])
+            finite = (np.isfinite(m['w']).all(axis=1) & np.isfinite(m['f']).all(axis=1)).tolist()
+            sec, nanosec = m['sec'].astype(np.int64), m['nanosec'].astype(np.int64)
+            t = (sec + nanosec * 1e-9).tolist()
+            ns = (sec * 1_000_000_000 + nanosec).tolist()
+            for k, i in enumerate(rows):
+                if finite[k]:
+                    stamps[i] = ns[k]
+                    items[i] = ImuSample(t=t[k], omega_ib_b=omega[k], f_ib_b=f[k])
+        return stamps, items
+    return read_many
+
+
 def orientation_from_msg(msg, convention='enu', R_b_s=None):
     """``OrientationSample`` (``q_n_b``, NED rotation-vector covariance) of an Imu orientation.
 

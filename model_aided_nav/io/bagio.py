@@ -15,6 +15,7 @@ the topic and the types.
 """
 
 from dataclasses import dataclass
+from itertools import islice
 from pathlib import Path
 import shutil
 import tempfile
@@ -213,7 +214,7 @@ class BagReader:
             raise BagError(f'{self.path}: topic {topic}: message at {t_recv_ns} ns does not '
                            f'deserialize as {msgtype} ({_one_line(err)})') from None
 
-    def records(self, topics, start_ns=None, stop_ns=None, raw=()):
+    def records(self, topics, start_ns=None, stop_ns=None, raw=(), bulk=None):
         """Yield ``BagRecord`` of ``topics`` in receive-time order.
 
         Parameters
@@ -226,24 +227,36 @@ class BagReader:
         raw : iterable of topics
             Of these (types that begin with a ``std_msgs/Header``) the record's ``msg`` is the
             CDR bytes, for a consumer that decodes them itself (``fusion_inputs.imu_reader``).
+        bulk : mapping {topic: read_many}, optional
+            Raw topics decoded many messages at a time: ``read_many(raws)`` gives
+            ``(stamps_ns, items)`` for a list of CDR bytes (``msg_adapters``'
+            ``imu_cdr_bulk_reader``), and each record's ``msg`` is its item: a decoded value,
+            or the bytes where the stamp is None (left for the per-message reader). The
+            messages are read ahead in windows of ``BULK_WINDOW``.
         """
         conns = self._wanted_connections(topics)
         if not conns:
             return
-        raw_topics = {resolve(t) for t in raw}
+        bulk = {resolve(t): read_many for t, read_many in (bulk or {}).items()}
+        raw_topics = {resolve(t) for t in raw} | set(bulk)
         names = {conn.id: resolve(conn.topic) for conn in conns}
         for conn in conns:
             fields = self.typestore.fielddefs[conn.msgtype][1]
             if names[conn.id] in raw_topics and fields[0][0] != 'header':
                 raise BagError(f'{self.path}: topic {conn.topic}: {conn.msgtype} has no '
                                'header to read raw')
+        stream = self._messages(conns, start_ns, stop_ns)
+        stream = _decoded(stream, {i: bulk[n] for i, n in names.items() if n in bulk}) \
+            if bulk else ((conn, t_recv, raw, None) for conn, t_recv, raw in stream)
         try:
-            for conn, t_recv, raw in self._messages(conns, start_ns, stop_ns):
+            for conn, t_recv, raw, stamp in stream:
                 topic = names[conn.id]
                 if topic in raw_topics:
-                    raw = bytes(raw)
-                    _, sec, nanosec, _ = cdr.read_header(raw)
-                    yield BagRecord(topic, t_recv, sec * 1_000_000_000 + nanosec, raw)
+                    if stamp is None:
+                        raw = bytes(raw)
+                        _, sec, nanosec, _ = cdr.read_header(raw)
+                        stamp = sec * 1_000_000_000 + nanosec
+                    yield BagRecord(topic, t_recv, stamp, raw)
                     continue
                 msg = self.deserialize(topic, conn.msgtype, raw, t_recv)
                 yield BagRecord(topic, t_recv, _stamp_ns(msg), msg)
@@ -252,6 +265,30 @@ class BagReader:
         except Exception as err:
             raise BagError(
                 f'{self.path}: unreadable or truncated bag ({_one_line(err)})') from None
+
+
+BULK_WINDOW = 4096
+"""Messages ``records`` reads ahead for its bulk decoders."""
+
+
+def _decoded(messages, decoders):
+    """``(conn, t_recv, item, stamp_ns)`` of ``messages``, in their order.
+
+    The messages of a connection in ``decoders`` ({id: read_many}) are decoded a window at a
+    time; the others, and those a decoder leaves, come with their bytes and no stamp.
+    """
+    messages = iter(messages)
+    while window := list(islice(messages, BULK_WINDOW)):
+        out = [(conn, t_recv, raw, None) for conn, t_recv, raw in window]
+        rows = {}
+        for k, (conn, _, _) in enumerate(window):
+            if conn.id in decoders:
+                rows.setdefault(conn.id, []).append(k)
+        for conn_id, ks in rows.items():
+            stamps, items = decoders[conn_id]([bytes(window[k][2]) for k in ks])
+            for k, stamp, item in zip(ks, stamps, items, strict=True):
+                out[k] = (window[k][0], window[k][1], item, stamp)
+        yield from out
 
 
 _UNFINISHED = set()  # the temporary folders of writers neither closed nor aborted

@@ -14,7 +14,7 @@ from typing import Callable, NamedTuple, Optional
 import msg_adapters as ad
 from model_aided_nav.core.initialization import Initializer
 from model_aided_nav.core.sensors import AIDING
-from model_aided_nav.core.types import ActuatorSample
+from model_aided_nav.core.types import ActuatorSample, ImuSample
 from model_aided_nav.core.vehicle import effective_rudder, effective_shaft
 from model_aided_nav.io.vehicle_model import joint_map, vehicle_of
 
@@ -79,9 +79,9 @@ def imu_reader(interfaces, imu):
     """Return a converter of raw Imu messages to body-frame ``ImuSample``.
 
     ``imu`` is the filter's IMU section (``fusion.imu``: its ``mounting``), ``interfaces``
-    gives the messages' axes. It takes a message or its CDR bytes (a node's raw
-    subscription). The message covariances are not read: the filter's IMU noise is its
-    configuration.
+    gives the messages' axes. It takes a message, its CDR bytes (a node's raw subscription),
+    or the sample ``imu_bulk_reader`` already decoded. The message covariances are not read:
+    the filter's IMU noise is its configuration.
     """
     R_b_imu = imu.mounting.R_b_s()
     convention = interfaces.imu_convention
@@ -90,8 +90,15 @@ def imu_reader(interfaces, imu):
     def read(msg):
         if isinstance(msg, bytes):
             return read_cdr(msg)
+        if isinstance(msg, ImuSample):
+            return msg
         return ad.imu_from_msg(msg, convention, R_b_imu, covariances=False)
     return read
+
+
+def imu_bulk_reader(interfaces, imu):
+    """``imu_reader``'s decoding of many CDR messages at once, for ``BagReader.records``."""
+    return ad.imu_cdr_bulk_reader(interfaces.imu_convention, imu.mounting.R_b_s())
 
 
 class Ingest:

@@ -207,7 +207,7 @@ def profile(bag, work, mode='auto'):
 def io_only(bag, written):
     """Time a run's bag I/O without the estimation: what no faster filter can take off.
 
-    Reads ``bag`` as ``run`` does (the IMU decoded from its bytes, the other inputs
+    Reads ``bag`` as ``run`` does (the IMU decoded from its bytes in bulk, the other inputs
     deserialized, and all converted to core samples), then writes the messages of
     ``written`` (that ``run``'s output bag) to a new bag, deleted after.
     """
@@ -218,7 +218,8 @@ def io_only(bag, written):
                      vehicle=vehicle).convert
     start, read = time.perf_counter(), 0
     with BagReader(bag) as reader:
-        for record in reader.records(pipeline.bag_topics(), raw=pipeline.RAW):
+        for record in reader.records(pipeline.bag_topics(),
+                                     bulk=pipeline.bulk_readers(config)):
             read += 1
             sensor = SENSOR_OF_TOPIC.get(record.topic.lstrip('/'))
             if sensor is not None:

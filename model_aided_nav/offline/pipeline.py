@@ -25,17 +25,25 @@ from model_aided_nav.io import (aiding_switch, fusion_outputs, surge_estimator, 
                                 vehicle_model)
 from model_aided_nav.io.bagio import BagReader, BagWriter
 from model_aided_nav.io.fusion_inputs import ALL_SENSORS, INPUTS, SENSOR_OF_NODE_TOPIC, \
-    SENSOR_OF_TOPIC, Ingest
+    SENSOR_OF_TOPIC, Ingest, imu_bulk_reader
 from model_aided_nav.io.graph import SOURCE_TOPIC, started
 from model_aided_nav.io.tf_mountings import with_tf_mountings
 
 ALWAYS = {i.sensor for i in INPUTS.values() if i.always}  # whatever the aiding mode
-RAW = ('imu/data_raw',)  # read as bytes: ``ingest.imu_reader`` decodes them as the nodes do
 
 
 def bag_topics():
     """Return the topics ``run`` reads, with their types."""
     return {t: topics.INPUTS.get(t) or topics.OUTPUTS.get(t) for t in SENSOR_OF_TOPIC}
+
+
+def bulk_readers(config):
+    """``BagReader.records``' bulk decoders for ``run``: the IMU from its bytes, as Ingest would.
+
+    The samples are those ``fusion_inputs.imu_reader`` gives the nodes' raw subscription; a
+    message the bulk reader leaves comes as bytes, for that reader to decode or refuse.
+    """
+    return {'imu/data_raw': imu_bulk_reader(config.interfaces, config.fusion.imu)}
 
 
 @dataclass(frozen=True)
@@ -288,7 +296,7 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
 
             graph = OfflineGraph(started(switch_config), fusion, ingest, nav_outputs, switch,
                                  model, written, out.write, outage_filter(outages, start_ns))
-            for i, record in enumerate(bag.records(inputs, raw=RAW)):
+            for i, record in enumerate(bag.records(inputs, bulk=bulk_readers(config))):
                 topic = record.topic.lstrip('/')
                 if topic in produced:
                     continue

@@ -7,6 +7,7 @@ import msg_adapters as ad
 from model_aided_nav.core import frames
 from model_aided_nav.core.types import ActuatorSample, DepthSample, FixSample, HealthStatus, \
     ImuSample, NavSolution, VelocitySample
+from msg_adapters import cdr
 from msg_adapters.common import not_provided
 
 RNG = np.random.default_rng(42)
@@ -234,6 +235,45 @@ def test_imu_cdr_reader_rejects_bad_bytes_naming_the_field():
         with pytest.raises(ad.MessageError) as err:
             ad.imu_cdr_reader()(raw)
         assert err.value.field == field
+
+
+def test_imu_cdr_bulk_reader_gives_the_per_message_samples_to_the_bit():
+    from model_aided_nav.io.bagio import jazzy_typestore
+    from rclpy.serialization import serialize_message
+    serialize = jazzy_typestore().serialize_cdr
+    R = frames.euler_to_rotmat(0.01, -0.02, np.pi / 2)
+    raws, decodable = [], []
+    for i in range(60):
+        frame = ('imu', 'imu_link', '', 'imu')[i % 4]  # three layouts, interleaved
+        omega, f = RNG.normal(size=3), RNG.normal(size=3) + [0.0, 0.0, 9.81]
+        if i in (7, 31):
+            omega[i % 3] = np.nan
+        if i == 44:
+            f[1] = np.inf
+        msg = raw_imu(ad.bag_kit(), omega, f)
+        msg.header.frame_id = frame
+        msg.header.stamp.sec, msg.header.stamp.nanosec = -2 + i, (i * 7_654_321) % 10 ** 9
+        little = i % 9 != 5
+        raws.append(bytes(serialize(msg, 'sensor_msgs/msg/Imu', little_endian=little)))
+        decodable.append(little and i not in (7, 31, 44))
+    rclpy_msg = raw_imu(ad.rclpy_kit(), [0.1, 0.2, 0.3], [0.0, 0.0, 9.8])
+    raws += [serialize_message(rclpy_msg), raws[3][:-1], b'\x07' + raws[3][1:]]
+    decodable += [True, False, False]
+    for convention in ('flu', 'frd'):
+        one = ad.imu_cdr_reader(convention, R)
+        stamps, items = ad.imu_cdr_bulk_reader(convention, R)(raws)
+        assert [s is not None for s in stamps] == decodable
+        for raw, stamp, item in zip(raws, stamps, items, strict=True):
+            if stamp is None:  # left as it was, for the per-message reader
+                assert item is raw
+                continue
+            expected = one(raw)
+            _, sec, nanosec, _ = cdr.read_header(raw)
+            assert stamp == sec * 1_000_000_000 + nanosec
+            assert item.t == expected.t
+            assert item.omega_ib_b.tolist() == expected.omega_ib_b.tolist()
+            assert item.f_ib_b.tolist() == expected.f_ib_b.tolist()
+    assert ad.imu_cdr_bulk_reader()([]) == ([], [])
 
 
 @pytest.mark.parametrize('convention, world, body', [

@@ -5,6 +5,7 @@ import pytest
 
 import msg_adapters as ad
 from model_aided_nav.core.types import DepthSample, ImuSample
+from model_aided_nav.io import bagio
 from model_aided_nav.io.bagio import BagError, BagReader, BagWriter, jazzy_typestore
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg
@@ -223,6 +224,37 @@ def test_the_mcap_indexes_give_what_reading_every_record_gives(tmp_path, compres
         with BagReader(path) as bag:
             assert indexed == rosbags_records(bag, topics, raw=raw, **window), topics
         assert indexed and [r[1] for r in indexed] == sorted(r[1] for r in indexed)
+
+
+@pytest.mark.parametrize('window', [3, 4096])
+def test_bulk_records_are_the_raw_ones_decoded(tmp_path, monkeypatch, window):
+    monkeypatch.setattr(bagio, 'BULK_WINDOW', window)
+    path = write_chunked_bag(tmp_path / 'chunked')
+    topics = ['imu/data_raw', 'pressure', 'notes']
+    with BagReader(path) as bag:
+        raw = list(bag.records(topics, raw=['imu/data_raw']))
+    calls = []
+
+    def read_many(raws):  # decodes every other message (stamped with its count), leaves the rest
+        first = sum(calls)
+        calls.append(len(raws))
+        numbers = range(first, first + len(raws))
+        return ([i if i % 2 else None for i in numbers],
+                [('decoded', r) if i % 2 else r for i, r in zip(numbers, raws, strict=True)])
+    with BagReader(path) as bag:
+        bulk = list(bag.records(topics, bulk={'/imu/data_raw': read_many}))
+    assert [(r.topic, r.t_recv_ns) for r in bulk] == [(r.topic, r.t_recv_ns) for r in raw]
+    assert max(calls) <= window and sum(calls) == sum(r.topic == '/imu/data_raw' for r in raw)
+    k = 0
+    for b, r in zip(bulk, raw, strict=True):
+        if r.topic != '/imu/data_raw':
+            assert repr(b.msg) == repr(r.msg) and b.t_stamp_ns == r.t_stamp_ns
+            continue
+        if k % 2:
+            assert b.msg == ('decoded', r.msg) and b.t_stamp_ns == k
+        else:  # left: the bytes with their own stamp
+            assert b.msg == r.msg and b.t_stamp_ns == r.t_stamp_ns
+        k += 1
 
 
 def test_a_message_index_that_points_elsewhere_is_a_bag_error(tmp_path):
