@@ -19,7 +19,7 @@ from msg_adapters.odometry import OdometryEncoder, nav_solution_from_odometry, \
 from msg_adapters.pressure import depth_from_pressure, depth_to_pressure
 from msg_adapters.range import range_from_msg, range_to_msg
 from msg_adapters.tf import map_to_base, map_to_odom, odom_to_base, pose_transform, \
-    tf_available, tf_message
+    tf_available, tf_message, transform
 from msg_adapters.twist import velocity_from_twist, velocity_from_twist_stamped, \
     velocity_to_twist, velocity_to_twist_stamped
 
@@ -33,7 +33,7 @@ __all__ = [
     'nav_solution_from_odometry', 'odom_to_base',
     'nav_solution_to_odometry', 'orientation_from_msg', 'orientation_to_msg', 'pose_transform',
     'range_from_msg', 'range_to_msg', 'rclpy_kit', 'sec_to_ns', 'stamp_to_ns', 'stamp_to_sec',
-    'string_msg', 'tf_available', 'tf_message',
+    'string_msg', 'tf_available', 'tf_message', 'transform',
     'vector_from_vector3_stamped', 'vector_to_vector3_stamped', 'velocity_from_twist',
     'velocity_from_twist_stamped', 'velocity_to_twist', 'velocity_to_twist_stamped',
 ]

@@ -33,7 +33,12 @@ def vector3(msg, field, finite=True):
 def vector3_floats(msg, field, finite=True):
     """``vector3`` as a tuple of floats (the adapters' path at 10-100 Hz)."""
     v = float(msg.x), float(msg.y), float(msg.z)
-    if finite and not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2])):
+    return finite3(v, field) if finite else v
+
+
+def finite3(v, field):
+    """``v``, three floats; ``MessageError`` naming ``field`` if one is not finite."""
+    if not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2])):
         raise MessageError(field, f'non-finite value {list(v)}')
     return v
 
@@ -45,7 +50,11 @@ def quaternion(msg, field):
 
 def quaternion_floats(msg, field):
     """``quaternion`` as a tuple of floats: the same bits (the norm is summed in order)."""
-    x, y, z, w = float(msg.x), float(msg.y), float(msg.z), float(msg.w)
+    return unit_quaternion(float(msg.x), float(msg.y), float(msg.z), float(msg.w), field)
+
+
+def unit_quaternion(x, y, z, w, field):
+    """``quaternion_floats`` of four floats."""
     norm = math.sqrt(x * x + y * y + z * z + w * w)
     if not math.isfinite(norm) or abs(norm - 1.0) > 1e-3:
         raise MessageError(field, f'not a unit quaternion: {[x, y, z, w]}')

@@ -15,9 +15,10 @@ from model_aided_nav.core.frames import apply_floats as _apply, matmul_floats as
     transposed_floats as _transposed
 from model_aided_nav.core.types import NavSolution
 from msg_adapters import cdr
-from msg_adapters.common import block_diag, covariance, covariance_field, quaternion_floats, \
-    rotated, sec_to_ns, stamp_to_sec, vector3, vector3_floats
+from msg_adapters.common import block_diag, covariance, covariance_field, finite3, rotated, \
+    sec_to_ns, stamp_to_sec, unit_quaternion, vector3
 from msg_adapters.conventions import get_convention
+from msg_adapters.errors import MessageError
 from msg_adapters.kit import float_array
 
 
@@ -97,10 +98,15 @@ class OdometryEncoder:
 
     def __call__(self, nav):
         """CDR bytes (little-endian, with the encapsulation header) of ``nav``."""
+        return self.with_pose(nav)[0]
+
+    def with_pose(self, nav):
+        """``(bytes, position, q)``: ``__call__``'s bytes, and the pose they hold as arrays."""
         position, q, pose_cov, linear, angular, twist_cov = _odometry_values(nav, self.conv)
         values = np.concatenate((position, q, covariance_field(pose_cov, 6), linear, angular,
                                  covariance_field(twist_cov, 6)))
-        return b''.join((self._stamp(nav.t), values.astype('<f8', copy=False).tobytes()))
+        return (b''.join((self._stamp(nav.t), values.astype('<f8', copy=False).tobytes())),
+                position, q)
 
     def _stamp(self, t):
         return cdr.stamped(sec_to_ns(t), self._head)
@@ -143,35 +149,66 @@ COVARIANCES = ('pose', 'velocity', 'rate')
 def nav_solution_from_odometry(msg, convention='enu', covariances=COVARIANCES):
     """``NavSolution`` of an Odometry message in ``convention``; the inverse of the above.
 
-    ``covariances``: which of ``COVARIANCES`` to read (the pose's, the linear and the
-    angular twist's); the others are left None, unread and unchecked. The fused state's
-    readers that use its motion alone (the model nodes, ``evaluate``'s velocities) skip the
-    pose's: at 10 Hz in every model node its 6x6 block was half the conversion's cost.
+    ``msg`` is a message or its CDR bytes (``run``'s fused state, as ``OdometryEncoder`` writes
+    it: the same numbers, so the same solution to the bit). ``covariances``: which of
+    ``COVARIANCES`` to read (the pose's, the linear and the angular twist's); the others are
+    left None, unread and unchecked. The fused state's readers that use its motion alone (the
+    model nodes, ``evaluate``'s velocities) skip the pose's: at 10 Hz in every model node its
+    6x6 block was half the conversion's cost.
     """
+    t, position, orientation, pose_cov, linear, angular, twist_cov = \
+        _cdr_numbers(msg) if isinstance(msg, bytes) else _message_numbers(msg)
     conv = get_convention(convention)
     Rw, Rb = _flips(conv)
-    pose, twist = msg.pose, msg.twist
-    R_w_b = frames.quat_to_rotmat_floats(*quaternion_floats(pose.pose.orientation,
-                                                            'pose.pose.orientation'))
+    R_w_b = frames.quat_to_rotmat_floats(*unit_quaternion(*orientation, 'pose.pose.orientation'))
     R_n_b = _matmul(_matmul(Rw, R_w_b), Rb)
     R_n_mb = np.array(_matmul(R_n_b, Rb))
     P_pose = P_v_n = P_omega_b = None
     if 'pose' in covariances:
-        P_pose = rotated(_pose_rotation(conv), covariance(pose.covariance, 6,
-                                                          'pose.covariance'))
+        P_pose = rotated(_pose_rotation(conv), covariance(pose_cov, 6, 'pose.covariance'))
     if 'velocity' in covariances:
-        P_v_n = rotated(R_n_mb, covariance(twist.covariance, 3, 'twist.covariance'))
+        P_v_n = rotated(R_n_mb, covariance(twist_cov, 3, 'twist.covariance'))
     if 'rate' in covariances:
-        P_omega_b = rotated(conv.R_body, covariance(twist.covariance, 3, 'twist.covariance',
-                                                    block=1))
+        P_omega_b = rotated(conv.R_body, covariance(twist_cov, 3, 'twist.covariance', block=1))
     return NavSolution(
-        t=stamp_to_sec(msg.header.stamp),
-        p_n=np.array(_apply(Rw, vector3_floats(pose.pose.position, 'pose.pose.position'))),
-        v_eb_n=R_n_mb @ vector3(twist.twist.linear, 'twist.twist.linear'),
+        t=t, p_n=np.array(_apply(Rw, finite3(position, 'pose.pose.position'))),
+        v_eb_n=R_n_mb @ np.array(finite3(linear, 'twist.twist.linear')),
         q_n_b=np.array(frames.rotmat_to_quat_floats(R_n_b)),
-        omega_eb_b=np.array(_apply(Rb, vector3_floats(twist.twist.angular,
-                                                       'twist.twist.angular'))),
+        omega_eb_b=np.array(_apply(Rb, finite3(angular, 'twist.twist.angular'))),
         P_pose=P_pose, P_v_n=P_v_n, P_omega_b=P_omega_b)
+
+
+def _message_numbers(msg):
+    """Return an Odometry's numbers as the message holds them.
+
+    Its stamp (s), position, xyzw orientation, pose covariance, linear and angular velocity,
+    and twist covariance.
+    """
+    pose, twist = msg.pose, msg.twist
+    p, q = pose.pose.position, pose.pose.orientation
+    v, w = twist.twist.linear, twist.twist.angular
+    return (stamp_to_sec(msg.header.stamp), (float(p.x), float(p.y), float(p.z)),
+            (float(q.x), float(q.y), float(q.z), float(q.w)), pose.covariance,
+            (float(v.x), float(v.y), float(v.z)), (float(w.x), float(w.y), float(w.z)),
+            twist.covariance)
+
+
+def _cdr_numbers(raw):
+    """``_message_numbers`` of an Odometry's CDR bytes; ``MessageError`` if they are not one."""
+    try:
+        e, sec, nanosec, end = cdr.read_header(raw)
+    except ValueError as err:
+        raise MessageError('odometry', str(err)) from None
+    child = cdr.align(end, 4)  # child_frame_id's length, then its bytes, then 85 doubles
+    n, = struct.unpack_from(e + 'I', raw, 4 + child) if 8 + child <= len(raw) else (len(raw),)
+    start = 4 + cdr.align(child + 4 + n, 8)
+    if start + 85 * 8 > len(raw):
+        raise MessageError('odometry', f'truncated: {len(raw)} bytes')
+    values = np.frombuffer(raw, e + 'f8', 85, start)  # the covariances: 7-42 and 49-84
+    pose, motion = struct.unpack_from(e + '7d', raw, start), \
+        struct.unpack_from(e + '6d', raw, start + 43 * 8)
+    return (sec + nanosec * 1e-9, pose[:3], pose[3:], values[7:43], motion[:3], motion[3:],
+            values[49:85])
 
 
 def vector_to_vector3_stamped(kit, t, v, frame_id, R=None):

@@ -23,11 +23,11 @@ def tf_available():
 
 def _transform(kit, t, parent, child, R, p):
     """TransformStamped ``parent -> child``: rotation R (3x3) and translation p, parent's axes."""
-    return _stamped(kit, sec_to_ns(t), parent, child, p,
-                    frames.rotmat_to_quat(np.asarray(R, float)))
+    return transform(kit, sec_to_ns(t), parent, child, p,
+                     frames.rotmat_to_quat(np.asarray(R, float)))
 
 
-def _stamped(kit, t_ns, parent, child, p, q):
+def transform(kit, t_ns, parent, child, p, q):
     """TransformStamped ``parent -> child`` of a translation and an xyzw quaternion."""
     return kit.new('geometry_msgs/msg/TransformStamped', header=kit.header(t_ns, parent),
                    child_frame_id=child, transform=kit.new(
@@ -68,7 +68,7 @@ def pose_transform(kit, odometry):
     ``map_to_base`` of the pose the message was made from, without computing it again.
     """
     p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
-    return _stamped(kit, stamp_to_ns(odometry.header.stamp), odometry.header.frame_id,
+    return transform(kit, stamp_to_ns(odometry.header.stamp), odometry.header.frame_id,
                     odometry.child_frame_id, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
 
 

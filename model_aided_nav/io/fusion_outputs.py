@@ -20,14 +20,17 @@ class NavOutputs:
     """Due output messages of a ``Fusion`` at ``rates`` = (fast, slow) in Hz."""
 
     def __init__(self, kit, fusion, interfaces, datum=None, rates=(10.0, 1.0), extra_health=(),
-                 tf=False):
-        """Set up; ``tf``: a ``/tf`` message with each ``nav/odometry``, map -> base_link.
+                 offline=False):
+        """Set up; ``offline``: ``run``'s outputs.
 
-        That is ``run``'s bag (offline there is no odom frame); the nodes' ``/tf`` is
-        ins_node's, map -> odom -> base_link.
+        Then ``nav/odometry`` is the CDR bytes of its message (``OdometryEncoder``: written as
+        they are, and read so by the model sources), and with each comes a ``/tf`` message,
+        map -> base_link (offline there is no odom frame; the nodes' ``/tf`` is ins_node's,
+        map -> odom -> base_link).
         """
-        self.kit, self.fusion, self.datum, self.tf = kit, fusion, datum, tf
+        self.kit, self.fusion, self.datum = kit, fusion, datum
         self.convention = interfaces.convention()
+        self.encoder = ad.OdometryEncoder(self.convention) if offline else None
         self.periods = (1.0 / rates[0], 1.0 / rates[1])
         self.next = [None, None]
         self.extra_health = extra_health
@@ -61,16 +64,16 @@ class NavOutputs:
         kit, f, conv = self.kit, self.fusion, self.convention
         base = lat, lon, h, _, pose = f.base_link()
         solution = f.solution(self.datum, base)
-        odometry = ad.nav_solution_to_odometry(kit, solution, conv)
-        out = [
-            ('nav/odometry', odometry),
-            ('nav/fix', ad.fix_to_navsat(kit, FixSample(t=t, lat=lat, lon=lon, h=h,
-                                                        cov_ned=pose[:3, :3]),
-                                      conv.body_frame)),
-        ]
-        if self.tf:  # map -> base_link: the odometry's pose
-            out.append((topics.TF[0], ad.tf_message(kit, [ad.pose_transform(kit, odometry)])))
-        return out
+        fix = ad.fix_to_navsat(kit, FixSample(t=t, lat=lat, lon=lon, h=h, cov_ned=pose[:3, :3]),
+                               conv.body_frame)
+        if self.encoder is None:
+            return [('nav/odometry', ad.nav_solution_to_odometry(kit, solution, conv)),
+                    ('nav/fix', fix)]
+        odometry, position, q = self.encoder.with_pose(solution)
+        transform = ad.transform(kit, ad.sec_to_ns(solution.t), conv.world_frame,
+                                 conv.body_frame, position, q)  # map -> base_link
+        return [('nav/odometry', odometry), ('nav/fix', fix),
+                (topics.TF[0], ad.tf_message(kit, [transform]))]
 
     def slow(self, t):
         """Build the current, IMU bias and diagnostics messages."""

@@ -6,6 +6,7 @@ releases: water-relative ``[u, 0, 0]`` in the body frame with the network's vali
 as the surge variance and a large one on sway and heave (the DL paper's Assumption 1). The
 network's rates come from the fused ``nav/odometry`` (bias-corrected), its pitch too. A
 message that cannot be converted is counted as invalid for its input and nothing raises.
+``nav/odometry`` may be its CDR bytes, as ``run`` hands it on.
 """
 
 import msg_adapters as ad

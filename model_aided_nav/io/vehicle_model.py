@@ -3,7 +3,8 @@
 ``VehicleModelIO.handle(topic, msg)`` converts an ``actuators/joint_states`` (through the
 vehicle file's joint map), ``nav/odometry`` or ``nav/current`` message and returns the
 ``model/velocity`` messages it releases; a message that cannot be converted is counted as
-invalid for its input and nothing raises.
+invalid for its input and nothing raises. ``nav/odometry`` may be its CDR bytes, as ``run``
+hands it on.
 """
 
 from dataclasses import replace

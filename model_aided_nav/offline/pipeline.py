@@ -284,7 +284,8 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
             out.add_topic(*topics.TF)
             written = {*written, topics.TF[0]}
             kit = ad.bag_kit(out.typestore)
-            nav_outputs = fusion_outputs.NavOutputs(kit, fusion, config.interfaces, datum, tf=True)
+            nav_outputs = fusion_outputs.NavOutputs(kit, fusion, config.interfaces, datum,
+                                                    offline=True)
             model = None
             if source == 'kinetic':
                 model = vehicle_model.VehicleModelIO(kit, ingest.vehicle, config.vehicle_model,
@@ -294,8 +295,13 @@ def run_offline(bag_path, out_path, config, aiding='dvl', outages=(), init_from_
                                                 config.interfaces)
             switch = aiding_switch.SwitchIO(kit, switch_config, config.interfaces)
 
+            def write(topic, t_ns, msg):  # nav/odometry comes as its bytes
+                if isinstance(msg, bytes):
+                    out.write_cdr(topic, t_ns, msg, topics.OUTPUTS[topic])
+                else:
+                    out.write(topic, t_ns, msg)
             graph = OfflineGraph(started(switch_config), fusion, ingest, nav_outputs, switch,
-                                 model, written, out.write, outage_filter(outages, start_ns))
+                                 model, written, write, outage_filter(outages, start_ns))
             for i, record in enumerate(bag.records(inputs, bulk=bulk_readers(config))):
                 topic = record.topic.lstrip('/')
                 if topic in produced:

@@ -295,6 +295,54 @@ def test_odometry_encoder_bytes_equal_the_serialized_message(convention, world, 
         assert deserialize_message(encode(nav), type(built)) == built
 
 
+@pytest.mark.parametrize('convention, world, body', [
+    ('enu', None, None), ('ned', None, None), ('enu', 'odom', 'b'), ('ned', 'w', 'vehicle_7')])
+def test_odometry_reader_of_bytes_gives_the_message_path_to_the_bit(convention, world, body):
+    from model_aided_nav.io.bagio import jazzy_typestore
+    from rclpy.serialization import serialize_message
+    kit, typestore = ad.bag_kit(), jazzy_typestore()
+    encode = ad.OdometryEncoder(convention, world, body)
+    unknown = NavSolution(t=-3.000000001, p_n=np.array([1.0, 2.0, 3.0]), v_eb_n=np.zeros(3),
+                          q_n_b=frames.euler_to_quat(0.0, 0.0, 3.0), omega_eb_b=np.zeros(3))
+    for nav in (make_nav(), make_nav(yaw=-2.0), unknown):
+        msg = ad.nav_solution_to_odometry(kit, nav, convention, world, body)
+        raw, position, q = encode.with_pose(nav)
+        assert raw == encode(nav)
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
+        assert [float(x) for x in position] == [p.x, p.y, p.z]
+        assert [float(x) for x in q] == [o.x, o.y, o.z, o.w]
+        rclpy_msg = ad.nav_solution_to_odometry(ad.rclpy_kit(), nav, convention, world, body)
+        for data in (raw, bytes(typestore.serialize_cdr(msg, 'nav_msgs/msg/Odometry',
+                                                        little_endian=False)),
+                     serialize_message(rclpy_msg)):
+            for covariances in (ad.odometry.COVARIANCES, ('velocity',)):
+                expected = ad.nav_solution_from_odometry(msg, convention, covariances)
+                got = ad.nav_solution_from_odometry(data, convention, covariances)
+                assert got.t == expected.t
+                for name in ('p_n', 'v_eb_n', 'q_n_b', 'omega_eb_b', 'P_pose', 'P_v_n',
+                             'P_omega_b'):
+                    a, b = getattr(got, name), getattr(expected, name)
+                    assert (a is None and b is None) or a.tolist() == b.tolist(), name
+
+
+def test_odometry_reader_of_bytes_names_what_is_wrong():
+    raw = ad.OdometryEncoder('enu')(make_nav())
+    for size in range(len(raw)):  # cut anywhere
+        with pytest.raises(ad.MessageError, match='truncated|not a CDR'):
+            ad.nav_solution_from_odometry(raw[:size])
+    with pytest.raises(ad.MessageError, match='not a CDR'):
+        ad.nav_solution_from_odometry(b'\x07' + raw[1:])
+    head = len(raw) - 85 * 8  # the stamp and frame names, then 85 doubles
+    for k, field in ((1, 'pose.pose.position'), (3, 'pose.pose.orientation'),
+                     (7, 'pose.covariance'), (45, 'twist.twist.linear'),
+                     (49, 'twist.covariance')):
+        bad = bytearray(raw)
+        bad[head + 8 * k:head + 8 * k + 8] = np.array(np.nan).tobytes()
+        with pytest.raises(ad.MessageError) as err:
+            ad.nav_solution_from_odometry(bytes(bad))
+        assert err.value.field == field
+
+
 @pytest.mark.parametrize('frame_id', ['', 'imu', 'imu_link', 'imu_link_7'])
 def test_imu_encoder_bytes_equal_the_serialized_message(frame_id):
     from model_aided_nav.io.bagio import jazzy_typestore
