@@ -34,7 +34,7 @@ from model_aided_nav.core.types import DepthSample, FixSample, ImuSample, Orient
 from model_aided_nav.core.vehicle import Inputs, KineticModel
 from model_aided_nav.io import fusion_outputs, vehicle_model
 from model_aided_nav.io.bagio import BagReader, BagWriter
-from model_aided_nav.io.fusion_inputs import SENSOR_OF_TOPIC, Ingest, imu_reader
+from model_aided_nav.io.fusion_inputs import SENSOR_OF_TOPIC, Ingest, imu_bulk_reader, imu_reader
 from model_aided_nav.io.settings import NavConfig
 from model_aided_nav.offline import pipeline
 from model_aided_nav.offline.pipeline import Outage, run_offline
@@ -327,7 +327,9 @@ def per_call(n=2000, bag=None):
     result['vehicle model step (0.1 s, 2 RK4 steps)'] = _stats(_time_calls(
         lambda: model.step(nu, inputs, 0.1, r_measured=(0.0, 0.001)), max(n // 4, 10)))
     if bag is not None:
-        result['IMU message: decode CDR + adapt'] = _decode_cost(bag, config, n)
+        one, bulk = _decode_cost(bag, config, n)
+        result['IMU message: decode CDR + adapt'] = one
+        result['IMU message: decoded in bulk, as run reads it'] = bulk
     window = np.zeros((1, 10, 8))
     for arch in surge_net.ARCHITECTURES:
         net = random_network(arch, window.shape[2])
@@ -352,13 +354,22 @@ def random_network(arch, n_features, seed=0):
 
 
 def _decode_cost(bag, config, n):
-    """One IMU message from its bytes to an ``ImuSample``, as ``run`` and the nodes read it."""
-    read = imu_reader(config.interfaces, config.fusion.imu)
+    """Time IMU messages from their bytes to ``ImuSample`` s, per message.
+
+    One at a time as the nodes read them, and in bulk as ``run`` reads them (twenty batches
+    of ``n / 20``).
+    """
     with BagReader(bag) as reader:
         raws = []
         for _, _, _, raw in reader.serialized(['imu/data_raw']):
             raws.append(raw)
             if len(raws) >= n:
                 break
+    read = imu_reader(config.interfaces, config.fusion.imu)
     items = iter(raws)
-    return _stats(_time_calls(lambda: read(next(items)), len(raws)))
+    one = _stats(_time_calls(lambda: read(next(items)), len(raws)))
+    read_many = imu_bulk_reader(config.interfaces, config.fusion.imu)
+    size = max(len(raws) // 20, 1)
+    batches = iter([raws[i:i + size] for i in range(0, len(raws) - size + 1, size)])
+    per_batch = _time_calls(lambda: read_many(next(batches)), len(raws) // size)
+    return one, _stats([ns / size for ns in per_batch])
