@@ -125,7 +125,7 @@ def imu_cdr_bulk_reader(convention='flu', R_b_s=None):
     R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(R, dtype=float).tolist()
 
-    def rotated(v):  # ``_rotator``'s sums, a column at a time
+    def to_body(v):  # ``_rotator``'s sums, a column at a time
         x, y, z = v[:, 0], v[:, 1], v[:, 2]
         return np.stack((r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
                          r20 * x + r21 * y + r22 * z), axis=1)
@@ -146,7 +146,7 @@ def imu_cdr_bulk_reader(convention='flu', R_b_s=None):
                                'offsets': [4, 8, doubles + 13 * 8, doubles + 25 * 8],
                                'itemsize': size})
             m = np.frombuffer(b''.join([raws[i] for i in rows]), dtype=fields)
-            omega, f = rotated(m['w']), rotated(m['f'])
+            omega, f = to_body(m['w']), to_body(m['f'])
             finite = (np.isfinite(m['w']).all(axis=1) & np.isfinite(m['f']).all(axis=1)).tolist()
             sec, nanosec = m['sec'].astype(np.int64), m['nanosec'].astype(np.int64)
             t = (sec + nanosec * 1e-9).tolist()
