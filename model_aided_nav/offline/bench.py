@@ -77,17 +77,21 @@ def _run(bag, out, mode, seconds):
 
 
 def throughput(bag, work, modes=MODES, repeat=1, report=print):
-    """Wall time of ``run`` per mode (median of ``repeat``) and × real time."""
+    """Wall time of ``run`` per mode (median of ``repeat``) and × real time.
+
+    The repeats go round the modes in turn, so that a slow spell of the machine falls on
+    each mode alike rather than on one.
+    """
     seconds = bag_seconds(bag)
-    result = {}
-    for mode in modes:
-        walls = []
-        for _ in range(repeat):
-            walls.append(_run(bag, Path(work) / f'run_{mode}', mode, seconds))
-        wall = float(np.median(walls))
-        result[mode] = {'wall_s': walls, 'median_wall_s': wall,
-                        'x_real_time': seconds / wall}
-        report(f'  {mode:<5} {wall:8.1f} s  {seconds / wall:7.1f}x real time')
+    walls, result = {mode: [] for mode in modes}, {}
+    for last in [False] * (repeat - 1) + [True]:
+        for mode in modes:
+            walls[mode].append(_run(bag, Path(work) / f'run_{mode}', mode, seconds))
+            if last:
+                wall = float(np.median(walls[mode]))
+                result[mode] = {'wall_s': walls[mode], 'median_wall_s': wall,
+                                'x_real_time': seconds / wall}
+                report(f'  {mode:<5} {wall:8.1f} s  {seconds / wall:7.1f}x real time')
     result['bag_s'] = seconds
     return result
 

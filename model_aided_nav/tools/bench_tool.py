@@ -14,7 +14,7 @@ Simulates a deterministic bag (``hugin_dropout``: navigation-grade IMU at 100 Hz
    sim time with ``/clock`` at 100 Hz (``--clock-hz``);
 5. the machine it ran on.
 
-Times are medians where calls repeat; the pipeline runs ``--repeat`` times per mode. Nothing
+Times are medians where calls repeat; the pipeline runs ``--repeat`` rounds of the modes. Nothing
 else should run meanwhile: the numbers are this machine's, at this moment.
 """
 
