@@ -49,3 +49,15 @@ def read_header(raw):
     except struct.error:
         raise ValueError(f'truncated: {len(raw)} bytes') from None
     return order, sec, nanosec, 12 + n
+
+
+def layouts(raws):
+    """Group messages that begin with a std_msgs/Header by layout, for decoding in bulk.
+
+    Returns ``{(encapsulation, size, frame name's length field): [indices]}``: messages of one
+    key have their fields at the same offsets.
+    """
+    out = {}
+    for i, raw in enumerate(raws):
+        out.setdefault((bytes(raw[:2]), len(raw), bytes(raw[12:16])), []).append(i)
+    return out

@@ -22,6 +22,14 @@ from msg_adapters.errors import MessageError
 from msg_adapters.kit import float_array
 
 _IDENTITY = np.eye(3)
+# Doubles after header.frame_id, aligned to 8: orientation (4) and its covariance (9),
+# angular_velocity (3) and its covariance (9), linear_acceleration (3) and its covariance (9).
+_RATE, _FORCE, _DOUBLES = 13, 25, 37
+
+
+def _body_rotation(convention, R_b_s):
+    """Rotation from the message's axes in ``convention`` to the body's through the mounting."""
+    return (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
 
 
 def _rotator(R):
@@ -58,7 +66,7 @@ def imu_from_msg(msg, convention='flu', R_b_s=None, covariances=True):
     MessageError
         A non-finite rate or specific force, or an invalid covariance, naming the field.
     """
-    R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
+    R = _body_rotation(convention, R_b_s)
     rotate = _rotator(R)
     omega = rotate(*vector3(msg.angular_velocity, 'angular_velocity').tolist())
     f = rotate(*vector3(msg.linear_acceleration, 'linear_acceleration').tolist())
@@ -87,18 +95,16 @@ def imu_cdr_reader(convention='flu', R_b_s=None):
     step. It raises ``MessageError`` for bytes that are not CDR or too short for an Imu, and
     for a non-finite rate or specific force (naming the field).
     """
-    rotate = _rotator((_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body)
+    rotate = _rotator(_body_rotation(convention, R_b_s))
     unpack = struct.unpack_from
 
     def read(raw):
         try:
             e, sec, nanosec, end = cdr.read_header(raw)
-            # After header.frame_id, aligned to 8: orientation (4) and its covariance (9),
-            # angular_velocity (3) and its covariance (9), linear_acceleration (3), ...
             doubles = 4 + cdr.align(end, 8)
-            wx, wy, wz = unpack(e + '3d', raw, doubles + 13 * 8)
-            fx, fy, fz = unpack(e + '3d', raw, doubles + 25 * 8)
-            unpack(e + '9d', raw, doubles + 28 * 8)  # the message is all there
+            wx, wy, wz = unpack(e + '3d', raw, doubles + _RATE * 8)
+            fx, fy, fz = unpack(e + '3d', raw, doubles + _FORCE * 8)
+            unpack(e + '9d', raw, doubles + (_DOUBLES - 9) * 8)  # the message is all there
         except ValueError as err:
             raise MessageError('imu', str(err)) from None
         except struct.error:
@@ -122,7 +128,7 @@ def imu_cdr_bulk_reader(convention='flu', R_b_s=None):
     with a non-finite rate or specific force, is left as it is (its stamp None), for
     ``imu_cdr_reader`` to decode or to refuse one at a time.
     """
-    R = (_IDENTITY if R_b_s is None else R_b_s) @ get_convention(convention).R_body
+    R = _body_rotation(convention, R_b_s)
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(R, dtype=float).tolist()
 
     def to_body(v):  # ``_rotator``'s sums, a column at a time
@@ -132,18 +138,15 @@ def imu_cdr_bulk_reader(convention='flu', R_b_s=None):
 
     def read_many(raws):
         stamps, items = [None] * len(raws), list(raws)
-        layouts = {}
-        for i, raw in enumerate(raws):
-            layouts.setdefault((raw[:2], len(raw), raw[12:16]), []).append(i)
-        for (encapsulation, size, _), rows in layouts.items():
+        for (encapsulation, size, _), rows in cdr.layouts(raws).items():
             if encapsulation != cdr.LITTLE_ENDIAN[:2] or size < 16:
                 continue
             doubles = 4 + cdr.align(cdr.read_header(raws[rows[0]])[3], 8)
-            if doubles + 37 * 8 > size:  # too short for an Imu: refused one at a time
+            if doubles + _DOUBLES * 8 > size:  # too short for an Imu: refused one at a time
                 continue
             fields = np.dtype({'names': ['sec', 'nanosec', 'w', 'f'],
                                'formats': ['<i4', '<u4', ('<f8', 3), ('<f8', 3)],
-                               'offsets': [4, 8, doubles + 13 * 8, doubles + 25 * 8],
+                               'offsets': [4, 8, doubles + _RATE * 8, doubles + _FORCE * 8],
                                'itemsize': size})
             m = np.frombuffer(b''.join([raws[i] for i in rows]), dtype=fields)
             omega, f = to_body(m['w']), to_body(m['f'])

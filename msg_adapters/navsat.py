@@ -76,11 +76,7 @@ def fixes_from_cdr(raws, deserialize):
     n = len(raws)
     t, lat, lon, h = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     cov = np.full((n, 3, 3), np.nan)
-    layouts = {}
-    for i, raw in enumerate(raws):
-        key = (bytes(raw[:2]), len(raw), bytes(raw[12:16]))  # encapsulation, size, name length
-        layouts.setdefault(key, []).append(i)
-    for (encapsulation, size, _), rows in layouts.items():
+    for (encapsulation, size, _), rows in cdr.layouts(raws).items():
         rows = np.array(rows)
         if encapsulation == cdr.LITTLE_ENDIAN[:2]:
             _, _, _, end = cdr.read_header(raws[rows[0]])
